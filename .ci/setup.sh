@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# One-step set-up on Debian 12.
+#   .ci/setup.sh demo   install what is missing, build, render scenes/logo.sff to out/logo.png
+#   .ci/setup.sh test   install what is missing, build, run the whole CTest suite
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode="${1:-demo}"
+
+packages=(cmake ninja-build g++ pkg-config python3 libembree-dev libopenimageio-dev
+          openimageio-tools libglm-dev libosd-dev libtbb-dev libgtest-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  echo "installing: ${missing[*]}"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build --parallel "$(nproc)"
+
+case "$mode" in
+  demo)
+    mkdir -p out
+    ./build/sfftrace --size 512x512 --stats scenes/logo.sff -o out/logo.png
+    echo "wrote out/logo.png"
+    ;;
+  test)
+    cd build && ctest --output-on-failure --parallel "$(nproc)"
+    ;;
+  *)
+    echo "usage: .ci/setup.sh demo|test" >&2
+    exit 2
+    ;;
+esac

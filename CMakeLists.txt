@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.20)
+project(sfftrace VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(SFFTRACE_BUILD_TESTS "Build the test suite" ON)
+
+find_package(embree 3.13 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian 12 builds OIIO with OpenCV but does not depend on libopencv-dev, so the target names
+# an include directory that does not exist; drop it.
+foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(_value OpenImageIO::OpenImageIO ${_prop})
+  if(_value)
+    list(FILTER _value EXCLUDE REGEX "opencv4")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${_prop} "${_value}")
+  endif()
+endforeach()
+find_package(OpenSubdiv 3.5 REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+# Keep double-precision results independent of the compiler's FMA contraction choices.
+add_compile_options(-ffp-contract=off)
+
+add_library(sfftrace_core STATIC
+  src/util/error.cpp
+  src/util/transform.cpp
+  src/sff/lexer.cpp
+  src/sff/reader.cpp
+  src/geometry/sphere.cpp
+  src/geometry/box.cpp
+  src/geometry/cone.cpp
+  src/geometry/polygon.cpp
+  src/geometry/triangle.cpp
+  src/render/builder.cpp
+  src/render/camera.cpp
+  src/render/tracer.cpp
+  src/render/sampler.cpp
+  src/embree/embree_scene.cpp
+  src/image/image_io.cpp
+  src/app/cli.cpp
+)
+target_include_directories(sfftrace_core PUBLIC src)
+target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenImageIO::OpenImageIO)
+target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
+
+add_executable(sfftrace src/app/main.cpp)
+target_link_libraries(sfftrace PRIVATE sfftrace_core)
+
+if(SFFTRACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

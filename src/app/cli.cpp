@@ -1,0 +1,242 @@
+#include "app/cli.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <map>
+
+#include "util/error.h"
+
+namespace sfft {
+
+namespace {
+
+[[noreturn]] void Bad(const std::string& message) { throw InputError(message); }
+
+double ParseNumber(const std::string& text, const std::string& option) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+        Bad("option " + option + ": '" + text + "' is not a number");
+    return v;
+}
+
+int ParseInt(const std::string& text, const std::string& option, int lo, int hi) {
+    const double v = ParseNumber(text, option);
+    if (v != std::floor(v) || v < lo || v > hi)
+        Bad("option " + option + ": " + text + " must be a whole number from " +
+            std::to_string(lo) + " to " + std::to_string(hi));
+    return static_cast<int>(v);
+}
+
+template <class Enum>
+Enum ParseChoice(const std::string& text, const std::string& option,
+                 const std::map<std::string, Enum>& choices) {
+    auto it = choices.find(text);
+    if (it != choices.end()) return it->second;
+    std::string names;
+    for (const auto& c : choices) names += (names.empty() ? "" : ", ") + c.first;
+    Bad("option " + option + ": '" + text + "' is not one of " + names);
+}
+
+constexpr int kMaxSize = 65535;  // the PIC header holds 16 bits
+
+struct Parser {
+    CliOptions o;
+    bool widthSet = false, heightSet = false;
+    bool texturesSet = false, rtraceWords = false;
+
+    void RtraceWord(const std::string& word) {
+        rtraceWords = true;
+        const std::string& w = word;
+        if (w.size() >= 2 && w[0] == '+') {
+            // +O +L +S +C: the reference's fixed limits; sfftrace has none.
+            if (std::string("OLSC").find(w[1]) == std::string::npos || w.size() < 3)
+                Bad("unknown option word '" + w + "'");
+            ParseInt(w.substr(2), w, 0, 1 << 30);
+            return;
+        }
+        const char letter = w[0];
+        const std::string value = w.substr(1);
+        auto num = [&]() { return ParseNumber(value, w); };
+        auto integer = [&](int lo, int hi) { return ParseInt(value, w, lo, hi); };
+        RenderOptions& r = o.render;
+        switch (letter) {
+            case 'w': r.width = integer(16, kMaxSize); widthSet = true; break;
+            case 'h': r.height = integer(16, kMaxSize); heightSet = true; break;
+            case 'p': r.samplingLevels = integer(0, 3); break;
+            case 'a': r.antialias = static_cast<AntialiasMode>(integer(0, 2)); break;
+            case 'A': {
+                const double a = num();
+                if (a <= -1.0 || a >= 1.0) Bad("option " + w + ": the aliasing threshold must lie strictly between -1 and 1");
+                r.aliasThreshold = a;
+                break;
+            }
+            case 's': r.shadingLevels = integer(1, 1 << 20); break;
+            case 'S': {
+                const double s = num();
+                if (s <= 0.0 || s >= 1.0) Bad("option " + w + ": the shading threshold must lie strictly between 0 and 1");
+                r.shadingThreshold = s;
+                break;
+            }
+            case 'm': r.model = static_cast<ShadingModel>(integer(0, 1)); break;
+            case 'l': r.shadows = static_cast<ShadowMode>(integer(0, 2)); break;
+            case 'n': r.flipNormalsOnlyInside = integer(0, 1) == 1; break;
+            case 'j': r.jitter = integer(0, 1) == 1; break;
+            case 'i': r.supersampleAllObjects = integer(0, 1) == 1; break;
+            case 't':
+                o.reader.textures = static_cast<TextureMode>(integer(0, 2) + 1);
+                texturesSet = true;
+                break;
+            case 'O': o.defaultFormat = integer(0, 1) == 0 ? ImageFormat::Pic : ImageFormat::Ppm; break;
+            case 'V': integer(-2, 3); break;  // verbosity: sfftrace prints warnings and errors only
+            case 'x': integer(0, 1); break;   // pixel walk order: meaningless with a BVH
+            case 'I': integer(0, 1); break;   // origin offsets: sfftrace always offsets robustly
+            case 'c': {
+                const int c = integer(-16, 16);  // cluster size: Embree builds its own BVH
+                if (c == -1) Bad("option " + w + ": the cluster size may not be -1");
+                break;
+            }
+            case 'b': if (integer(0, 3) != 0) NotYet(w, "backface culling"); break;
+            case 'd': if (integer(0, 1 << 20) != 0) NotYet(w, "distributed ambient rays"); break;
+            case 'z': if (integer(0, 1) != 0) NotYet(w, "the normal-perturbation guard"); break;
+            case 'v': if (integer(0, 2) != 0) NotYet(w, "stereo views"); break;
+            case 'P': if (num() != 0.0) NotYet(w, "depth of field"); break;
+            case 'D': case 'T': case 'F': case 'E': num(); NotYet(w, "this option"); break;
+            case 'B': NotYet(w, "background masks"); break;
+            case 'R': NotYet(w, "raw images"); break;
+            case 'M': NotYet(w, "movie mode"); break;
+            default: Bad("unknown option word '" + w + "' (see --help)");
+        }
+    }
+
+    [[noreturn]] void NotYet(const std::string& word, const std::string& what) {
+        Bad("option '" + word + "': " + what + " is not supported yet");
+    }
+
+    void LongOption(const std::string& name, const std::function<std::string()>& value) {
+        RenderOptions& r = o.render;
+        if (name == "--help" || name == "-h") { o.showHelp = true; return; }
+        if (name == "--version") { o.showVersion = true; return; }
+        if (name == "--quiet" || name == "-q") { o.quiet = true; return; }
+        if (name == "--stats") { o.stats = true; return; }
+        if (name == "--jitter") { r.jitter = true; return; }
+        if (name == "-o" || name == "--output") { o.output = value(); return; }
+        if (name == "--size") {
+            const std::string v = value();
+            const size_t x = v.find('x');
+            if (x == std::string::npos) Bad("option --size: expected WIDTHxHEIGHT, e.g. 512x512");
+            r.width = ParseInt(v.substr(0, x), name, 16, kMaxSize);
+            r.height = ParseInt(v.substr(x + 1), name, 16, kMaxSize);
+            widthSet = heightSet = true;
+            return;
+        }
+        if (name == "--width") { r.width = ParseInt(value(), name, 16, kMaxSize); widthSet = true; return; }
+        if (name == "--height") { r.height = ParseInt(value(), name, 16, kMaxSize); heightSet = true; return; }
+        if (name == "--threads") { r.threads = ParseInt(value(), name, 0, 4096); return; }
+        if (name == "--seed") { r.seed = static_cast<unsigned>(ParseInt(value(), name, 0, 2147483647)); return; }
+        if (name == "--samples") { r.samplingLevels = ParseInt(value(), name, 0, 3); return; }
+        if (name == "--depth") { r.shadingLevels = ParseInt(value(), name, 1, 1 << 20); return; }
+        if (name == "--threshold") { RtraceWord("S" + value()); return; }
+        if (name == "--alias-threshold") { RtraceWord("A" + value()); return; }
+        if (name == "--antialias") {
+            r.antialias = ParseChoice<AntialiasMode>(value(), name, {{"adaptive", AntialiasMode::Adaptive}, {"semi", AntialiasMode::SemiAdaptive}, {"fixed", AntialiasMode::Fixed}});
+            return;
+        }
+        if (name == "--shading") {
+            r.model = ParseChoice<ShadingModel>(value(), name, {{"strauss", ShadingModel::Strauss}, {"phong", ShadingModel::Phong}});
+            return;
+        }
+        if (name == "--shadows") {
+            r.shadows = ParseChoice<ShadowMode>(value(), name, {{"opaque", ShadowMode::Opaque}, {"translucent", ShadowMode::Translucent}, {"refractive", ShadowMode::Refractive}});
+            return;
+        }
+        if (name == "--textures") {
+            o.reader.textures = ParseChoice<TextureMode>(value(), name, {{"auto", TextureMode::Auto}, {"none", TextureMode::None}, {"inline", TextureMode::Inline}, {"section", TextureMode::Section}});
+            texturesSet = true;
+            return;
+        }
+        Bad("unknown option '" + name + "' (see --help)");
+    }
+};
+
+}  // namespace
+
+CliOptions ParseCommandLine(const std::vector<std::string>& args) {
+    Parser p;
+    std::vector<std::string> positional;
+    for (size_t i = 0; i < args.size(); ++i) {
+        std::string a = args[i];
+        if (a.size() > 1 && a[0] == '-' && (a[1] == '-' || std::isalpha(static_cast<unsigned char>(a[1])))) {
+            std::string inlineValue;
+            bool hasInline = false;
+            const size_t eq = a.find('=');
+            if (a[1] == '-' && eq != std::string::npos) {
+                inlineValue = a.substr(eq + 1);
+                a = a.substr(0, eq);
+                hasInline = true;
+            }
+            p.LongOption(a, [&]() -> std::string {
+                if (hasInline) return inlineValue;
+                if (i + 1 >= args.size()) Bad("option " + a + " needs a value");
+                return args[++i];
+            });
+            continue;
+        }
+        positional.push_back(a);
+    }
+    CliOptions& o = p.o;
+    if (o.showHelp || o.showVersion) return o;
+    // As with rtrace, the last words are the scene and the image; every earlier one is an
+    // option word.
+    const size_t files = o.output.empty() ? 2 : 1;
+    if (positional.size() < files)
+        Bad(o.output.empty() ? "expected a scene file and an output image (see --help)"
+                             : "expected a scene file (see --help)");
+    for (size_t i = 0; i + files < positional.size(); ++i) p.RtraceWord(positional[i]);
+    o.scene = positional[positional.size() - files];
+    if (files == 2) o.output = positional.back();
+    if (p.widthSet != p.heightSet) {
+        if (p.widthSet) o.render.height = o.render.width;
+        else o.render.width = o.render.height;
+    }
+    // rtrace reads no textures unless told to; sfftrace's own default finds them.
+    if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
+    return o;
+}
+
+std::string UsageText() {
+    return R"(usage: sfftrace [options] SCENE IMAGE
+       sfftrace [options] SCENE -o IMAGE
+       sfftrace [rtrace option words] SCENE IMAGE      (drop-in for rtrace)
+
+SCENE is an SFF file, or - for standard input. IMAGE is written by its extension:
+.pic and .ppm in the reference's formats, .png .tif .exr (linear float) and the other
+formats of OpenImageIO; - writes PIC (or PPM with O1) to standard output.
+
+Options (rtrace word in brackets):
+  -o, --output FILE          output image
+  --size WxH                 image size [wW hH], default 256x256
+  --width W, --height H      one side; the other copies it when not given
+  --samples N                supersampling levels 0..3 [pN], default 0 (mean of 4 corners)
+  --antialias MODE           adaptive | semi | fixed [a0 a1 a2]
+  --alias-threshold X        colour difference that triggers supersampling [AX], 0.05
+  --depth N                  ray-tree depth [sN], default 8
+  --threshold X              least ray weight worth tracing [SX], default 0.01
+  --shading MODEL            strauss | phong [m1 m0], default strauss
+  --shadows MODE             opaque | translucent | refractive [l0 l1 l2]
+  --textures MODE            auto | none | inline | section [t0 t1 t2]; default auto
+                             (with rtrace option words the default is rtrace's t0)
+  --jitter                   jitter sample positions [j1]
+  --seed N                   seed for jitter and area-light samples
+  --threads N                worker threads (default: all cores)
+  --stats                    print rays by kind, Mrays/s, time per phase, peak memory
+  -q, --quiet                no progress bar, no warnings
+  -h, --help, --version
+Also accepted: n0/n1, i0/i1, O0/O1, V, x, c, I (origin offsets: sfftrace always offsets
+rays robustly) and +O +L +S +C (sfftrace has no fixed limits).
+)";
+}
+
+}  // namespace sfft

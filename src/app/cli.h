@@ -1,0 +1,31 @@
+// The command line: rtrace's option words (w512 p2 t2 ... scene image) and sfftrace's long
+// options both fill one CliOptions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "image/image_io.h"
+#include "render/options.h"
+#include "sff/reader.h"
+
+namespace sfft {
+
+struct CliOptions {
+    RenderOptions render;
+    ReaderOptions reader;
+    std::string scene;   // "-" = stdin
+    std::string output;  // "-" = stdout
+    ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
+    bool quiet = false;
+    bool stats = false;
+    bool showHelp = false;
+    bool showVersion = false;
+};
+
+// Throws InputError with a message meant for the user on a bad command line.
+CliOptions ParseCommandLine(const std::vector<std::string>& args);
+
+std::string UsageText();
+
+}  // namespace sfft

@@ -1,0 +1,135 @@
+// sfftrace: renders SFF scenes with Embree, as the reference rtrace does, only faster.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <mutex>
+
+#include "app/cli.h"
+#include "embree/embree_scene.h"
+#include "image/image_io.h"
+#include "render/camera.h"
+#include "render/render_scene.h"
+#include "render/sampler.h"
+#include "render/tracer.h"
+#include "sff/reader.h"
+
+#ifndef SFFTRACE_VERSION
+#define SFFTRACE_VERSION "unknown"
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
+
+double PeakMemoryMiB() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return usage.ru_maxrss / 1024.0;
+}
+
+// A one-line progress bar on a terminal.
+class ProgressBar {
+public:
+    explicit ProgressBar(bool enabled) : enabled_(enabled) {}
+    ~ProgressBar() {
+        if (enabled_ && shown_) std::fprintf(stderr, "\r%60s\r", "");
+    }
+    void Update(double fraction) {
+        if (!enabled_) return;
+        const int percent = static_cast<int>(fraction * 100.0);
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (percent <= last_) return;
+        last_ = percent;
+        shown_ = true;
+        const int bars = percent / 4;
+        std::fprintf(stderr, "\rrendering [%-25.*s] %3d%%", bars, "#########################", percent);
+        std::fflush(stderr);
+    }
+
+private:
+    bool enabled_;
+    bool shown_ = false;
+    int last_ = -1;
+    std::mutex mutex_;
+};
+
+int Run(const sfft::CliOptions& cli) {
+    using namespace sfft;
+    const auto t0 = Clock::now();
+    Warnings warnings;
+    const Scene scene = ReadSffFile(cli.scene, cli.reader, &warnings);
+    const auto tRead = Clock::now();
+    RenderScene renderScene = BuildRenderScene(scene, &warnings);
+    if (!cli.quiet)
+        for (const std::string& w : warnings.All()) std::cerr << w << "\n";
+
+    const int threads = cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    EmbreeScene embree(renderScene);
+    const auto tBuild = Clock::now();
+
+    const CameraModel camera(renderScene.camera, cli.render.width, cli.render.height);
+    const Tracer tracer(renderScene, embree, cli.render, camera);
+    ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
+    const RenderResult result =
+        RenderImage(tracer, camera, cli.render, [&](double f) { bar.Update(f); });
+    const auto tRender = Clock::now();
+
+    WriteImage(cli.output, result.image, FormatForPath(cli.output, cli.defaultFormat));
+    const auto tWrite = Clock::now();
+
+    if (cli.stats) {
+        const RayStats& s = result.stats;
+        const double render = Seconds(tBuild, tRender);
+        std::FILE* out = cli.output == "-" ? stderr : stdout;
+        std::fprintf(out, "image          %d x %d, %d thread(s)\n", cli.render.width, cli.render.height, threads);
+        std::fprintf(out, "primitives     %zu\n", renderScene.prims.size());
+        std::fprintf(out, "eye rays       %llu\n", static_cast<unsigned long long>(s.eye));
+        std::fprintf(out, "shadow rays    %llu\n", static_cast<unsigned long long>(s.shadow));
+        std::fprintf(out, "reflected rays %llu\n", static_cast<unsigned long long>(s.reflected));
+        std::fprintf(out, "refracted rays %llu\n", static_cast<unsigned long long>(s.refracted));
+        std::fprintf(out, "total rays     %llu (%.2f Mrays/s)\n", static_cast<unsigned long long>(s.Total()),
+                     render > 0 ? s.Total() / render / 1e6 : 0.0);
+        std::fprintf(out, "time read      %.4f s\n", Seconds(t0, tRead));
+        std::fprintf(out, "time build     %.4f s\n", Seconds(tRead, tBuild));
+        std::fprintf(out, "time render    %.4f s\n", render);
+        std::fprintf(out, "time write     %.4f s\n", Seconds(tRender, tWrite));
+        std::fprintf(out, "peak memory    %.1f MiB\n", PeakMemoryMiB());
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    try {
+        const sfft::CliOptions cli = sfft::ParseCommandLine(args);
+        if (cli.showHelp) {
+            std::cout << sfft::UsageText();
+            return 0;
+        }
+        if (cli.showVersion) {
+            std::cout << "sfftrace " << SFFTRACE_VERSION << "\n";
+            return 0;
+        }
+        return Run(cli);
+    } catch (const sfft::InputError& e) {
+        std::cerr << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "sfftrace: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,47 @@
+// The one place that talks to Embree (3.x API). Quadrics are user geometry that call the
+// double-precision intersectors of src/geometry; polygons and triangles are native meshes.
+#pragma once
+
+#include <memory>
+
+#include "render/render_scene.h"
+
+namespace sfft {
+
+struct Hit {
+    double t = 0.0;
+    int prim = -1;
+    float u = 0.0f, v = 0.0f;  // barycentrics on mesh triangles
+};
+
+// A query ray: `source` is the primitive the ray leaves from (-1 for eye rays); it is never
+// hit again when it is opaque, and only by its far side when it is a transparent quadric.
+struct TraceRay {
+    Ray ray;
+    double tMin = 0.0, tMax = 1e300;
+    int source = -1;
+    bool sourceSkipped = false;  // the source may not be hit at all
+    // For rays leaving a mesh triangle: its normal on the side the ray leaves towards. The
+    // float origin handed to Embree is moved off the surface along it.
+    Vec3 offsetNormal{0.0};
+};
+
+class EmbreeScene {
+public:
+    EmbreeScene(const RenderScene& scene);
+    ~EmbreeScene();
+    EmbreeScene(const EmbreeScene&) = delete;
+    EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+    bool Intersect(const TraceRay& ray, Hit* hit) const;
+    bool Occluded(const TraceRay& ray) const;
+
+    // Sets the flush-to-zero and denormals-are-zero modes Embree wants; call in every thread.
+    static void PrepareThread();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sfft

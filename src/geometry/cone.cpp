@@ -1,0 +1,74 @@
+#include "geometry/cone.h"
+
+#include <cmath>
+
+namespace sfft {
+
+Cone MakeCone(const Vec3& base, double baseRadius, const Vec3& apex, double apexRadius) {
+    Cone c;
+    c.base = base;
+    c.height = glm::length(apex - base);
+    c.w = (apex - base) / c.height;
+    c.baseRadius = baseRadius;
+    c.slope = (apexRadius - baseRadius) / c.height;
+    const Vec3 helper = std::abs(c.w.z) > 1.0 - 1e-12 ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
+    c.u = glm::normalize(glm::cross(c.w, helper));
+    c.v = glm::cross(c.u, c.w);
+    return c;
+}
+
+Bounds3 ConeBounds(const Cone& c) {
+    // Each end disc's extent along axis i is r * sqrt(1 - w_i^2).
+    Bounds3 b;
+    const double radii[2] = {c.baseRadius, c.baseRadius + c.slope * c.height};
+    const Vec3 centres[2] = {c.base, c.base + c.height * c.w};
+    for (int e = 0; e < 2; ++e) {
+        Vec3 extent;
+        for (int i = 0; i < 3; ++i) extent[i] = radii[e] * std::sqrt(std::max(0.0, 1.0 - c.w[i] * c.w[i]));
+        b.Extend(centres[e] - extent);
+        b.Extend(centres[e] + extent);
+    }
+    return b;
+}
+
+Roots ConeRoots(const Cone& c, const Ray& ray) {
+    Roots roots;
+    const Vec3 rel = ray.org - c.base;
+    const Vec3 p(glm::dot(rel, c.u), glm::dot(rel, c.v), glm::dot(rel, c.w));
+    const Vec3 d(glm::dot(ray.dir, c.u), glm::dot(ray.dir, c.v), glm::dot(ray.dir, c.w));
+    // x^2 + y^2 = (r0 + s z)^2 along p + t d: a t^2 + 2 h t + k = 0.
+    const double r = c.baseRadius + c.slope * p.z;
+    const double a = d.x * d.x + d.y * d.y - c.slope * c.slope * d.z * d.z;
+    const double h = p.x * d.x + p.y * d.y - c.slope * d.z * r;
+    const double k = p.x * p.x + p.y * p.y - r * r;
+    double t[2];
+    int n = 0;
+    if (std::abs(a) < 1e-12) {
+        if (std::abs(h) < 1e-300) return roots;
+        t[n++] = -k / (2.0 * h);
+    } else {
+        const double disc = h * h - a * k;
+        if (disc < 0.0) return roots;
+        const double q = -h - std::copysign(std::sqrt(disc), h);
+        t[0] = q / a;
+        t[1] = q != 0.0 ? k / q : t[0];
+        if (t[0] > t[1]) std::swap(t[0], t[1]);
+        n = 2;
+    }
+    for (int i = 0; i < n; ++i) {
+        const double z = p.z + t[i] * d.z;
+        if (z >= 0.0 && z <= c.height) roots.t[roots.count++] = t[i];
+    }
+    return roots;
+}
+
+Vec3 ConeNormal(const Cone& c, const Vec3& p) {
+    const Vec3 rel = p - c.base;
+    const double z = glm::dot(rel, c.w);
+    const Vec3 radial = rel - z * c.w;
+    const double r = c.baseRadius + c.slope * z;
+    // Gradient of x^2 + y^2 - r(z)^2, halved.
+    return glm::normalize(radial - r * c.slope * c.w);
+}
+
+}  // namespace sfft

@@ -1,0 +1,23 @@
+// Open truncated cones and cylinders (SFF object 4): base, base radius, apex, apex radius,
+// with no caps. Solved in the cone's own frame, relative to its base point.
+#pragma once
+
+#include "geometry/ray.h"
+
+namespace sfft {
+
+struct Cone {
+    Vec3 base;
+    Vec3 u, v, w;  // orthonormal frame; w runs from base to apex
+    double height;
+    double baseRadius;
+    double slope;  // radius change per unit of height (<= 0)
+};
+
+Cone MakeCone(const Vec3& base, double baseRadius, const Vec3& apex, double apexRadius);
+Bounds3 ConeBounds(const Cone& c);
+// Crossings of the infinite quadric that lie between the base and apex planes.
+Roots ConeRoots(const Cone& c, const Ray& ray);
+Vec3 ConeNormal(const Cone& c, const Vec3& p);
+
+}  // namespace sfft

@@ -1,0 +1,31 @@
+// All image file I/O: the reference's PIC and PPM formats, and everything OpenImageIO writes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "render/sampler.h"
+
+namespace sfft {
+
+enum class ImageFormat { Pic, Ppm, Oiio };
+
+// The format for a file name: .pic and .ppm/.pnm are the reference's byte layouts; any other
+// extension goes through OpenImageIO; `fallback` applies to "-" and names without extension.
+ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
+
+// The reference's 8-bit quantisation: round(clamp(256 v, 0, 255)).
+unsigned char QuantizeByte(float v);
+
+// Writes the image. Files are written to a temporary name beside the target, then renamed,
+// so a failed write never leaves a partial image. "-" writes PIC or PPM bytes to stdout.
+// Throws InputError on failure.
+void WriteImage(const std::string& path, const Image& image, ImageFormat format);
+
+// Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).
+Image ReadPic(const std::string& path);
+
+// Reads any image OpenImageIO reads, or a PIC file, as float RGB in 0..1.
+Image ReadImage(const std::string& path);
+
+}  // namespace sfft

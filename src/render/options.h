@@ -1,0 +1,26 @@
+// Rendering options: what rtrace's option words and sfftrace's long options both set.
+#pragma once
+
+namespace sfft {
+
+enum class ShadingModel { Phong = 0, Strauss = 1 };
+enum class ShadowMode { Opaque = 0, Translucent = 1, Refractive = 2 };
+enum class AntialiasMode { Adaptive = 0, SemiAdaptive = 1, Fixed = 2 };
+
+struct RenderOptions {
+    int width = 256, height = 256;
+    int samplingLevels = 0;  // p: 0 = mean of the 4 corner rays
+    AntialiasMode antialias = AntialiasMode::Adaptive;
+    double aliasThreshold = 0.05;  // A; negative = contrast mode
+    int shadingLevels = 8;         // s: ray-tree depth
+    double shadingThreshold = 0.01;  // S
+    ShadingModel model = ShadingModel::Strauss;
+    ShadowMode shadows = ShadowMode::Opaque;
+    bool flipNormalsOnlyInside = false;  // n1
+    bool jitter = false;                 // j1
+    bool supersampleAllObjects = false;  // i1
+    unsigned seed = 1;
+    int threads = 0;  // 0 = all cores
+};
+
+}  // namespace sfft

@@ -1,0 +1,66 @@
+// What the integrator renders: primitives in camera-relative coordinates (the eye at the
+// origin), with the shading data each needs. Built from a Scene by BuildRenderScene.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "geometry/box.h"
+#include "geometry/cone.h"
+#include "geometry/sphere.h"
+#include "scene/scene.h"
+
+namespace sfft {
+
+enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle };
+
+struct Prim {
+    PrimKind kind;
+    int index;  // into the array of its kind
+    int surface;  // -1: per-vertex surfaces (triangles)
+    double refraction;
+};
+
+// Triangles for Embree's native meshes, in float, with the primitive each belongs to.
+struct TriangleMesh {
+    std::vector<glm::vec3> vertices;
+    std::vector<std::array<std::uint32_t, 3>> indices;
+    std::vector<int> prim;
+};
+
+struct SmoothTriangle {
+    std::array<Vec3, 3> normal;  // unit vertex normals
+    std::array<int, 3> surface;  // per-vertex surfaces when the prim's surface is -1
+};
+
+struct RenderScene {
+    Vec3 worldOrigin{0.0};  // world position of the render frame's origin (the eye)
+    Camera camera;          // in the render frame
+    Rgb background{0.0}, ambient{0.0};
+    std::vector<Light> lights;  // positions in the render frame
+    std::vector<Surface> surfaces;
+
+    std::vector<Prim> prims;
+    std::vector<Sphere> spheres;
+    std::vector<Box> boxes;
+    std::vector<Cone> cones;
+    std::vector<int> spherePrim, boxPrim, conePrim;
+    std::vector<Vec3> polygonNormals;  // per polygon prim
+    // Per polygon prim: its first triangle in polygonMesh and how many it has. Smooth
+    // triangle i is triangle i of triangleMesh.
+    std::vector<std::array<int, 2>> polygonTriangles;
+    std::vector<SmoothTriangle> smoothTriangles;
+    TriangleMesh polygonMesh;   // flat-shaded polygons
+    TriangleMesh triangleMesh;  // triangles with interpolated normals
+
+    bool hasTransparency = false;
+};
+
+// Turns a scene description into render primitives. Throws InputError for what cannot be
+// rendered yet; warns about skipped degenerate primitives.
+RenderScene BuildRenderScene(const Scene& scene, Warnings* warnings);
+
+}  // namespace sfft

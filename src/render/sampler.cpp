@@ -1,0 +1,207 @@
+#include "render/sampler.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <cmath>
+
+namespace sfft {
+
+namespace {
+
+constexpr double kRoundoff = 1e-12;
+
+class PixelSampler {
+public:
+    PixelSampler(const Tracer& tracer, const CameraModel& camera, const RenderOptions& options)
+        : tracer_(tracer), camera_(camera), options_(options) {
+        divisions_ = 1 << options.samplingLevels;
+        threshold_ = 3.0 * options.aliasThreshold * options.aliasThreshold;
+        contrast_ = options.aliasThreshold < 0.0;
+    }
+
+    // A sample at image-plane position (x, y) in corner units; its random numbers come from
+    // its position on the finest sampling lattice, so shared positions give shared results.
+    Sample At(double x, double y, double delta, const int* ids, int idCount,
+              RayStats& stats) const {
+        const auto lx = static_cast<std::uint64_t>(std::llround(x * divisions_ * 2));
+        const auto ly = static_cast<std::uint64_t>(std::llround(y * divisions_ * 2));
+        Rng rng(options_.seed, lx, ly, 0);
+        if (options_.jitter) {
+            x += (rng.Uniform() - 0.5) * delta;
+            y += (rng.Uniform() - 0.5) * delta;
+        }
+        const Ray ray = camera_.RayThrough(x, y);
+        if (ids) return tracer_.TraceEyeAmong(ray, ids, idCount, rng, stats);
+        return tracer_.TraceEye(ray, rng, stats);
+    }
+
+    Rgb Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
+                const Sample& p8, RayStats& stats) const {
+        Rgb color(0.0);
+        if (options_.samplingLevels == 0) return Average(p0, p2, p6, p8, 4);
+        int ids[4];
+        int idCount = 0;
+        switch (options_.antialias) {
+            case AntialiasMode::Adaptive: {
+                Cache cache;
+                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, &color, stats);
+                return color;
+            }
+            case AntialiasMode::SemiAdaptive:
+                if (!BigChange(4, p0, p2, p6, p8, ids, &idCount)) return Average(p0, p2, p6, p8, 4);
+                return Fixed(x, y, ids, idCount, p0, p2, p6, p8, stats);
+            case AntialiasMode::Fixed:
+                return Fixed(x, y, nullptr, 0, p0, p2, p6, p8, stats);
+        }
+        return color;
+    }
+
+private:
+    static constexpr int kMaxInterior = 7;  // 2^3 - 1
+    struct Cache {
+        Sample sample[kMaxInterior][kMaxInterior];
+        bool done[kMaxInterior][kMaxInterior] = {};
+    };
+
+    static Rgb Average(const Sample& a, const Sample& b, const Sample& c, const Sample& d,
+                       int weight) {
+        return (a.color + b.color + c.color + d.color) * (1.0 / weight);
+    }
+
+    bool BigChange(int weight, const Sample& p0, const Sample& p2, const Sample& p6,
+                   const Sample& p8, int* ids, int* idCount) const {
+        if (weight >= 4 * divisions_ * divisions_) return false;
+        const Sample* s[4] = {&p0, &p2, &p6, &p8};
+        bool change = false;
+        for (int i = 0; i < 3 && !change; ++i)
+            for (int j = i + 1; j < 4 && !change; ++j) {
+                Rgb d = s[i]->color - s[j]->color;
+                if (contrast_) d /= s[i]->color + s[j]->color + Rgb(kRoundoff);
+                change = glm::dot(d, d) > threshold_;
+            }
+        if (!change) return false;
+        *idCount = 0;
+        for (int i = 0; i < 4; ++i) {
+            bool seen = false;
+            for (int j = 0; j < i; ++j) seen = seen || s[j]->prim == s[i]->prim;
+            if (!seen) ids[(*idCount)++] = s[i]->prim;
+        }
+        return true;
+    }
+
+    // A sub-sample of the adaptive refinement: interior lattice points are cached per pixel;
+    // points on the pixel's edges are traced again (as the reference does).
+    Sample SubSample(double xr, double yr, double px, double py, double delta, const int* ids,
+                     int idCount, Cache* cache, RayStats& stats) const {
+        int i = static_cast<int>(std::lround(divisions_ * (xr - px)));
+        int j = static_cast<int>(std::lround(divisions_ * (yr - py)));
+        if (i == 0 || i == divisions_ || j == 0 || j == divisions_)
+            return At(px, py, delta, ids, idCount, stats);
+        --i;
+        --j;
+        if (!cache->done[i][j]) {
+            cache->sample[i][j] = At(px, py, delta, ids, idCount, stats);
+            cache->done[i][j] = true;
+        }
+        return cache->sample[i][j];
+    }
+
+    void Adaptive(double xr, double yr, double x, double y, double delta, const Sample& p0,
+                  const Sample& p2, const Sample& p6, const Sample& p8, int weight, Cache* cache,
+                  Rgb* color, RayStats& stats) const {
+        int ids[4];
+        int idCount = 0;
+        if (!BigChange(weight, p0, p2, p6, p8, ids, &idCount)) {
+            *color += Average(p0, p2, p6, p8, weight);
+            return;
+        }
+        const double half = delta * 0.5;
+        const double x0 = x - half, y0 = y - half;
+        const Sample p1 = SubSample(xr, yr, x0, y - delta, half, ids, idCount, cache, stats);
+        const Sample p3 = SubSample(xr, yr, x - delta, y0, half, ids, idCount, cache, stats);
+        const Sample p4 = SubSample(xr, yr, x0, y0, half, ids, idCount, cache, stats);
+        Adaptive(xr, yr, x0, y0, half, p0, p1, p3, p4, weight * 4, cache, color, stats);
+        const Sample p5 = SubSample(xr, yr, x, y0, half, ids, idCount, cache, stats);
+        Adaptive(xr, yr, x, y0, half, p1, p2, p4, p5, weight * 4, cache, color, stats);
+        const Sample p7 = SubSample(xr, yr, x0, y, half, ids, idCount, cache, stats);
+        Adaptive(xr, yr, x0, y, half, p3, p4, p6, p7, weight * 4, cache, color, stats);
+        Adaptive(xr, yr, x, y, half, p4, p5, p7, p8, weight * 4, cache, color, stats);
+    }
+
+    // A (2^p)^2 grid of cell-centre rays averaged with the 4 corners.
+    Rgb Fixed(int x, int y, const int* ids, int idCount, const Sample& p0, const Sample& p2,
+              const Sample& p6, const Sample& p8, RayStats& stats) const {
+        const int weight = divisions_ * divisions_ + 4;
+        Rgb color = Average(p0, p2, p6, p8, weight);
+        const double delta = 1.0 / divisions_;
+        const double half = 0.5 * delta;
+        for (int i = 0; i < divisions_; ++i)
+            for (int j = 0; j < divisions_; ++j)
+                color += At(x - half - i * delta, y - half - j * delta, half, ids, idCount, stats)
+                             .color *
+                         (1.0 / weight);
+        return color;
+    }
+
+    const Tracer& tracer_;
+    const CameraModel& camera_;
+    const RenderOptions& options_;
+    int divisions_;
+    double threshold_;
+    bool contrast_;
+};
+
+}  // namespace
+
+RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
+                         const RenderOptions& options,
+                         const std::function<void(double)>& progress) {
+    const int w = options.width, h = options.height;
+    const int pitch = w + 1;
+    PixelSampler sampler(tracer, camera, options);
+    tbb::combinable<RayStats> stats;
+    std::vector<Sample> corners(static_cast<size_t>(pitch) * (h + 1));
+    std::atomic<int> rowsDone{0};
+    const int totalRows = 2 * (h + 1);
+    auto report = [&](int rows) {
+        const int done = rowsDone.fetch_add(rows) + rows;
+        if (progress) progress(static_cast<double>(done) / totalRows);
+    };
+
+    tbb::parallel_for(tbb::blocked_range<int>(0, h + 1, 4), [&](const tbb::blocked_range<int>& r) {
+        EmbreeScene::PrepareThread();
+        RayStats& local = stats.local();
+        for (int y = r.begin(); y < r.end(); ++y)
+            for (int x = 0; x <= w; ++x)
+                corners[static_cast<size_t>(y) * pitch + x] = sampler.At(x, y, 1.0, nullptr, 0, local);
+        report(r.end() - r.begin());
+    });
+
+    RenderResult result;
+    result.image.width = w;
+    result.image.height = h;
+    result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
+    tbb::parallel_for(tbb::blocked_range<int>(1, h + 1, 4), [&](const tbb::blocked_range<int>& r) {
+        EmbreeScene::PrepareThread();
+        RayStats& local = stats.local();
+        for (int y = r.begin(); y < r.end(); ++y) {
+            const Sample* above = &corners[static_cast<size_t>(y - 1) * pitch];
+            const Sample* below = &corners[static_cast<size_t>(y) * pitch];
+            for (int x = 1; x <= w; ++x) {
+                const Rgb c = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x], local);
+                float* out = &result.image.pixels[(static_cast<size_t>(y - 1) * w + (x - 1)) * 3];
+                out[0] = static_cast<float>(c.r);
+                out[1] = static_cast<float>(c.g);
+                out[2] = static_cast<float>(c.b);
+            }
+        }
+        report(r.end() - r.begin());
+    });
+    stats.combine_each([&](const RayStats& s) { result.stats.Add(s); });
+    return result;
+}
+
+}  // namespace sfft

@@ -1,0 +1,28 @@
+// Image formation as the reference does it (sff.md §15): every pixel corner is traced once,
+// then each pixel is the mean of its corners, or is refined by adaptive (a0), semi-adaptive
+// (a1) or fixed-grid (a2) supersampling.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "render/tracer.h"
+
+namespace sfft {
+
+struct Image {
+    int width = 0, height = 0;
+    std::vector<float> pixels;  // RGB, row 0 at the top
+};
+
+struct RenderResult {
+    Image image;
+    RayStats stats;
+};
+
+// Renders the whole image. `progress`, when set, is called with the fraction done.
+RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
+                         const RenderOptions& options,
+                         const std::function<void(double)>& progress = {});
+
+}  // namespace sfft

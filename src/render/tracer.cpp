@@ -1,0 +1,487 @@
+#include "render/tracer.h"
+
+#include <cmath>
+
+#include "geometry/triangle.h"
+
+namespace sfft {
+
+namespace {
+
+constexpr double kRoundoff = 1e-12;
+constexpr double kSpecularPeak = 0.1;
+
+bool Big(const Rgb& c, double v) { return c.r > v || c.g > v || c.b > v; }
+
+// Strauss's geometric attenuation and Fresnel curves of x = 2 theta / pi.
+double Geometric(double x) {
+    constexpr double kg = 1.01;
+    const double t0 = 1.0 / ((1.0 - kg) * (1.0 - kg));
+    const double t = (t0 - 1.0 / ((x - kg) * (x - kg))) / (t0 - 1.0 / (kg * kg));
+    return t < kRoundoff ? 0.0 : t;
+}
+
+double Fresnel(double x) {
+    constexpr double kf = 1.12;
+    const double t0 = 1.0 / (kf * kf);
+    const double t = (1.0 / ((x - kf) * (x - kf)) - t0) / (1.0 / ((1.0 - kf) * (1.0 - kf)) - t0);
+    return t < kRoundoff ? 0.0 : t;
+}
+
+// The reference's "calculate_factor": the Strauss specular boost for a cosine, and the
+// Fresnel value it used.
+double StraussFactor(double cosine, double geometricIncidence, double* fresnel) {
+    if (cosine < kRoundoff) {
+        *fresnel = 1.0;
+        return 0.0;
+    }
+    if (cosine > 1.0 - kRoundoff) {
+        *fresnel = 0.0;
+        return 0.0;
+    }
+    const double x = std::acos(std::min(1.0, cosine)) / M_PI * 2.0;
+    *fresnel = Fresnel(x);
+    return geometricIncidence < kRoundoff ? 0.0 : *fresnel * geometricIncidence * Geometric(x);
+}
+
+// Strauss specular weight for a direction with the given cosine to the normal.
+Rgb StraussSpecular(const Rgb& ks, const Surface& s, double cosine, double geometricIncidence) {
+    double fresnel;
+    const double k = StraussFactor(cosine, geometricIncidence, &fresnel);
+    Rgb w;
+    for (int c = 0; c < 3; ++c)
+        w[c] = std::min(1.0, ks[c] + (ks[c] + kSpecularPeak) * k) *
+               (1.0 + s.metalness[c] * (1.0 - fresnel) * (s.color[c] - 1.0));
+    return w;
+}
+
+bool Refract(const Vec3& d, const Vec3& n, bool inside, double eta, Vec3* t) {
+    const double k0 = -glm::dot(d, n);
+    if (std::abs(k0) < kRoundoff) return false;
+    const double ratio = inside ? eta : 1.0 / eta;
+    const double k1 = 1.0 - ratio * ratio * (1.0 - k0 * k0);
+    if (k1 < kRoundoff) return false;
+    *t = ratio * d + (ratio * k0 - std::sqrt(k1)) * n;
+    return true;
+}
+
+}  // namespace
+
+struct Tracer::Query {
+    TraceRay trace;
+    int depth = 0;
+    Rgb level{1.0};
+    bool inside = false;
+};
+
+struct Tracer::SurfacePoint {
+    Vec3 p;
+    Vec3 normal;    // unit, as the primitive defines it (not yet faced to the ray)
+    Vec3 geometricNormal;  // for mesh primitives: the face normal, for ray offsets
+    int prim;
+    Surface surface;
+};
+
+Tracer::Tracer(const RenderScene& scene, const EmbreeScene& embree, const RenderOptions& options,
+               const CameraModel& camera)
+    : scene_(scene), embree_(embree), options_(options) {
+    gazeDistance_ = camera.GazeDistance();
+    pixelDistance_ = camera.PixelDistance();
+    threshold_ = pixelDistance_ * 1e-4;
+    lastShadeLevel_ = options.shadingLevels - 1;
+}
+
+bool Tracer::IsOpaque(int prim) const {
+    const int s = scene_.prims[prim].surface;
+    return s >= 0 && !Big(scene_.surfaces[s].transparent, kRoundoff);
+}
+
+// The reference never lets a ray that leaves a flat primitive hit it again, nor one that
+// leaves an opaque quadric from outside.
+bool Tracer::SkipsSource(int prim, bool childInside) const {
+    const PrimKind kind = scene_.prims[prim].kind;
+    if (kind == PrimKind::Polygon || kind == PrimKind::Triangle) return true;
+    return !childInside && IsOpaque(prim);
+}
+
+Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
+    SurfacePoint sp;
+    sp.prim = hit.prim;
+    sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
+    const Prim& prim = scene_.prims[hit.prim];
+    sp.geometricNormal = Vec3(0.0);
+    switch (prim.kind) {
+        case PrimKind::Sphere:
+            sp.normal = SphereNormal(scene_.spheres[prim.index], sp.p);
+            break;
+        case PrimKind::Box:
+            sp.normal = BoxNormal(scene_.boxes[prim.index], sp.p);
+            break;
+        case PrimKind::Cone:
+            sp.normal = ConeNormal(scene_.cones[prim.index], sp.p);
+            break;
+        case PrimKind::Polygon:
+            sp.normal = sp.geometricNormal = scene_.polygonNormals[prim.index];
+            break;
+        case PrimKind::Triangle: {
+            const SmoothTriangle& tri = scene_.smoothTriangles[prim.index];
+            const double u = hit.u, v = hit.v, w = 1.0 - u - v;
+            sp.normal = glm::normalize(w * tri.normal[0] + u * tri.normal[1] + v * tri.normal[2]);
+            const auto& idx = scene_.triangleMesh.indices[prim.index];
+            const auto& vx = scene_.triangleMesh.vertices;
+            sp.geometricNormal = glm::normalize(glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]),
+                                                           Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
+            if (prim.surface < 0) {
+                // Every surface parameter interpolated from the three vertices' surfaces.
+                const Surface& a = scene_.surfaces[tri.surface[0]];
+                const Surface& b = scene_.surfaces[tri.surface[1]];
+                const Surface& c = scene_.surfaces[tri.surface[2]];
+                Surface s = a;
+                s.color = w * a.color + u * b.color + v * c.color;
+                s.diffuse = w * a.diffuse + u * b.diffuse + v * c.diffuse;
+                s.specular = w * a.specular + u * b.specular + v * c.specular;
+                s.transparent = w * a.transparent + u * b.transparent + v * c.transparent;
+                s.metalness = w * a.metalness + u * b.metalness + v * c.metalness;
+                s.diffuseFactor = w * a.diffuseFactor + u * b.diffuseFactor + v * c.diffuseFactor;
+                s.phong = w * a.phong + u * b.phong + v * c.phong;
+                sp.surface = s;
+                return sp;
+            }
+            break;
+        }
+    }
+    sp.surface = scene_.surfaces[prim.surface];
+    return sp;
+}
+
+bool Tracer::Trace(const Query& q, Rng& rng, RayStats& stats, Rgb* color, int* prim) const {
+    Hit hit;
+    if (!embree_.Intersect(q.trace, &hit)) return false;
+    *prim = hit.prim;
+    *color = ShadeHit(q, hit, rng, stats) * Attenuation(hit.t);
+    return true;
+}
+
+Sample Tracer::TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const {
+    ++stats.eye;
+    Query q;
+    q.trace.ray = ray;
+    q.trace.tMin = threshold_;
+    Sample s;
+    if (!Trace(q, rng, stats, &s.color, &s.prim)) s.color = scene_.background;
+    return s;
+}
+
+bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) const {
+    const Prim& prim = scene_.prims[index];
+    Roots roots;
+    switch (prim.kind) {
+        case PrimKind::Sphere:
+            roots = SphereRoots(scene_.spheres[prim.index], ray);
+            break;
+        case PrimKind::Box:
+            roots = BoxRoots(scene_.boxes[prim.index], ray);
+            break;
+        case PrimKind::Cone:
+            roots = ConeRoots(scene_.cones[prim.index], ray);
+            break;
+        case PrimKind::Polygon:
+        case PrimKind::Triangle: {
+            const bool polygon = prim.kind == PrimKind::Polygon;
+            const TriangleMesh& mesh = polygon ? scene_.polygonMesh : scene_.triangleMesh;
+            const int first = polygon ? scene_.polygonTriangles[prim.index][0] : prim.index;
+            const int count = polygon ? scene_.polygonTriangles[prim.index][1] : 1;
+            bool found = false;
+            for (int i = first; i < first + count; ++i) {
+                const auto& idx = mesh.indices[i];
+                TriangleHit th;
+                if (IntersectTriangle(Vec3(mesh.vertices[idx[0]]), Vec3(mesh.vertices[idx[1]]),
+                                      Vec3(mesh.vertices[idx[2]]), ray, &th) &&
+                    th.t > threshold_ && th.t < tMax) {
+                    tMax = th.t;
+                    *hit = {th.t, index, static_cast<float>(th.u), static_cast<float>(th.v)};
+                    found = true;
+                }
+            }
+            return found;
+        }
+    }
+    double t;
+    if (!NearestRoot(roots, threshold_, tMax, false, &t)) return false;
+    *hit = {t, index, 0.0f, 0.0f};
+    return true;
+}
+
+Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
+                             RayStats& stats) const {
+    ++stats.eye;
+    Hit best;
+    bool found = false;
+    double tMax = 1e300;
+    for (int i = 0; i < count; ++i) {
+        Hit hit;
+        if (prims[i] >= 0 && IntersectPrim(prims[i], ray, tMax, &hit)) {
+            best = hit;
+            tMax = hit.t;
+            found = true;
+        }
+    }
+    if (!found) {
+        if (options_.supersampleAllObjects) {
+            --stats.eye;
+            return TraceEye(ray, rng, stats);
+        }
+        return {scene_.background, -1};
+    }
+    Query q;
+    q.trace.ray = ray;
+    q.trace.tMin = threshold_;
+    return {ShadeHit(q, best, rng, stats) * Attenuation(best.t), best.prim};
+}
+
+Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) const {
+    SurfacePoint sp = Evaluate(q, hit);
+    const Surface& s = sp.surface;
+    const Vec3& d = q.trace.ray.dir;
+    const double k = -2.0 * glm::dot(d, sp.normal);
+    const Vec3 reflected = glm::normalize(k * sp.normal + d);
+    Vec3 n = sp.normal;
+    if (k < 0.0 && (!options_.flipNormalsOnlyInside || q.inside)) n = -n;
+    sp.normal = n;
+
+    if (s.emitter) return s.color * -glm::dot(d, n);
+
+    const bool strauss = options_.model == ShadingModel::Strauss;
+    Rgb ks = s.specular;             // raw specular; total internal reflection adds Kt
+    const Rgb kd = s.diffuse * s.color;
+    Rgb phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
+    // Strauss's geometric term at the view angle, from the normal before it faced the ray.
+    double geometricIncidence = 0.0;
+    if (strauss) {
+        const double c = 0.5 * k;
+        geometricIncidence = c > 1.0 - kRoundoff ? 1.0 : c < kRoundoff ? 0.0 : Geometric(std::acos(c) / M_PI * 2.0);
+    }
+    Rgb color(0.0);
+    const bool canRecurse = q.depth < lastShadeLevel_;
+
+    auto child = [&](const Vec3& dir, const Rgb& level, bool inside, RayStats& counter,
+                     std::uint64_t RayStats::*kind) {
+        (counter.*kind)++;
+        Query c;
+        c.trace.ray = {sp.p, dir};
+        c.trace.tMin = threshold_;
+        c.trace.source = sp.prim;
+        c.trace.sourceSkipped = SkipsSource(sp.prim, inside);
+        if (sp.geometricNormal != Vec3(0.0))
+            c.trace.offsetNormal = glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal
+                                                                            : -sp.geometricNormal;
+        c.depth = q.depth + 1;
+        c.level = level;
+        c.inside = inside;
+        Rgb result;
+        int prim;
+        if (!Trace(c, rng, stats, &result, &prim)) result = scene_.background;
+        return result;
+    };
+
+    // Refraction first, as the reference does.
+    bool refractive = false;
+    Vec3 refracted(0.0);
+    if (Big(s.transparent, kRoundoff) && canRecurse) {
+        const Rgb level = q.level * s.transparent;
+        if (Big(level, options_.shadingThreshold)) {
+            const double eta = scene_.prims[sp.prim].refraction;
+            if (Refract(d, n, q.inside, eta, &refracted)) {
+                refractive = true;
+                Rgb weight;
+                if (strauss) {
+                    double fresnel;
+                    const double kf =
+                        StraussFactor(-glm::dot(n, refracted), geometricIncidence, &fresnel);
+                    double sp2 = glm::dot(d, refracted);
+                    sp2 = sp2 > kRoundoff ? std::pow(sp2, s.phong) : 0.0;
+                    for (int c = 0; c < 3; ++c) {
+                        const double peak = std::min(1.0, ks[c] + (ks[c] + kSpecularPeak) * kf);
+                        weight[c] = std::min(1.0, s.transparent[c] * (1.0 - sp2 * peak) /
+                                                      (1.0 + kRoundoff - ks[c])) *
+                                    (1.0 + s.metalness[c] * (1.0 - fresnel) * (s.color[c] - 1.0));
+                    }
+                } else {
+                    weight = s.transparent * s.color;
+                }
+                color += child(refracted, level, !q.inside, stats, &RayStats::refracted) * weight;
+            } else {
+                ks += s.transparent;  // total internal reflection
+                phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
+            }
+        }
+    }
+    if (Big(ks, kRoundoff) && canRecurse) {
+        const Rgb level = q.level * ks;
+        if (Big(level, options_.shadingThreshold)) {
+            const Rgb weight = strauss ? StraussSpecular(ks, s, glm::dot(n, reflected), geometricIncidence)
+                                       : phongSpecular;
+            color += child(reflected, level, q.inside, stats, &RayStats::reflected) * weight;
+        }
+    }
+    color += scene_.ambient * kd;
+
+    const Rgb kdLit = kd * s.diffuseFactor;
+    const bool hasDiffuse = Big(s.diffuse, kRoundoff);
+    const bool hasSpecular = Big(ks, kRoundoff);
+    const bool throughRefraction = refractive && options_.shadows == ShadowMode::Refractive;
+    for (size_t l = 0; l < scene_.lights.size(); ++l) {
+        const Light& light = scene_.lights[l];
+        Vec3 toLight = light.position - sp.p;
+        const double distance = glm::length(toLight);
+        toLight /= distance;
+        double diffuse = glm::dot(n, toLight);
+        const bool opposite = diffuse < 0.0;
+        if (opposite && throughRefraction) diffuse = -diffuse;
+        double intensity = -1.0;
+        auto spot = [&]() {
+            if (light.type != LightType::Spot) return 1.0;
+            const double cosAngle = std::min(1.0 - kRoundoff, std::cos(light.angle * M_PI / 180.0));
+            const double kk = glm::dot(-light.direction, toLight);
+            return kk > cosAngle ? std::pow((kk - cosAngle) / (1.0 - cosAngle), 1.0 / light.factor) : 0.0;
+        };
+        if (diffuse > kRoundoff && hasDiffuse) {
+            intensity = spot();
+            diffuse *= intensity;
+        } else {
+            diffuse = 0.0;
+        }
+        double specular = 0.0;
+        if (hasSpecular) {
+            specular = opposite ? (throughRefraction ? glm::dot(refracted, toLight) : 0.0)
+                                : glm::dot(reflected, toLight);
+            if (specular > kRoundoff) {
+                if (intensity < 0.0) intensity = spot();
+                specular = intensity > kRoundoff ? std::pow(specular, s.phong) * intensity : 0.0;
+            }
+        }
+        if (diffuse < kRoundoff && specular < kRoundoff) continue;
+        const Rgb straussSpecular =
+            strauss ? StraussSpecular(ks, s, diffuse, geometricIncidence) : Rgb(0.0);
+        const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, stats);
+        for (int c = 0; c < 3; ++c) {
+            if (b[c] <= kRoundoff) continue;
+            if (strauss) {
+                if (diffuse > kRoundoff) color[c] += diffuse * b[c] * kdLit[c];
+                if (specular > kRoundoff) color[c] += specular * b[c] * straussSpecular[c];
+            } else {
+                const double lit = diffuse * s.diffuseFactor[c];
+                if (lit > kRoundoff) color[c] += lit * b[c] * kdLit[c];
+                if (specular > kRoundoff) color[c] += specular * b[c] * phongSpecular[c];
+            }
+        }
+    }
+    return color;
+}
+
+Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, double distance,
+                            RayStats& stats) const {
+    const Light& light = scene_.lights[l];
+    Rgb attenuated;
+    const double a = Attenuation(distance);
+    for (int c = 0; c < 3; ++c)
+        attenuated[c] = light.attenuated[c] ? a * light.brightness[c] : light.brightness[c];
+    if (sp.surface.noshadow) return attenuated;
+
+    TraceRay shadow;
+    shadow.ray = {sp.p, dir};
+    shadow.tMin = threshold_;
+    shadow.tMax = distance;
+    shadow.source = sp.prim;
+    shadow.sourceSkipped = SkipsSource(sp.prim, false);
+    if (sp.geometricNormal != Vec3(0.0))
+        shadow.offsetNormal = glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal
+                                                                       : -sp.geometricNormal;
+    ++stats.shadow;
+    if (options_.shadows == ShadowMode::Opaque)
+        return embree_.Occluded(shadow) ? Rgb(0.0) : attenuated;
+
+    // Translucent shadows: every distinct occluder up to the light filters by its Kt.
+    Rgb b = attenuated;
+    int seen[16];
+    int seenCount = 0;
+    for (int guard = 0; guard < 256; ++guard) {
+        Hit hit;
+        if (!embree_.Intersect(shadow, &hit)) break;
+        bool already = false;
+        for (int i = 0; i < seenCount; ++i) already = already || seen[i] == hit.prim;
+        if (!already) {
+            if (seenCount < 16) seen[seenCount++] = hit.prim;
+            const int surface = scene_.prims[hit.prim].surface;
+            Rgb kt;
+            if (surface >= 0) {
+                kt = scene_.surfaces[surface].transparent;
+            } else {
+                Query probe;
+                probe.trace = shadow;
+                kt = Evaluate(probe, hit).surface.transparent;
+            }
+            b *= kt;
+            if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
+        }
+        shadow.tMin = hit.t + threshold_;
+        if (shadow.tMin >= shadow.tMax) break;
+    }
+    return b;
+}
+
+Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
+                            Rng& rng, RayStats& stats) const {
+    const Light& light = scene_.lights[l];
+    if (light.type != LightType::Extended && light.type != LightType::Planar)
+        return PointBrightness(l, sp, toLight, distance, stats);
+    const Vec3 lightVector = light.position - sp.p;
+    Rgb sum(0.0);
+    if (light.type == LightType::Extended) {
+        const double diameter = 2.0 * light.radius;
+        int samples = static_cast<int>(Attenuation(diameter) * diameter / pixelDistance_);
+        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, stats);
+        samples = std::min(samples, light.samples - 1);
+        if (samples < 1) return PointBrightness(l, sp, toLight, distance, stats);
+        const Vec3 helper = std::abs(toLight.y) > 1.0 - kRoundoff ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
+        const Vec3 lu = glm::normalize(glm::cross(toLight, helper));
+        const Vec3 lv = glm::cross(toLight, lu);
+        const double step = 1.0 / samples;
+        for (int i = 0; i <= samples; ++i) {
+            const double u = ((i + rng.Uniform() - 0.5) * step - 0.5) * diameter;
+            for (int j = 0; j <= samples; ++j) {
+                if ((i == 0 || i == samples) && (j == 0 || j == samples)) continue;
+                const double v = ((j + rng.Uniform() - 0.5) * step - 0.5) * diameter;
+                const Vec3 dir = glm::normalize(lightVector + u * lu + v * lv);
+                sum += PointBrightness(l, sp, dir, distance, stats);
+            }
+        }
+        sum /= (samples + 1.0) * (samples + 1.0) - 4.0;
+    } else {
+        const double size = std::max(glm::length(light.vector1), glm::length(light.vector2));
+        const int samples = static_cast<int>(Attenuation(size) * size / pixelDistance_);
+        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, stats);
+        // The reference divides by zero for a single sample along the first edge.
+        const int s1 = std::max(1, std::min(samples, light.samples1 - 1));
+        const int s2 = std::min(samples, light.samples2 - 1);
+        const double k1 = 1.0 / s1;
+        for (int i = 0; i <= s1; ++i) {
+            const double u = i * k1 + (rng.Uniform() - 0.5) * k1 - 0.5;
+            const Vec3 along = lightVector + u * light.vector1;
+            if (s2 <= 0) {
+                sum += PointBrightness(l, sp, glm::normalize(along), distance, stats);
+                continue;
+            }
+            const double k2 = 1.0 / s2;
+            for (int j = 0; j <= s2; ++j) {
+                const double v = j * k2 + (rng.Uniform() - 0.5) * k2 - 0.5;
+                sum += PointBrightness(l, sp, glm::normalize(along + v * light.vector2), distance,
+                                       stats);
+            }
+        }
+        sum /= s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0);
+    }
+    return Big(sum, kRoundoff) ? sum : Rgb(0.0);
+}
+
+}  // namespace sfft

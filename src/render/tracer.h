@@ -1,0 +1,70 @@
+// The Whitted integrator of the reference (sff.md §9-§11): recursive reflection and
+// refraction, point, spot, extended and planar lights, opaque or translucent shadows, and the
+// Strauss and Phong shading models, with the reference's weights and thresholds.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "embree/embree_scene.h"
+#include "render/camera.h"
+#include "render/options.h"
+#include "render/render_scene.h"
+#include "render/rng.h"
+
+namespace sfft {
+
+struct RayStats {
+    std::uint64_t eye = 0, shadow = 0, reflected = 0, refracted = 0;
+
+    void Add(const RayStats& o) {
+        eye += o.eye;
+        shadow += o.shadow;
+        reflected += o.reflected;
+        refracted += o.refracted;
+    }
+    std::uint64_t Total() const { return eye + shadow + reflected + refracted; }
+};
+
+// The result of tracing one eye ray.
+struct Sample {
+    Rgb color{0.0};
+    int prim = -1;  // the primitive hit first, or -1 for the background
+};
+
+class Tracer {
+public:
+    Tracer(const RenderScene& scene, const EmbreeScene& embree, const RenderOptions& options,
+           const CameraModel& camera);
+
+    // Traces an eye ray against the whole scene.
+    Sample TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const;
+    // Traces an eye ray against the listed primitives only (the reference's supersampling
+    // rays, which test only the objects seen at the pixel corners); -1 entries are ignored.
+    Sample TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
+                         RayStats& stats) const;
+
+private:
+    struct Query;
+    struct SurfacePoint;
+
+    bool Trace(const Query& q, Rng& rng, RayStats& stats, Rgb* color, int* prim) const;
+    Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) const;
+    SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
+    bool IntersectPrim(int prim, const Ray& ray, double tMax, Hit* hit) const;
+    Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight,
+                        double distance, Rng& rng, RayStats& stats) const;
+    Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
+                        RayStats& stats) const;
+    double Attenuation(double distance) const { return gazeDistance_ / (gazeDistance_ + 0.25 * distance); }
+    bool SkipsSource(int prim, bool childInside) const;
+    bool IsOpaque(int prim) const;
+
+    const RenderScene& scene_;
+    const EmbreeScene& embree_;
+    RenderOptions options_;
+    double gazeDistance_, pixelDistance_, threshold_;
+    int lastShadeLevel_;
+};
+
+}  // namespace sfft

@@ -1,0 +1,133 @@
+#include "sff/lexer.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace sfft {
+
+std::string FormatNumber(double value) {
+    char buf[64];
+    for (int precision = 6; precision <= 17; ++precision) {
+        std::snprintf(buf, sizeof buf, "%.*g", precision, value);
+        if (std::strtod(buf, nullptr) == value) break;
+    }
+    return buf;
+}
+
+static std::string NormaliseLineEnds(std::string text) {
+    std::string out;
+    out.reserve(text.size());
+    for (size_t i = 0; i < text.size(); ++i) {
+        if (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] == '\n')) continue;
+        out.push_back(text[i]);
+    }
+    return out;
+}
+
+SffLexer::SffLexer(std::string fileName, std::string text, Warnings* warnings)
+    : name_(std::move(fileName)), text_(NormaliseLineEnds(std::move(text))), warnings_(warnings) {}
+
+void SffLexer::Fail(const std::string& message) const { throw InputError(Loc(), message); }
+
+void SffLexer::FailAt(int line, const std::string& message) const {
+    throw InputError(FileLoc{name_, line}, message);
+}
+
+void SffLexer::SkipWhitespace() {
+    while (!AtEof() && std::isspace(static_cast<unsigned char>(text_[pos_]))) {
+        if (text_[pos_] == '\n') ++line_;
+        ++pos_;
+    }
+}
+
+static std::string Excerpt(const std::string& text, size_t pos) {
+    size_t end = pos;
+    while (end < text.size() && !std::isspace(static_cast<unsigned char>(text[end])) &&
+           end - pos < 24)
+        ++end;
+    return text.substr(pos, end - pos);
+}
+
+double SffLexer::Number(const std::string& what, double lo, double hi) {
+    SkipWhitespace();
+    if (AtEof()) Fail("unexpected end of file: expected " + what);
+    const char* start = text_.c_str() + pos_;
+    char* end = nullptr;
+    const double value = std::strtod(start, &end);
+    if (end == start) Fail("bad " + what + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
+    const std::string written(start, static_cast<size_t>(end - start));
+    pos_ += static_cast<size_t>(end - start);
+    if (!std::isfinite(value)) Fail("bad " + what + ": '" + written + "' is not a finite number");
+    if (value < lo) Fail(what + " " + written + " is below " + FormatNumber(lo));
+    if (value > hi) Fail(what + " " + written + " is above " + FormatNumber(hi));
+    return value;
+}
+
+int SffLexer::Integer(const std::string& what, double lo, double hi) {
+    return static_cast<int>(std::lround(Number(what, lo, hi)));
+}
+
+std::string SffLexer::Token(const std::string& what) {
+    SkipWhitespace();
+    if (AtEof()) Fail("unexpected end of file: expected " + what);
+    const size_t start = pos_;
+    while (!AtEof() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+    return text_.substr(start, pos_ - start);
+}
+
+bool SffLexer::AtListEnd() {
+    listEndedByHeader_ = false;
+    size_t p = pos_;
+    while (p < text_.size() && (text_[p] == ' ' || text_[p] == '\t' || text_[p] == '\f' ||
+                                text_[p] == '\v' || text_[p] == '\r'))
+        ++p;
+    if (p >= text_.size() || text_[p] == '\n') return true;
+    if (std::isalpha(static_cast<unsigned char>(text_[p]))) {
+        if (warnings_)
+            warnings_->Add(Loc(), "'" + Excerpt(text_, p) +
+                                      "' stands where a record should start: read as the next "
+                                      "section's header (the empty line ending the list above "
+                                      "is missing)");
+        listEndedByHeader_ = true;
+        return true;
+    }
+    return false;
+}
+
+void SffLexer::EndList() {
+    if (!listEndedByHeader_) Advance();
+    listEndedByHeader_ = false;
+}
+
+void SffLexer::Advance() {
+    while (!AtEof() && text_[pos_] != '\n') ++pos_;
+    if (!AtEof()) {
+        ++pos_;
+        ++line_;
+    }
+    while (!AtEof() && text_[pos_] == '#') {
+        while (!AtEof() && text_[pos_] != '\n') ++pos_;
+        if (!AtEof()) {
+            ++pos_;
+            ++line_;
+        }
+    }
+}
+
+bool SffLexer::AtEnd() const {
+    for (size_t p = pos_; p < text_.size(); ++p)
+        if (!std::isspace(static_cast<unsigned char>(text_[p]))) return false;
+    return true;
+}
+
+bool SffLexer::LineStartsWithNumber() const {
+    size_t p = pos_;
+    while (p < text_.size() && (text_[p] == ' ' || text_[p] == '\t')) ++p;
+    if (p >= text_.size()) return false;
+    const char c = text_[p];
+    return std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.';
+}
+
+}  // namespace sfft

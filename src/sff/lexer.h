@@ -1,0 +1,59 @@
+// The SFF lexer: the reference reads SFF with five stdio primitives (sff.md §7); this class
+// offers the same primitives over an in-memory file, with line numbers for every field.
+#pragma once
+
+#include <string>
+
+#include "util/error.h"
+
+namespace sfft {
+
+class SffLexer {
+public:
+    // `text` is the whole file; CRLF line ends are read as LF.
+    SffLexer(std::string fileName, std::string text, Warnings* warnings);
+
+    // Reads a number (skipping any white space, newlines included) and checks lo <= x <= hi.
+    // `what` names the field as the reference does, e.g. "SURFACE SPECULARITY PHONG factor".
+    double Number(const std::string& what, double lo, double hi);
+    // A number that the reference rounds to an integer.
+    int Integer(const std::string& what, double lo, double hi);
+    // A white-space delimited word (a file name or "-").
+    std::string Token(const std::string& what);
+
+    // True when the next line is empty (only blanks) or the file has ended: the end of a list.
+    // A line that starts with a word where a record should start is also taken as the end of
+    // the list, with a warning (a section header whose preceding empty line is missing).
+    bool AtListEnd();
+    // Consumes the empty line that ended a list (nothing when a header word ended it).
+    void EndList();
+    // Skips the rest of the current line, then every following line that starts with '#'.
+    void Advance();
+    // True when nothing but blank lines remain.
+    bool AtEnd() const;
+    // True when the line at the read position (after blanks) starts like a number.
+    bool LineStartsWithNumber() const;
+
+    FileLoc Loc() const { return {name_, line_}; }
+    const std::string& FileName() const { return name_; }
+    Warnings* GetWarnings() const { return warnings_; }
+
+    [[noreturn]] void Fail(const std::string& message) const;
+    [[noreturn]] void FailAt(int line, const std::string& message) const;
+
+private:
+    void SkipWhitespace();
+    bool AtEof() const { return pos_ >= text_.size(); }
+
+    std::string name_;
+    std::string text_;
+    size_t pos_ = 0;
+    int line_ = 1;
+    bool listEndedByHeader_ = false;
+    Warnings* warnings_;
+};
+
+// Formats a number the way messages show it (shortest round-trip form, e.g. 301, 0.05).
+std::string FormatNumber(double value);
+
+}  // namespace sfft

@@ -1,0 +1,843 @@
+#include "sff/reader.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <memory>
+#include <sstream>
+
+#include "sff/lexer.h"
+
+namespace sfft {
+
+namespace {
+
+constexpr double kCoordMax = 100000.0;  // the reference's X_MAX
+constexpr double kRoundoff = 1e-12;
+constexpr double kNearOne = 0.95;
+constexpr double kScaleMax = 2147483647.0;  // MAXINT
+constexpr double kUnbounded = 1e300;
+
+class SffReader {
+public:
+    SffReader(SffLexer& lexer, std::string baseDir, const ReaderOptions& options,
+              Warnings* warnings)
+        : lex_(lexer), baseDir_(std::move(baseDir)), options_(options), warnings_(warnings) {}
+
+    Scene Read();
+
+private:
+    void ReadView();
+    void ReadLight();
+    void ReadSurface();
+    void ReadObjects();
+    void ReadTextureSection();
+    void ReadPrimitive(int id);
+    void ReadTexture(bool inlineRecord);
+    void ReadTransformation();
+    void ReadCsg();
+    void ReadList();
+
+    SphereShape ReadSphere();
+    BoxShape ReadBox();
+    ConeShape ReadCone();
+    PolygonBlock ReadPolygonBlock(SffLexer& data, const Vec3& origin, const Vec3& scale);
+    TriangleBlock ReadTriangleBlock(SffLexer& data, const Vec3& origin, const Vec3& scale,
+                                    bool perVertexSurfaces);
+    PatchBlock ReadPatchBlock(SffLexer& data, const Vec3& origin, const Vec3& scale);
+    TextShape ReadTextCommands(SffLexer& data);
+    std::vector<Vec3> ReadVertexPool(SffLexer& data, const char* kind, int needed,
+                                     const Vec3& origin, const Vec3& scale);
+    ColorMap ReadColorMap(const std::string& name);
+
+    Vec3 ReadVec3(SffLexer& lex, const std::string& what, double lo, double hi,
+                  const char* x = "X", const char* y = "Y", const char* z = "Z");
+    Mat4 ReadMatrix(SffLexer& lex, bool* allZero);
+    int SurfaceIndex(SffLexer& lex, const std::string& what, bool allowZero);
+    int ObjectRef(const std::string& what, bool zeroIsLatest);
+    // Opens the data file of a block: the scene itself for "-", else a file looked up beside
+    // the scene, then in the working directory.
+    std::unique_ptr<SffLexer> OpenData(const std::string& name, const std::string& what,
+                                       const FileLoc& loc);
+    std::string Resolve(const std::string& name) const;
+    int AddObject(Object object);
+
+    SffLexer& lex_;
+    std::string baseDir_;
+    ReaderOptions options_;
+    Warnings* warnings_;
+    Scene scene_;
+
+    // Open CSG trees and lists, innermost last.
+    struct OpenGroup {
+        int object;
+        bool right = false;  // CSG: after "66 1"
+    };
+    std::vector<OpenGroup> groups_;
+};
+
+std::string ShapeWhat(const char* kind, const char* field) {
+    return std::string("OBJECT (") + kind + ") " + field;
+}
+
+Vec3 SffReader::ReadVec3(SffLexer& lex, const std::string& what, double lo, double hi,
+                         const char* x, const char* y, const char* z) {
+    Vec3 v;
+    v.x = lex.Number(what + " " + x, lo, hi);
+    v.y = lex.Number(what + " " + y, lo, hi);
+    v.z = lex.Number(what + " " + z, lo, hi);
+    return v;
+}
+
+Scene SffReader::Read() {
+    scene_.file = lex_.FileName();
+    lex_.Advance();  // title line
+    ReadView();
+
+    if (lex_.AtEnd()) lex_.Fail("the file ends before its Lights section");
+    lex_.Advance();  // lights header
+    while (!lex_.AtListEnd()) ReadLight();
+    lex_.EndList();
+
+    if (lex_.AtEnd()) lex_.Fail("the file ends before its Surfaces section");
+    lex_.Advance();  // surfaces header
+    while (!lex_.AtListEnd()) ReadSurface();
+    if (scene_.surfaces.empty()) lex_.Fail("no SURFACES: the Surfaces section is empty");
+    lex_.EndList();
+
+    if (lex_.AtEnd()) lex_.Fail("the file ends before its Objects section");
+    lex_.Advance();  // objects header
+    ReadObjects();
+    ReadTextureSection();
+    return std::move(scene_);
+}
+
+void SffReader::ReadView() {
+    Camera& cam = scene_.camera;
+    cam.loc = lex_.Loc();
+    cam.eye = ReadVec3(lex_, "EYE POINT", -kCoordMax, kCoordMax);
+    lex_.Advance();
+    cam.look = ReadVec3(lex_, "LOOK POINT", -kCoordMax, kCoordMax);
+    lex_.Advance();
+    const FileLoc upLoc = lex_.Loc();
+    cam.up = ReadVec3(lex_, "UP VECTOR", -kCoordMax, kCoordMax);
+    lex_.Advance();
+    cam.halfAngleX = lex_.Number("HORIZONTAL VIEW Angle", 0.5, 89.5);
+    cam.halfAngleY = lex_.Number("VERTICAL VIEW Angle", 0.5, 89.5);
+    lex_.Advance();
+
+    const Vec3 gaze = cam.look - cam.eye;
+    if (glm::length(gaze) < kRoundoff)
+        throw InputError(cam.loc, "EYE POINT equal to LOOK POINT");
+    if (glm::length(cam.up) < kRoundoff) throw InputError(upLoc, "no UP VECTOR (it is zero)");
+    const double cosine = std::fabs(glm::dot(glm::normalize(gaze), glm::normalize(cam.up)));
+    if (cosine > std::cos(5.0 * M_PI / 180.0))
+        throw InputError(upLoc, "bad UP VECTOR: it is within 5 degrees of the view direction");
+
+    lex_.Advance();  // colours header
+    scene_.background = ReadVec3(lex_, "BACK COLOR", 0.0, 1.0, "Red", "Green", "Blue");
+    lex_.Advance();
+    scene_.ambient = ReadVec3(lex_, "LIGHT AMBIENT", 0.0, 1.0, "Red", "Green", "Blue");
+    lex_.Advance();
+}
+
+void SffReader::ReadLight() {
+    Light light;
+    light.loc = lex_.Loc();
+    const int type = lex_.Integer("LIGHT ID", 1, 255);
+    if (type > 4) lex_.Fail("invalid LIGHT ID " + std::to_string(type) + " (types are 1 to 4)");
+    light.type = static_cast<LightType>(type);
+    light.position = ReadVec3(lex_, "LIGHT", -kCoordMax, kCoordMax);
+    const char* channel[3] = {"Red", "Green", "Blue"};
+    for (int c = 0; c < 3; ++c) {
+        const double value =
+            lex_.Number(std::string("LIGHT BRIGHTNESS ") + channel[c], -300.0, 300.0);
+        light.brightness[c] = std::fabs(value);
+        light.attenuated[c] = value >= 0.0;
+    }
+    switch (light.type) {
+        case LightType::Point:
+            break;
+        case LightType::Spot: {
+            const Vec3 dir = ReadVec3(lex_, "LIGHT VECTOR", -kCoordMax, kCoordMax);
+            if (glm::length(dir) <= kRoundoff) lex_.Fail("no LIGHT Vector: the spot direction is zero");
+            light.direction = glm::normalize(dir);
+            light.angle = lex_.Number("LIGHT ILLUMINATION Angle", 0.0, 180.0);
+            light.factor = lex_.Number("LIGHT LIGHTING Factor", 1.0, 300.0);
+            break;
+        }
+        case LightType::Extended:
+            light.radius = lex_.Number("LIGHT Radius", 0.0, kCoordMax);
+            light.samples = lex_.Integer("LIGHT Samples", 1.0, 256.0);
+            break;
+        case LightType::Planar:
+            light.vector1 = ReadVec3(lex_, "LIGHT VECTOR1", -kCoordMax, kCoordMax);
+            if (glm::length(light.vector1) <= kRoundoff)
+                lex_.Fail("no LIGHT1 Vector: the planar light's first vector is zero");
+            light.vector2 = ReadVec3(lex_, "LIGHT VECTOR2", -kCoordMax, kCoordMax);
+            light.samples1 = lex_.Integer("LIGHT VECTOR1 Samples", 1.0, 256.0);
+            light.samples2 = lex_.Integer("LIGHT VECTOR2 Samples", 0.0, 256.0);
+            break;
+    }
+    lex_.Advance();
+    scene_.lights.push_back(light);
+}
+
+void SffReader::ReadSurface() {
+    Surface s;
+    s.loc = lex_.Loc();
+    s.type = lex_.Integer("SURFACE ID", 1, 255);
+    if (s.type > 2) lex_.Fail("invalid SURFACE ID " + std::to_string(s.type) + " (types are 1 and 2)");
+    auto number = [&](const std::string& what, double lo, double hi) {
+        const double v = lex_.Number(what, lo, hi);
+        s.written.push_back(v);
+        return v;
+    };
+    const double red = number("SURFACE COLOR Red", -1.0, 1.0);
+    const double green = number("SURFACE COLOR Green", -1.0, 1.0);
+    const double blue = number("SURFACE COLOR Blue", 0.0, 1.0);
+    s.emitter = red < 0.0;
+    s.noshadow = green < 0.0;
+    s.color = Rgb(std::fabs(red), std::fabs(green), blue);
+    const char* channel[3] = {"Red", "Green", "Blue"};
+    if (s.type == 1) {
+        for (int c = 0; c < 3; ++c)
+            s.diffuse[c] = number(std::string("SURFACE DIFFUSION ") + channel[c], 0.0, 1.0);
+        for (int c = 0; c < 3; ++c)
+            s.specular[c] = std::min(
+                number(std::string("SURFACE SPECULARITY ") + channel[c], 0.0, 1.0), kNearOne);
+        s.phong = std::max(3.0, number("SURFACE SPECULARITY PHONG factor", 0.0, 300.0));
+        s.metalness = Rgb(number("SURFACE METALNESS factor", 0.0, 1.0));
+        for (int c = 0; c < 3; ++c)
+            s.transparent[c] = std::min(
+                number(std::string("SURFACE TRANSPARENCY ") + channel[c], 0.0, 1.0), kNearOne);
+        double smooth = 1.0 - 3.0 / s.phong;
+        if (smooth < kRoundoff) smooth = 0.0;
+        s.diffuseFactor = Rgb(1.0) - smooth * s.metalness;
+    } else {
+        Rgb smooth;
+        for (int c = 0; c < 3; ++c)
+            smooth[c] = number(std::string("SURFACE SMOOTHNESS ") + channel[c], 0.0, 1.0);
+        for (int c = 0; c < 3; ++c)
+            s.metalness[c] = number(std::string("SURFACE METALNESS ") + channel[c], 0.0, 1.0);
+        for (int c = 0; c < 3; ++c)
+            s.transparent[c] = std::min(
+                number(std::string("SURFACE TRANSPARENCY ") + channel[c], 0.0, 1.0), kNearOne);
+        for (int c = 0; c < 3; ++c) {
+            const double opaque = 1.0 - s.transparent[c];
+            s.diffuse[c] = (1.0 - std::pow(smooth[c], 3.0)) * opaque;
+            s.specular[c] = opaque - s.diffuse[c];
+            s.diffuseFactor[c] = 1.0 - smooth[c] * s.metalness[c];
+        }
+        s.phong = 9.0 / (1.0 / 10000.0 + 3.0 - smooth.r - smooth.g - smooth.b);
+    }
+    lex_.Advance();
+    scene_.surfaces.push_back(s);
+}
+
+int SffReader::SurfaceIndex(SffLexer& lex, const std::string& what, bool allowZero) {
+    const double count = static_cast<double>(scene_.surfaces.size());
+    return lex.Integer(what, allowZero ? 0.0 : 1.0, count) - 1;
+}
+
+int SffReader::AddObject(Object object) {
+    const int index = static_cast<int>(scene_.objects.size());
+    if (groups_.empty()) {
+        scene_.roots.push_back(index);
+    } else {
+        OpenGroup& group = groups_.back();
+        object.parent = group.object;
+        Shape& shape = scene_.objects[group.object].shape;
+        if (auto* csg = std::get_if<CsgShape>(&shape))
+            (group.right ? csg->right : csg->left).push_back(index);
+        else
+            std::get<ListShape>(shape).members.push_back(index);
+    }
+    scene_.objects.push_back(std::move(object));
+    return index;
+}
+
+void SffReader::ReadObjects() {
+    while (!lex_.AtListEnd()) {
+        const FileLoc loc = lex_.Loc();
+        const int id = lex_.Integer("OBJECT ID", 1, 255);
+        switch (id) {
+            case 64:
+                if (options_.textures == TextureMode::Auto ||
+                    options_.textures == TextureMode::Inline)
+                    ReadTexture(true);
+                else
+                    lex_.Advance();
+                break;
+            case 65:
+                ReadTransformation();
+                break;
+            case 66:
+                ReadCsg();
+                break;
+            case 67:
+                ReadList();
+                break;
+            default:
+                if (id > 7)
+                    throw InputError(loc, "invalid OBJECT ID " + std::to_string(id) +
+                                              " (objects are 1 to 7, 64 to 67)");
+                ReadPrimitive(id);
+        }
+    }
+    if (scene_.objects.empty()) lex_.Fail("no OBJECTS: the Objects section is empty");
+    if (!groups_.empty()) {
+        const Object& open = scene_.objects[groups_.back().object];
+        throw InputError(open.loc, open.kind == ObjectKind::Csg
+                                       ? "incomplete CSG OBJECT(S): this CSG tree has no end"
+                                       : "incomplete LIST of OBJECT(S): this list has no end");
+    }
+}
+
+void SffReader::ReadTextureSection() {
+    const TextureMode mode = options_.textures;
+    if (mode == TextureMode::None || mode == TextureMode::Inline) return;
+    const FileLoc objectsEnd = lex_.Loc();
+    lex_.EndList();
+    if (lex_.AtEnd()) {
+        if (mode == TextureMode::Section)
+            throw InputError(objectsEnd, "t2 asks for a Textures section, but the file ends here");
+        return;
+    }
+    lex_.Advance();  // textures header
+    if (mode == TextureMode::Auto && !lex_.LineStartsWithNumber()) return;  // e.g. "End"
+    while (!lex_.AtListEnd()) ReadTexture(false);
+}
+
+void SffReader::ReadPrimitive(int id) {
+    Object object;
+    object.loc = lex_.Loc();
+    object.kind = static_cast<ObjectKind>(id);
+    const char* kind = ObjectKindName(object.kind);
+    object.surface =
+        SurfaceIndex(lex_, ShapeWhat(kind, "SURFACE ID"), object.kind == ObjectKind::Triangle);
+    object.refraction = lex_.Number(ShapeWhat(kind, "REFRACTION factor"), 1.0, 300.0);
+    switch (object.kind) {
+        case ObjectKind::Sphere:
+            object.shape = ReadSphere();
+            lex_.Advance();
+            break;
+        case ObjectKind::Box:
+            object.shape = ReadBox();
+            lex_.Advance();
+            break;
+        case ObjectKind::Cone:
+            object.shape = ReadCone();
+            lex_.Advance();
+            break;
+        case ObjectKind::Polygon:
+        case ObjectKind::Triangle:
+        case ObjectKind::Patch: {
+            const Vec3 origin = ReadVec3(lex_, ShapeWhat(kind, "ORIGIN"), -kCoordMax, kCoordMax);
+            const Vec3 scale = ReadVec3(lex_, ShapeWhat(kind, "SCALE"), 0.0, kScaleMax);
+            const std::string name = lex_.Token(ShapeWhat(kind, "file name (or -)"));
+            lex_.Advance();
+            auto data = OpenData(name, kind, object.loc);
+            SffLexer& in = data ? *data : lex_;
+            if (object.kind == ObjectKind::Polygon)
+                object.shape = ReadPolygonBlock(in, origin, scale);
+            else if (object.kind == ObjectKind::Patch)
+                object.shape = ReadPatchBlock(in, origin, scale);
+            else
+                object.shape = ReadTriangleBlock(in, origin, scale, object.surface < 0);
+            if (!data) lex_.EndList();
+            break;
+        }
+        case ObjectKind::Text: {
+            const std::string name = lex_.Token(ShapeWhat(kind, "file name (or -)"));
+            lex_.Advance();
+            auto data = OpenData(name, kind, object.loc);
+            TextShape text = ReadTextCommands(data ? *data : lex_);
+            text.commandFile = name;
+            object.shape = std::move(text);
+            if (!data) lex_.EndList();
+            break;
+        }
+        default:
+            break;
+    }
+    AddObject(std::move(object));
+}
+
+SphereShape SffReader::ReadSphere() {
+    SphereShape s;
+    s.center = ReadVec3(lex_, "OBJECT (SPHERE) CENTER", -kCoordMax, kCoordMax);
+    s.radius = lex_.Number("OBJECT (SPHERE) Radius", kRoundoff, kCoordMax * 0.5);
+    return s;
+}
+
+BoxShape SffReader::ReadBox() {
+    BoxShape b;
+    b.center = ReadVec3(lex_, "OBJECT (BOX) CENTER", -kCoordMax, kCoordMax);
+    b.halfSize = ReadVec3(lex_, "OBJECT (BOX) SIZE", kRoundoff, kCoordMax * 0.5);
+    return b;
+}
+
+ConeShape SffReader::ReadCone() {
+    ConeShape c;
+    const FileLoc loc = lex_.Loc();
+    c.base = ReadVec3(lex_, "OBJECT (CONE) BASE", -kCoordMax, kCoordMax);
+    c.baseRadius = lex_.Number("OBJECT (CONE) BASE Radius", kRoundoff, kCoordMax * 0.5);
+    c.apex = ReadVec3(lex_, "OBJECT (CONE) APEX", -kCoordMax, kCoordMax);
+    c.apexRadius = lex_.Number("OBJECT (CONE) APEX Radius", kRoundoff, kCoordMax * 0.5);
+    if (c.apexRadius > c.baseRadius)
+        lex_.Fail("bad OBJECT (CONE) APEX Radius: " + FormatNumber(c.apexRadius) +
+                  " is larger than the base radius " + FormatNumber(c.baseRadius));
+    if (glm::length(c.apex - c.base) < kRoundoff)
+        throw InputError(loc, "bad OBJECT (CONE) APEX and BASE: they are the same point");
+    return c;
+}
+
+std::vector<Vec3> SffReader::ReadVertexPool(SffLexer& data, const char* kind, int needed,
+                                            const Vec3& origin, const Vec3& scale) {
+    std::vector<Vec3> vertices;
+    while (!data.AtListEnd()) {
+        if (static_cast<int>(vertices.size()) == needed)
+            data.Fail(std::string("too many OBJECT (") + kind + ") VERTEX Coordinates: the " +
+                      "indices use " + std::to_string(needed) + " vertices");
+        const Vec3 v = ReadVec3(data, ShapeWhat(kind, "VERTEX"), -kCoordMax, kCoordMax);
+        vertices.push_back(v * scale + origin);
+        data.Advance();
+    }
+    if (static_cast<int>(vertices.size()) < needed)
+        data.Fail(std::string("not enough OBJECT (") + kind + ") VERTEX Coordinates: " +
+                  std::to_string(vertices.size()) + " given, the indices use " +
+                  std::to_string(needed));
+    return vertices;
+}
+
+PolygonBlock SffReader::ReadPolygonBlock(SffLexer& data, const Vec3& origin, const Vec3& scale) {
+    PolygonBlock block;
+    int highest = 0;
+    while (!data.AtListEnd()) {
+        block.polygonLocs.push_back(data.Loc());
+        const int count = data.Integer("OBJECT (POLYGON) VERTICES Polygon", 3.0, kScaleMax);
+        std::vector<int> polygon;
+        for (int i = 0; i < count; ++i) {
+            const int index = data.Integer("OBJECT (POLYGON) VERTEX ID", 1.0, kScaleMax);
+            highest = std::max(highest, index);
+            polygon.push_back(index - 1);
+        }
+        block.polygons.push_back(std::move(polygon));
+        data.Advance();
+    }
+    if (block.polygons.empty()) data.Fail("no polygons in the POLYGON block");
+    data.EndList();
+    block.vertices = ReadVertexPool(data, "POLYGON", highest, origin, scale);
+    return block;
+}
+
+PatchBlock SffReader::ReadPatchBlock(SffLexer& data, const Vec3& origin, const Vec3& scale) {
+    PatchBlock block;
+    int highest = 0;
+    while (!data.AtListEnd()) {
+        block.patchLocs.push_back(data.Loc());
+        std::array<int, 12> patch;
+        for (int& index : patch) {
+            index = data.Integer("OBJECT (PATCH) VERTEX ID", 1.0, kScaleMax);
+            highest = std::max(highest, index);
+            --index;
+        }
+        block.patches.push_back(patch);
+        data.Advance();
+    }
+    if (block.patches.empty()) data.Fail("no patches in the PATCH block");
+    data.EndList();
+    block.vertices = ReadVertexPool(data, "PATCH", highest, origin, scale);
+    return block;
+}
+
+TriangleBlock SffReader::ReadTriangleBlock(SffLexer& data, const Vec3& origin, const Vec3& scale,
+                                           bool perVertexSurfaces) {
+    TriangleBlock block;
+    block.perVertexSurfaces = perVertexSurfaces;
+    while (!data.AtListEnd()) {
+        TriangleRecord t;
+        t.loc = data.Loc();
+        for (int i = 0; i < 3; ++i) {
+            t.position[i] =
+                ReadVec3(data, "OBJECT (TRIANGLE) VERTEX Coord", -kCoordMax, kCoordMax) * scale +
+                origin;
+            t.normal[i] = ReadVec3(data, "OBJECT (TRIANGLE) VERTEX Normal", -kCoordMax, kCoordMax);
+            if (glm::length(t.normal[i]) < kRoundoff)
+                data.Fail("no OBJECT (TRIANGLE) VERTEX Normal: vertex " + std::to_string(i + 1) +
+                          " has a zero normal");
+        }
+        if (perVertexSurfaces)
+            for (int i = 0; i < 3; ++i)
+                t.surface[i] = SurfaceIndex(
+                    data, "OBJECT (TRIANGLE) VERTEX " + std::to_string(i + 1) + " SURFACE ID",
+                    false);
+        data.Advance();
+        block.triangles.push_back(t);
+    }
+    if (block.triangles.empty()) data.Fail("no triangles in the TRIANGLE block");
+    return block;
+}
+
+TextShape SffReader::ReadTextCommands(SffLexer& data) {
+    TextShape text;
+    while (!data.AtListEnd()) {
+        TextCommand cmd;
+        cmd.loc = data.Loc();
+        std::string word = data.Token("TEXT command");
+        std::transform(word.begin(), word.end(), word.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+        auto numbers = [&](int n, const std::string& what) {
+            for (int i = 0; i < n; ++i)
+                cmd.numbers.push_back(data.Number("TEXT " + what, -kCoordMax, kCoordMax));
+        };
+        if (word == "SPACING") {
+            cmd.kind = TextCommand::Kind::Spacing;
+            numbers(1, "SPACING");
+        } else if (word == "ORIENTATION") {
+            cmd.kind = TextCommand::Kind::Orientation;
+            numbers(9, "ORIENTATION");
+        } else if (word == "SCALE") {
+            cmd.kind = TextCommand::Kind::Scale;
+            numbers(3, "SCALE");
+        } else if (word == "FONT" || word == "ENCODING") {
+            cmd.kind = word == "FONT" ? TextCommand::Kind::Font : TextCommand::Kind::Encoding;
+            const std::string name = data.Token("TEXT " + word + " file name");
+            cmd.text = Resolve(name);
+            if (cmd.text.empty())
+                data.Fail("unable to open " + word + " (" + name + "): no such file beside the "
+                          "scene or in the working directory");
+        } else if (word == "AT") {
+            cmd.kind = TextCommand::Kind::At;
+            numbers(3, "AT");
+            // The string runs from the first '"' to the next '"' on the same line.
+            const std::string rest = data.Token("TEXT AT string");
+            std::string line = rest;
+            if (line.empty() || line.front() != '"')
+                data.Fail("bad TEXT AT string: expected a quoted string");
+            while (line.size() < 2 || line.back() != '"') {
+                if (data.AtListEnd()) data.Fail("bad TEXT AT string: the closing quote is missing");
+                line += " " + data.Token("TEXT AT string");
+            }
+            cmd.text = line.substr(1, line.size() - 2);
+        } else {
+            data.Fail("unknown TEXT command '" + word +
+                      "' (SPACING, ORIENTATION, SCALE, FONT, ENCODING, AT)");
+        }
+        data.Advance();
+        text.commands.push_back(std::move(cmd));
+    }
+    return text;
+}
+
+int SffReader::ObjectRef(const std::string& what, bool zeroIsLatest) {
+    const int count = static_cast<int>(scene_.objects.size());
+    if (count == 0) lex_.Fail("no OBJECTS before " + what);
+    const int ref = lex_.Integer(what + " OBJECT ID", zeroIsLatest ? 0.0 : 1.0, count);
+    return ref == 0 ? count - 1 : ref - 1;
+}
+
+Mat4 SffReader::ReadMatrix(SffLexer& lex, bool* allZero) {
+    Mat4 m;
+    *allZero = true;
+    const char* axis = "XYZW";
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            m.m[r][c] = lex.Number(std::string("TRANSFORM ") + axis[c] + std::to_string(r),
+                                   -kCoordMax, kCoordMax);
+            *allZero = *allZero && std::fabs(m.m[r][c]) < kRoundoff;
+        }
+    return m;
+}
+
+void SffReader::ReadTransformation() {
+    const FileLoc loc = lex_.Loc();
+    const int target = ObjectRef("TRANSFORMATION", true);
+    bool allZero = false;
+    const Mat4 m = ReadMatrix(lex_, &allZero);
+    lex_.Advance();
+    if (allZero) return;  // the reference ignores an all-zero matrix
+    if (!m.Inverse())
+        throw InputError(loc, "TRANSFORMATION Matrix not invertible (singular)");
+    Object& object = scene_.objects[target];
+    object.transform = object.transform ? m * *object.transform : m;
+    object.transformLocs.push_back(loc);
+}
+
+void SffReader::ReadCsg() {
+    const FileLoc loc = lex_.Loc();
+    const int code = lex_.Integer("CSG CODE", 0.0, 2.0);
+    if (code == 0) {
+        Object object;
+        object.loc = loc;
+        object.kind = ObjectKind::Csg;
+        object.surface = SurfaceIndex(lex_, "OBJECT (CSG) SURFACE ID", true);
+        object.refraction = lex_.Number("OBJECT (CSG) REFRACTION factor", 0.0, 300.0);
+        CsgShape csg;
+        csg.op = static_cast<CsgOp>(lex_.Integer("OBJECT (CSG) OPERATION", 0.0, 2.0));
+        object.shape = csg;
+        lex_.Advance();
+        const int index = AddObject(std::move(object));
+        groups_.push_back({index, false});
+        return;
+    }
+    lex_.Advance();
+    if (groups_.empty() || scene_.objects[groups_.back().object].kind != ObjectKind::Csg)
+        throw InputError(loc, code == 1 ? "CSG next (66 1) outside a CSG tree"
+                                        : "CSG end (66 2) outside a CSG tree");
+    OpenGroup& group = groups_.back();
+    const CsgShape& csg = std::get<CsgShape>(scene_.objects[group.object].shape);
+    if (code == 1) {
+        if (group.right) throw InputError(loc, "invalid CSG NODE (already has right subtree)");
+        if (csg.left.empty()) throw InputError(loc, "invalid CSG NODE (empty left subtree)");
+        group.right = true;
+    } else {
+        if (!group.right) throw InputError(loc, "invalid CSG NODE (no right subtree)");
+        if (csg.right.empty()) throw InputError(loc, "invalid CSG NODE (empty right subtree)");
+        groups_.pop_back();
+    }
+}
+
+void SffReader::ReadList() {
+    const FileLoc loc = lex_.Loc();
+    const int code = lex_.Integer("LIST CODE", 0.0, 1.0);
+    if (code == 0) {
+        for (const OpenGroup& g : groups_)
+            if (scene_.objects[g.object].kind == ObjectKind::List)
+                throw InputError(loc, "too many LIST LEVELS: lists cannot be nested");
+        Object object;
+        object.loc = loc;
+        object.kind = ObjectKind::List;
+        object.surface = SurfaceIndex(lex_, "OBJECT (LIST) SURFACE ID", true);
+        object.refraction = lex_.Number("OBJECT (LIST) REFRACTION factor", 0.0, 300.0);
+        object.shape = ListShape{};
+        lex_.Advance();
+        const int index = AddObject(std::move(object));
+        groups_.push_back({index, false});
+        return;
+    }
+    lex_.Advance();
+    if (groups_.empty() || scene_.objects[groups_.back().object].kind != ObjectKind::List)
+        throw InputError(loc, "no LIST: list end (67 1) outside a list");
+    const Object& list = scene_.objects[groups_.back().object];
+    if (std::get<ListShape>(list.shape).members.size() < 2)
+        throw InputError(loc, "invalid LIST (must have at least 2 OBJECTS)");
+    groups_.pop_back();
+}
+
+// Parameters of each texture type after its matrix, as the reference reads them.
+struct TextureParam {
+    const char* what;
+    double lo, hi;
+};
+
+void SffReader::ReadTexture(bool inlineRecord) {
+    Texture t;
+    t.loc = lex_.Loc();
+    t.inlineRecord = inlineRecord;
+    const int type = lex_.Integer("TEXTURE ID", 0.0, 20.0);
+    t.type = static_cast<TextureType>(type);
+    t.object = ObjectRef("TEXTURE", inlineRecord);
+    bool allZero = false;
+    const Mat4 m = ReadMatrix(lex_, &allZero);
+    if (!allZero) {
+        if (!m.Inverse())
+            lex_.Fail("TEXTURE Matrix not invertible (singular): the record may have one number "
+                      "too many or too few before or inside its 16 matrix numbers");
+        t.matrix = m;
+    }
+    auto params = [&](std::initializer_list<TextureParam> list) {
+        for (const TextureParam& p : list) t.params.push_back(lex_.Number(p.what, p.lo, p.hi));
+    };
+    auto colorMap = [&]() {
+        const std::string name = lex_.Token("COLOR MAP file name (or -)");
+        if (name != "-") t.colorMap = ReadColorMap(name);
+    };
+    const double big = kCoordMax;
+    switch (t.type) {
+        case TextureType::Null:
+            break;
+        case TextureType::Checker:
+            t.surface = SurfaceIndex(lex_, "CHECKER SURFACE ID", false);
+            break;
+        case TextureType::Blotch:
+            params({{"BLOTCH SCALE", 0.0, 1.0}});
+            t.surface = SurfaceIndex(lex_, "BLOTCH SURFACE ID", false);
+            break;
+        case TextureType::Bump:
+            params({{"BUMP SCALE", 0.0, big}});
+            break;
+        case TextureType::Marble:
+        case TextureType::Spotted:
+        case TextureType::Agate:
+        case TextureType::Granite:
+            colorMap();
+            break;
+        case TextureType::Fbm:
+            params({{"FBM OFFSET", 0.0, 1.0}, {"FBM SCALE", 0.0, big}, {"FBM OMEGA", 0.0, 1.0},
+                    {"FBM LAMBDA", 0.0, big}, {"FBM THRESHOLD", 0.0, 1.0},
+                    {"FBM OCTAVES", 0.0, big}});
+            colorMap();
+            break;
+        case TextureType::FbmBump:
+            params({{"FBM BUMP OFFSET", 0.0, 1.0}, {"FBM BUMP SCALE", 0.0, big},
+                    {"FBM BUMP OMEGA", 0.0, 1.0}, {"FBM BUMP LAMBDA", 0.0, big},
+                    {"FBM BUMP OCTAVES", 0.0, big}});
+            break;
+        case TextureType::Wood:
+            params({{"WOOD COLOR Red", -1.0, 1.0}});
+            if (t.params[0] >= 0.0) params({{"WOOD COLOR Green", 0.0, 1.0}, {"WOOD COLOR Blue", 0.0, 1.0}});
+            break;
+        case TextureType::Round:
+            params({{"ROUND SCALE", 0.0, 1.0}});
+            break;
+        case TextureType::Bozo:
+            params({{"BOZO TURBULENCE", 0.0, big}});
+            colorMap();
+            break;
+        case TextureType::Ripples:
+            params({{"RIPPLES FREQUENCY", 0.0, big}, {"RIPPLES PHASE", 0.0, big},
+                    {"RIPPLES SCALE", 0.0, big}});
+            break;
+        case TextureType::Waves:
+            params({{"WAVES FREQUENCY", 0.0, big}, {"WAVES PHASE", 0.0, big},
+                    {"WAVES SCALE", 0.0, big}});
+            break;
+        case TextureType::Dents:
+            params({{"DENTS SCALE", 0.0, big}});
+            break;
+        case TextureType::Wrinkles:
+            params({{"WRINKLES SCALE", 0.0, big}});
+            break;
+        case TextureType::Gradient:
+            params({{"GRADIENT TURBULENCE", 0.0, big}, {"GRADIENT DIRECTION X", -big, big},
+                    {"GRADIENT DIRECTION Y", -big, big}, {"GRADIENT DIRECTION Z", -big, big}});
+            if (glm::length(Vec3(t.params[1], t.params[2], t.params[3])) < kRoundoff)
+                lex_.Fail("no GRADIENT DIRECTION: the direction is zero");
+            colorMap();
+            break;
+        case TextureType::ImageMap: {
+            params({{"IMAGE MAP TURBULENCE", 0.0, big}, {"IMAGE MAP Mode", 0.0, big}});
+            const int u = lex_.Integer("IMAGE MAP U Axis", -big, big);
+            if (u < 1 || u > 3) lex_.Fail("bad IMAGE MAP U Axis " + std::to_string(u) + " (1 = X, 2 = Y, 3 = Z)");
+            const int v = lex_.Integer("IMAGE MAP V Axis", -big, big);
+            if (v < 1 || v > 3) lex_.Fail("bad IMAGE MAP V Axis " + std::to_string(v) + " (1 = X, 2 = Y, 3 = Z)");
+            if (u == v) lex_.Fail("same IMAGE MAP U and V Axis");
+            t.params.push_back(u);
+            t.params.push_back(v);
+            const std::string name = lex_.Token("IMAGE MAP file name");
+            t.imageFile = Resolve(name);
+            if (t.imageFile.empty())
+                lex_.Fail("unable to open IMAGE (" + name +
+                          "): no such file beside the scene or in the working directory");
+            break;
+        }
+        case TextureType::Gloss:
+            params({{"GLOSS SCALE", 0.0, big}});
+            break;
+        case TextureType::Bump3:
+            params({{"BUMP3 SCALE", 0.0, big}, {"BUMP3 SIZE", 0.0, big}});
+            break;
+    }
+    lex_.Advance();
+    scene_.objects[t.object].textures.push_back(static_cast<int>(scene_.textures.size()));
+    scene_.textures.push_back(std::move(t));
+}
+
+ColorMap SffReader::ReadColorMap(const std::string& name) {
+    const std::string path = Resolve(name);
+    if (path.empty())
+        lex_.Fail("unable to open COLOR MAP (" + name +
+                  "): no such file beside the scene or in the working directory");
+    SffLexer map(path, ReadWholeFile(path, lex_.Loc(), "COLOR MAP"), warnings_);
+    ColorMap cm;
+    cm.file = path;
+    for (int i = 0; i < 256; ++i) {
+        if (map.AtEnd())
+            map.Fail("COLOR MAP has " + std::to_string(i) + " entries; it needs 256 lines of R G B");
+        cm.entries.push_back(ReadVec3(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") / 255.0);
+        map.Advance();
+    }
+    return cm;
+}
+
+std::string SffReader::Resolve(const std::string& name) const {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path p(name);
+    if (p.is_relative() && !baseDir_.empty()) {
+        const fs::path beside = fs::path(baseDir_) / p;
+        if (fs::is_regular_file(beside, ec)) return beside.string();
+    }
+    if (fs::is_regular_file(p, ec)) return p.string();
+    return {};
+}
+
+std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std::string& what,
+                                              const FileLoc& loc) {
+    if (name == "-") return nullptr;
+    const std::string path = Resolve(name);
+    if (path.empty())
+        throw InputError(loc, "unable to open " + what + " (" + name +
+                                  "): no such file beside the scene or in the working directory");
+    return std::make_unique<SffLexer>(path, ReadWholeFile(path, loc, what), warnings_);
+}
+
+}  // namespace
+
+const char* ObjectKindName(ObjectKind kind) {
+    switch (kind) {
+        case ObjectKind::Sphere: return "SPHERE";
+        case ObjectKind::Box: return "BOX";
+        case ObjectKind::Patch: return "PATCH";
+        case ObjectKind::Cone: return "CONE";
+        case ObjectKind::Polygon: return "POLYGON";
+        case ObjectKind::Triangle: return "TRIANGLE";
+        case ObjectKind::Text: return "TEXT";
+        case ObjectKind::Csg: return "CSG";
+        case ObjectKind::List: return "LIST";
+    }
+    return "?";
+}
+
+const char* TextureTypeName(TextureType type) {
+    static const char* names[] = {"null",    "checker", "blotch",   "bump",     "marble",
+                                  "fbm",     "fbmbump", "wood",     "round",    "bozo",
+                                  "ripples", "waves",   "spotted",  "dents",    "agate",
+                                  "wrinkles", "granite", "gradient", "imagemap", "gloss",
+                                  "bump3"};
+    return names[static_cast<int>(type)];
+}
+
+std::string ReadWholeFile(const std::string& path, const FileLoc& loc, const std::string& what) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(loc, "unable to open " + what + " (" + path + ")");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw InputError(loc, "error reading " + what + " (" + path + ")");
+    return ss.str();
+}
+
+Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
+                  const ReaderOptions& options, Warnings* warnings) {
+    SffLexer lexer(name, std::move(text), warnings);
+    SffReader reader(lexer, baseDir, options, warnings);
+    return reader.Read();
+}
+
+Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warnings* warnings) {
+    if (path == "-") {
+        std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+        return ReadSffText("<stdin>", std::move(text), "", options, warnings);
+    }
+    std::string text = ReadWholeFile(path, FileLoc{}, "scene");
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    return ReadSffText(path, std::move(text), dir.empty() ? "." : dir, options, warnings);
+}
+
+}  // namespace sfft

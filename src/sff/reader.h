@@ -1,0 +1,35 @@
+// The SFF reader: the positional grammar of sff.md §7 exactly as the reference reads it, with
+// every range check of the reference and errors that name the file and line.
+#pragma once
+
+#include <string>
+
+#include "scene/scene.h"
+#include "util/error.h"
+
+namespace sfft {
+
+enum class TextureMode {
+    Auto,     // inline records (64) and a Textures section when one follows the objects
+    None,     // rtrace t0: textures are skipped
+    Inline,   // rtrace t1: only records 64
+    Section,  // rtrace t2: only a Textures section, which must be present
+};
+
+struct ReaderOptions {
+    TextureMode textures = TextureMode::Auto;
+};
+
+// Reads a scene file; "-" reads standard input. Data files named in the scene are looked up
+// beside the scene file, then in the working directory.
+Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warnings* warnings);
+
+// Reads scene text already in memory; `baseDir` is where relative data files are looked up
+// first (empty: the working directory only).
+Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
+                  const ReaderOptions& options, Warnings* warnings);
+
+// Reads a whole file into memory; throws InputError naming `loc` when it cannot be opened.
+std::string ReadWholeFile(const std::string& path, const FileLoc& loc, const std::string& what);
+
+}  // namespace sfft

@@ -1,0 +1,25 @@
+#include "util/error.h"
+
+namespace sfft {
+
+std::string FileLoc::ToString() const {
+    if (file.empty()) return line > 0 ? "line " + std::to_string(line) : std::string();
+    return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+static std::string WithLocation(const FileLoc& loc, const std::string& message) {
+    const std::string where = loc.ToString();
+    return where.empty() ? message : where + ": " + message;
+}
+
+InputError::InputError(const FileLoc& loc, const std::string& message)
+    : std::runtime_error(WithLocation(loc, message)), loc_(loc), message_(message) {}
+
+InputError::InputError(const std::string& message)
+    : std::runtime_error(message), message_(message) {}
+
+void Warnings::Add(const FileLoc& loc, const std::string& message) {
+    messages_.push_back(WithLocation(loc, "warning: " + message));
+}
+
+}  // namespace sfft

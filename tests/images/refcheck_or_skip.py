@@ -1,0 +1,17 @@
+#!/usr/bin/env python3
+"""Runs the shared refcheck.py over manifest rows, or exits 77 (CTest: skipped) with a clear
+message when the shared folder with the reference pictures is not there."""
+import argparse, os, subprocess, sys
+
+ap = argparse.ArgumentParser()
+ap.add_argument('--shared', required=True)
+ap.add_argument('--bin', required=True)
+ap.add_argument('--manifest', required=True, help='relative to --shared')
+ap.add_argument('--only', required=True)
+a = ap.parse_args()
+tool = os.path.join(a.shared, 'tools', 'refcheck.py')
+manifest = os.path.join(a.shared, a.manifest)
+if not (os.path.isfile(tool) and os.path.isfile(manifest)):
+    print(f'SKIPPED: reference pictures not found ({manifest}); put the shared folder beside the checkout')
+    sys.exit(77)
+sys.exit(subprocess.call([sys.executable, tool, '--bin', a.bin, '--manifest', manifest, '--only', a.only]))

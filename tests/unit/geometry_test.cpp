@@ -1,0 +1,138 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "geometry/box.h"
+#include "geometry/cone.h"
+#include "geometry/polygon.h"
+#include "geometry/sphere.h"
+#include "geometry/triangle.h"
+
+namespace sfft {
+namespace {
+
+TEST(Sphere, HitsBothSidesInOrder) {
+    const Sphere s{Vec3(0, 0, 5), 1.0};
+    const Roots r = SphereRoots(s, {Vec3(0), Vec3(0, 0, 1)});
+    ASSERT_EQ(r.count, 2);
+    EXPECT_DOUBLE_EQ(r.t[0], 4.0);
+    EXPECT_DOUBLE_EQ(r.t[1], 6.0);
+    EXPECT_EQ(SphereRoots(s, {Vec3(0), Vec3(0, 1, 0)}).count, 0);
+}
+
+TEST(Sphere, TinySphereFarAwayIsPrecise) {
+    // Radius 1e-3 at distance 1e4: the naive discriminant loses every digit.
+    const Sphere s{Vec3(1e4, 0, 0), 1e-3};
+    const Ray ray{Vec3(0, 0.5e-3, 0), Vec3(1, 0, 0)};
+    const Roots r = SphereRoots(s, ray);
+    ASSERT_EQ(r.count, 2);
+    const Vec3 p = ray.org + r.t[0] * ray.dir;
+    EXPECT_NEAR(glm::length(p - s.center), s.radius, 1e-12);
+}
+
+TEST(Sphere, RayFromSurfaceSkipsItsOwnRoot) {
+    const Sphere s{Vec3(0), 2.0};
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int i = 0; i < 1000; ++i) {
+        const Vec3 p = glm::normalize(Vec3(u(gen), u(gen), u(gen))) * 2.0;
+        const Vec3 d = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
+        double t;
+        const bool hit = NearestRoot(SphereRoots(s, {p, d}), 1e-9, 1e30, true, &t);
+        // Leaving outward there is no second hit; going inward the chord is -2 p.d.
+        if (glm::dot(d, p) > 1e-6) {
+            EXPECT_FALSE(hit);
+        }
+        if (glm::dot(d, p) < -1e-6) {
+            ASSERT_TRUE(hit);
+            EXPECT_NEAR(t, -2.0 * glm::dot(p, d), 1e-9);
+        }
+    }
+}
+
+TEST(Box, SlabsAndNormals) {
+    const Box b{Vec3(0, 0, 0), Vec3(1, 2, 3)};
+    const Roots r = BoxRoots(b, {Vec3(-5, 0, 0), Vec3(1, 0, 0)});
+    ASSERT_EQ(r.count, 2);
+    EXPECT_DOUBLE_EQ(r.t[0], 4.0);
+    EXPECT_DOUBLE_EQ(r.t[1], 6.0);
+    EXPECT_EQ(BoxNormal(b, Vec3(1, 0.5, 0.5)), Vec3(1, 0, 0));
+    EXPECT_EQ(BoxNormal(b, Vec3(0.2, -2, 1)), Vec3(0, -1, 0));
+    EXPECT_EQ(BoxRoots(b, {Vec3(-5, 2.5, 0), Vec3(1, 0, 0)}).count, 0);
+}
+
+TEST(Cone, CylinderAndTruncatedCone) {
+    const Cone cyl = MakeCone(Vec3(0, 0, 0), 1.0, Vec3(0, 0, 4), 1.0);
+    Roots r = ConeRoots(cyl, {Vec3(-5, 0, 2), Vec3(1, 0, 0)});
+    ASSERT_EQ(r.count, 2);
+    EXPECT_NEAR(r.t[0], 4.0, 1e-12);
+    EXPECT_NEAR(r.t[1], 6.0, 1e-12);
+    // Outside the height range: no hit (open, no caps).
+    EXPECT_EQ(ConeRoots(cyl, {Vec3(-5, 0, 5), Vec3(1, 0, 0)}).count, 0);
+    const Cone cone = MakeCone(Vec3(0, 0, 0), 2.0, Vec3(0, 0, 2), 1.0);
+    r = ConeRoots(cone, {Vec3(-5, 0, 1), Vec3(1, 0, 0)});
+    ASSERT_EQ(r.count, 2);
+    EXPECT_NEAR(r.t[0], 3.5, 1e-12);  // radius 1.5 at height 1
+    const Vec3 n = ConeNormal(cone, Vec3(-1.5, 0, 1));
+    EXPECT_NEAR(n.x, -2.0 / std::sqrt(5.0), 1e-12);
+    EXPECT_NEAR(n.z, 1.0 / std::sqrt(5.0), 1e-12);
+}
+
+TEST(Cone, GrazingRayAlongTheSideDoesNotProduceNaN) {
+    const Cone cyl = MakeCone(Vec3(0, 0, 0), 1.0, Vec3(0, 0, 4), 1.0);
+    const Roots r = ConeRoots(cyl, {Vec3(1, 0, -1), Vec3(0, 0, 1)});
+    for (int i = 0; i < r.count; ++i) EXPECT_TRUE(std::isfinite(r.t[i]));
+}
+
+double TriangulatedArea(const std::vector<Vec3>& outline) {
+    std::vector<std::array<int, 3>> tris;
+    EXPECT_TRUE(TriangulatePolygon(outline, PolygonNormal(outline), &tris));
+    double area = 0.0;
+    for (const auto& t : tris)
+        area += 0.5 * glm::length(glm::cross(outline[t[1]] - outline[t[0]], outline[t[2]] - outline[t[0]]));
+    return area;
+}
+
+TEST(Polygon, ConcaveOutlinesKeepTheirArea) {
+    // An L shape (area 3) and a 5-point star.
+    EXPECT_NEAR(TriangulatedArea({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}}), 3.0, 1e-12);
+    std::vector<Vec3> star;
+    for (int i = 0; i < 10; ++i) {
+        const double a = i * M_PI / 5.0, r = (i % 2) ? 0.4 : 1.0;
+        star.push_back({r * std::cos(a), r * std::sin(a), 0.0});
+    }
+    double shoelace = 0.0;
+    for (size_t i = 0; i < star.size(); ++i) {
+        const Vec3& a = star[i];
+        const Vec3& b = star[(i + 1) % star.size()];
+        shoelace += a.x * b.y - b.x * a.y;
+    }
+    EXPECT_NEAR(TriangulatedArea(star), 0.5 * std::abs(shoelace), 1e-12);
+}
+
+TEST(Polygon, NormalFollowsTheFirstThreeVertices) {
+    EXPECT_EQ(PolygonNormal({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}), Vec3(0, 0, 1));
+    EXPECT_EQ(PolygonNormal({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}), Vec3(0.0));  // collinear
+    // First three collinear, polygon not: Newell's normal.
+    EXPECT_EQ(PolygonNormal({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}}), Vec3(0, 0, 1));
+}
+
+TEST(Polygon, SelfCrossingOutlineIsReported) {
+    std::vector<std::array<int, 3>> tris;
+    const std::vector<Vec3> bowtie{{0, 0, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(TriangulatePolygon(bowtie, Vec3(0, 0, 1), &tris));
+}
+
+TEST(Triangle, DegenerateAndHit) {
+    EXPECT_TRUE(IsDegenerateTriangle({0, 0, 0}, {1, 1, 1}, {2, 2, 2}));
+    EXPECT_TRUE(IsDegenerateTriangle({0, 0, 0}, {0, 0, 0}, {2, 2, 2}));
+    TriangleHit h;
+    ASSERT_TRUE(IntersectTriangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {Vec3(0.25, 0.5, 1), Vec3(0, 0, -1)}, &h));
+    EXPECT_DOUBLE_EQ(h.t, 1.0);
+    EXPECT_DOUBLE_EQ(h.u, 0.25);
+    EXPECT_DOUBLE_EQ(h.v, 0.5);
+}
+
+}  // namespace
+}  // namespace sfft

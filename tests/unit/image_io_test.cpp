@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "image/image_io.h"
+
+namespace sfft {
+namespace {
+
+TEST(ImageIo, ReferenceQuantisation) {
+    EXPECT_EQ(QuantizeByte(0.5f), 128);
+    EXPECT_EQ(QuantizeByte(255.5f / 256.0f), 255);
+    EXPECT_EQ(QuantizeByte(2.0f), 255);
+    EXPECT_EQ(QuantizeByte(-1.0f), 0);
+    EXPECT_EQ(QuantizeByte(std::nanf("")), 0);
+}
+
+TEST(ImageIo, PicRoundTripAndLayout) {
+    Image img;
+    img.width = 300;
+    img.height = 200;
+    img.pixels.assign(300 * 200 * 3, 0.25f);
+    img.pixels[0] = 1.0f;
+    const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.pic").string();
+    WriteImage(path, img, FormatForPath(path, ImageFormat::Ppm));
+    EXPECT_EQ(std::filesystem::file_size(path), 180004u);
+    std::ifstream in(path, std::ios::binary);
+    unsigned char header[4];
+    in.read(reinterpret_cast<char*>(header), 4);
+    EXPECT_EQ(header[0], 0x2c);
+    EXPECT_EQ(header[1], 0x01);
+    EXPECT_EQ(header[2], 0xc8);
+    EXPECT_EQ(header[3], 0x00);
+    const Image back = ReadPic(path);
+    EXPECT_EQ(back.width, 300);
+    EXPECT_EQ(back.height, 200);
+    EXPECT_FLOAT_EQ(back.pixels[0], 255.0f / 256.0f);
+    EXPECT_FLOAT_EQ(back.pixels[3], 64.0f / 256.0f);
+    std::filesystem::remove(path);
+}
+
+TEST(ImageIo, PpmHeaderAndFormats) {
+    EXPECT_EQ(FormatForPath("a.PIC", ImageFormat::Ppm), ImageFormat::Pic);
+    EXPECT_EQ(FormatForPath("a.ppm", ImageFormat::Pic), ImageFormat::Ppm);
+    EXPECT_EQ(FormatForPath("a.png", ImageFormat::Pic), ImageFormat::Oiio);
+    EXPECT_EQ(FormatForPath("-", ImageFormat::Ppm), ImageFormat::Ppm);
+    Image img{16, 16, std::vector<float>(16 * 16 * 3, 0.5f)};
+    const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.ppm").string();
+    WriteImage(path, img, ImageFormat::Ppm);
+    std::ifstream in(path, std::ios::binary);
+    std::string header(13, '\0');
+    in.read(header.data(), 13);
+    EXPECT_EQ(header, "P6\n16\n16\n255\n");
+    std::filesystem::remove(path);
+}
+
+TEST(ImageIo, ExrKeepsUnclampedFloats) {
+    Image img{16, 16, std::vector<float>(16 * 16 * 3, 3.5f)};
+    const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.exr").string();
+    WriteImage(path, img, ImageFormat::Oiio);
+    const Image back = ReadImage(path);
+    EXPECT_FLOAT_EQ(back.pixels[5], 3.5f);
+    std::filesystem::remove(path);
+}
+
+TEST(ImageIo, FailedWriteLeavesNoFile) {
+    Image img{16, 16, std::vector<float>(16 * 16 * 3, 0.5f)};
+    EXPECT_THROW(WriteImage("/nonexistent-dir/x.png", img, ImageFormat::Oiio), InputError);
+    EXPECT_FALSE(std::filesystem::exists("/nonexistent-dir/x.png"));
+}
+
+}  // namespace
+}  // namespace sfft

@@ -1,0 +1,195 @@
+#include <gtest/gtest.h>
+
+#include "sff/reader.h"
+
+namespace sfft {
+namespace {
+
+const char* kHeader =
+    "title\n"
+    "0 0 10\n"
+    "0 0 0\n"
+    "0 1 0\n"
+    "30 30\n"
+    "Colors\n"
+    "0.1 0.2 0.3\n"
+    "0.1 0.1 0.1\n";
+
+Scene Read(const std::string& body, TextureMode mode = TextureMode::Auto, Warnings* w = nullptr) {
+    Warnings local;
+    ReaderOptions options;
+    options.textures = mode;
+    return ReadSffText("t.sff", std::string(kHeader) + body, "", options, w ? w : &local);
+}
+
+std::string ErrorOf(const std::string& body, TextureMode mode = TextureMode::Auto) {
+    try {
+        Read(body, mode);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+const char* kLightsAndSurfaces =
+    "Lights\n1 0 10 10 1 1 1\n\n"
+    "Surfaces\n1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\n";
+
+TEST(Reader, ViewColoursLightsSurfaces) {
+    const Scene s = Read(std::string(kLightsAndSurfaces) + "Objects\n1 1 1 0 0 0 2\n");
+    EXPECT_EQ(s.camera.eye, Vec3(0, 0, 10));
+    EXPECT_DOUBLE_EQ(s.background.b, 0.3);
+    ASSERT_EQ(s.lights.size(), 1u);
+    ASSERT_EQ(s.surfaces.size(), 1u);
+    EXPECT_DOUBLE_EQ(s.surfaces[0].phong, 3.0);  // n < 3 is raised to 3
+    ASSERT_EQ(s.objects.size(), 1u);
+    EXPECT_DOUBLE_EQ(std::get<SphereShape>(s.objects[0].shape).radius, 2.0);
+}
+
+TEST(Reader, RecordsWrapOverLinesAndTrailingTextIsIgnored) {
+    const Scene s = Read(std::string(kLightsAndSurfaces) +
+                         "Objects\n1 1 1\n 0 0 0\n 2 - a sphere\n2 1 1 0 0 0 1 2 3 extra words\n");
+    ASSERT_EQ(s.objects.size(), 2u);
+    EXPECT_EQ(std::get<BoxShape>(s.objects[1].shape).halfSize, Vec3(1, 2, 3));
+}
+
+TEST(Reader, CommentLinesAfterRecords) {
+    const Scene s = Read("Lights\n1 0 10 10 1 1 1\n# a comment\n\nSurfaces\n"
+                         "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
+    EXPECT_EQ(s.lights.size(), 1u);
+}
+
+TEST(Reader, CrlfAndBlankLinesWithSpaces) {
+    const Scene s = Read("Lights\r\n1 0 10 10 1 1 1\r\n   \r\nSurfaces\r\n"
+                         "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\r\n \t\r\nObjects\r\n1 1 1 0 0 0 2\r\n");
+    EXPECT_EQ(s.objects.size(), 1u);
+}
+
+TEST(Reader, MissingEmptyLineBeforeHeaderWarns) {
+    Warnings w;
+    const Scene s = Read("Lights\n1 0 10 10 1 1 1\nSurfaces\n"
+                         "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\nObjects\n1 1 1 0 0 0 2\n",
+                         TextureMode::Auto, &w);
+    EXPECT_EQ(s.surfaces.size(), 1u);
+    ASSERT_EQ(w.All().size(), 2u);
+    EXPECT_NE(w.All()[0].find("t.sff:11: warning: 'Surfaces'"), std::string::npos) << w.All()[0];
+}
+
+TEST(Reader, LightTypes) {
+    const Scene s = Read(
+        "Lights\n1 0 10 10 -1 1 1\n2 0 10 0 1 1 1 0 -1 0 30 2\n3 5 5 5 1 1 1 0.5 8\n"
+        "4 1 2 3 1 1 1 1 0 0 0 1 0 4 0\n\n"
+        "Surfaces\n2 1 1 1 0.5 0.5 0.5 0 0 0 0 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
+    ASSERT_EQ(s.lights.size(), 4u);
+    EXPECT_FALSE(s.lights[0].attenuated[0]);
+    EXPECT_TRUE(s.lights[0].attenuated[1]);
+    EXPECT_EQ(s.lights[1].type, LightType::Spot);
+    EXPECT_DOUBLE_EQ(s.lights[1].direction.y, -1.0);
+    EXPECT_DOUBLE_EQ(s.lights[2].radius, 0.5);
+    EXPECT_EQ(s.lights[3].samples1, 4);
+    // Strauss surface: Kd = 1 - s^3, Ks = 1 - Kd, n = 9 / (1e-4 + 3 - 1.5).
+    EXPECT_DOUBLE_EQ(s.surfaces[0].diffuse.r, 1.0 - 0.125);
+    EXPECT_NEAR(s.surfaces[0].phong, 9.0 / 1.5001, 1e-12);
+}
+
+TEST(Reader, SurfaceFlagsAndClamps) {
+    const Scene s = Read("Lights\n\nSurfaces\n1 -1 -0.5 0.2 0.5 0.5 0.5 0.99 0.99 0.99 20 0.5 "
+                         "0.99 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
+    const Surface& f = s.surfaces[0];
+    EXPECT_TRUE(f.emitter);
+    EXPECT_TRUE(f.noshadow);
+    EXPECT_DOUBLE_EQ(f.color.g, 0.5);
+    EXPECT_DOUBLE_EQ(f.specular.r, 0.95);
+    EXPECT_DOUBLE_EQ(f.transparent.r, 0.95);
+    EXPECT_DOUBLE_EQ(f.diffuseFactor.r, 1.0 - (1.0 - 3.0 / 20.0) * 0.5);
+}
+
+TEST(Reader, InlinePolygonBlockSharingVertices) {
+    const Scene s = Read(std::string(kLightsAndSurfaces) +
+                         "Objects\n5 1 1 10 0 0 2 2 2 -\n4 1 2 3 4\n3 1 3 5\n\n"
+                         "0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 2 0\n\n1 1 1 0 0 0 2\n");
+    ASSERT_EQ(s.objects.size(), 2u);
+    const auto& block = std::get<PolygonBlock>(s.objects[0].shape);
+    ASSERT_EQ(block.polygons.size(), 2u);
+    EXPECT_EQ(block.vertices[2], Vec3(12, 2, 0));  // value * scale + origin
+    EXPECT_EQ(block.polygons[1][2], 4);
+    EXPECT_EQ(block.polygonLocs[1].line, 18);
+}
+
+TEST(Reader, TrianglesWithPerVertexSurfaces) {
+    const Scene s = Read(std::string(kLightsAndSurfaces) +
+                         "Objects\n6 0 1 0 0 0 1 1 1 -\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1 "
+                         "1 1 1\n\n");
+    const auto& block = std::get<TriangleBlock>(s.objects[0].shape);
+    EXPECT_TRUE(block.perVertexSurfaces);
+    ASSERT_EQ(block.triangles.size(), 1u);
+    EXPECT_EQ(block.triangles[0].position[1], Vec3(1, 0, 0));
+}
+
+TEST(Reader, CsgListTransformAndObjectNumbering) {
+    const Scene s = Read(std::string(kLightsAndSurfaces) +
+                         "Objects\n66 0 0 0 1\n1 1 1 0 0 0 1\n66 1\n2 1 1 0 0 0 1 1 1\n66 2\n"
+                         "67 0 1 1\n4 1 1 0 0 0 1 0 1 0 1\n4 1 1 0 2 0 1 0 3 0 1\n67 1\n"
+                         "65 0 2 0 0 0 0 2 0 0 0 0 2 0 0 0 0 1\n");
+    ASSERT_EQ(s.objects.size(), 6u);
+    const auto& csg = std::get<CsgShape>(s.objects[0].shape);
+    EXPECT_EQ(csg.op, CsgOp::Difference);
+    EXPECT_EQ(csg.left, std::vector<int>{1});
+    EXPECT_EQ(csg.right, std::vector<int>{2});
+    EXPECT_EQ(s.objects[0].surface, -1);  // inherit
+    EXPECT_EQ(std::get<ListShape>(s.objects[3].shape).members.size(), 2u);
+    EXPECT_EQ(s.roots, (std::vector<int>{0, 3}));
+    // objref 0 = the most recent scene object: the list's last member, not the list.
+    EXPECT_FALSE(s.objects[3].transform.has_value());
+    ASSERT_TRUE(s.objects[5].transform.has_value());
+    EXPECT_DOUBLE_EQ(s.objects[5].transform->m[1][1], 2.0);
+}
+
+TEST(Reader, TexturesSectionAutoDetectedAndEndLineIgnored) {
+    const std::string objects = std::string(kLightsAndSurfaces) + "Objects\n1 1 1 0 0 0 2\n\n";
+    const Scene with = Read(objects + "Textures\n1 1 1 0 0 0.37 0 1 0 0 0 0 1 0 0 0 0 1 1\n");
+    ASSERT_EQ(with.textures.size(), 1u);
+    EXPECT_EQ(with.textures[0].type, TextureType::Checker);
+    EXPECT_EQ(with.objects[0].textures, std::vector<int>{0});
+    const Scene logoLike = Read(objects + "End\nAuthor / 1990\n");
+    EXPECT_TRUE(logoLike.textures.empty());
+    const Scene none = Read(objects + "Textures\n1 1 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n",
+                            TextureMode::None);
+    EXPECT_TRUE(none.textures.empty());
+}
+
+TEST(Reader, ErrorsNameFileLineAndField) {
+    EXPECT_EQ(ErrorOf("Lights\n\nSurfaces\n1 1 0 0 0.5 0.5 0.5 0.5 0.5 0.5 301 0 0 0 0\n"),
+              "t.sff:12: SURFACE SPECULARITY PHONG factor 301 is above 300");
+    EXPECT_EQ(ErrorOf("Lights\n1 0 0 x 1 1 1\n"),
+              "t.sff:10: bad LIGHT Z: expected a number, found 'x'");
+    EXPECT_EQ(ErrorOf("Lights\n1 0 0 nan 1 1 1\n"), "t.sff:10: bad LIGHT Z: 'nan' is not a finite number");
+    EXPECT_EQ(ErrorOf("Lights\n9 0 0 0 1 1 1\n"), "t.sff:10: invalid LIGHT ID 9 (types are 1 to 4)");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n1 2 1 0 0 0 1\n"),
+              "t.sff:16: OBJECT (SPHERE) SURFACE ID 2 is above 1");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n"), "t.sff:16: no OBJECTS: the Objects section is empty");
+    EXPECT_EQ(ErrorOf("Lights\n\nSurfaces\n1 1 0 0 0.5 0.5"),
+              "t.sff:12: unexpected end of file: expected SURFACE DIFFUSION Blue");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n4 1 1 0 0 0 1 0 1 0 2\n"),
+              "t.sff:16: bad OBJECT (CONE) APEX Radius: 2 is larger than the base radius 1");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) +
+                      "Objects\n5 1 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n0 0 0\n1 0 0\n1 1 0\n\n"),
+              "t.sff:22: not enough OBJECT (POLYGON) VERTEX Coordinates: 3 given, the indices use 4");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n5 1 1 0 0 0 1 1 1 nofile.dat\n"),
+              "t.sff:16: unable to open POLYGON (nofile.dat): no such file beside the scene or in the "
+              "working directory");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n66 0 0 0 0\n1 1 1 0 0 0 1\n"),
+              "t.sff:16: incomplete CSG OBJECT(S): this CSG tree has no end");
+}
+
+TEST(Reader, SingularTextureMatrixNamesLikelyCause) {
+    const std::string scene = std::string(kLightsAndSurfaces) +
+                              "Objects\n1 1 1 0 0 0 2\n\nTextures\n"
+                              "5 1 10 0 0 0 1 10 0 0 0 1 1 10 0 0 0 0 1 0 0.6 0.5 2 0.1 6 -\n";
+    const std::string e = ErrorOf(scene);
+    EXPECT_NE(e.find("t.sff:19: TEXTURE Matrix not invertible"), std::string::npos) << e;
+    EXPECT_NE(e.find("one number too many"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace sfft

@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "embree/embree_scene.h"
+#include "render/sampler.h"
+#include "sff/reader.h"
+
+namespace sfft {
+namespace {
+
+// A sphere on a floor polygon under two lights, shifted by `offset` in every coordinate.
+std::string TestScene(double offset, const char* extraObject = "") {
+    std::ostringstream s;
+    auto p = [&](double x, double y, double z) {
+        s << x + offset << " " << y + offset << " " << z + offset;
+    };
+    s << "test\n";
+    p(0, 4, 12); s << "\n";
+    p(0, 0, 0); s << "\n0 1 0\n25 25\nColors\n0.2 0.3 0.4\n0.1 0.1 0.1\nLights\n1 ";
+    p(5, 10, 5); s << " 1 1 1\n1 ";
+    p(-6, 8, 2); s << " -0.5 0.5 0.5\n\nSurfaces\n"
+         "1 0.9 0.3 0.2 0.8 0.8 0.8 0.3 0.3 0.3 40 0.2 0 0 0\n"
+         "2 0.8 0.8 0.8 0.3 0.3 0.3 0 0 0 0 0 0\n"
+         "1 0.9 0.9 0.9 0.1 0.1 0.1 0.2 0.2 0.2 100 0 0.7 0.7 0.7\n\nObjects\n1 1 1 ";
+    p(0, 1, 0); s << " 1\n4 1 1 ";
+    p(2.5, 0, 0); s << " 0.7 ";
+    p(2.5, 2, 0); s << " 0.4\n2 3 1.5 ";
+    p(-2.5, 1, 1); s << " 0.8 0.8 0.8\n5 2 1 ";
+    p(0, 0, 0); s << " 1 1 1 -\n4 1 2 3 4\n\n-6 0 -6\n6 0 -6\n6 0 6\n-6 0 6\n\n" << extraObject;
+    return s.str();
+}
+
+Image Render(const std::string& text, int threads, int samplingLevels = 0) {
+    Warnings warnings;
+    const Scene scene = ReadSffText("test.sff", text, "", ReaderOptions{}, &warnings);
+    RenderScene rs = BuildRenderScene(scene, &warnings);
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    EmbreeScene embree(rs);
+    RenderOptions options;
+    options.width = options.height = 96;
+    options.samplingLevels = samplingLevels;
+    const CameraModel camera(rs.camera, options.width, options.height);
+    const Tracer tracer(rs, embree, options, camera);
+    return RenderImage(tracer, camera, options).image;
+}
+
+TEST(Render, SameImageForAnyThreadCount) {
+    const std::string scene = TestScene(0.0);
+    const Image one = Render(scene, 1, 2);
+    const Image two = Render(scene, 2, 2);
+    const Image four = Render(scene, 4, 2);
+    EXPECT_EQ(one.pixels, two.pixels);
+    EXPECT_EQ(one.pixels, four.pixels);
+}
+
+TEST(Render, NoNonFinitePixelsAndSomethingIsLit) {
+    const Image img = Render(TestScene(0.0), 2);
+    double sum = 0.0;
+    for (float v : img.pixels) {
+        ASSERT_TRUE(std::isfinite(v));
+        sum += v;
+    }
+    EXPECT_GT(sum / img.pixels.size(), 0.1);
+}
+
+// The same scene near the origin and 90000 away renders the same picture: no acne, no
+// lost shadows (rendering is relative to the eye; quadrics relative to their centres).
+TEST(Render, FarFromTheOriginMatches) {
+    const Image near = Render(TestScene(0.0), 2);
+    for (double offset : {9000.0, -90000.0}) {
+        const Image far = Render(TestScene(offset), 2);
+        int over = 0;
+        for (size_t i = 0; i < near.pixels.size(); ++i)
+            if (std::abs(near.pixels[i] - far.pixels[i]) > 0.02) ++over;
+        EXPECT_LE(over, static_cast<int>(near.pixels.size() / 200)) << "offset " << offset;
+    }
+}
+
+}  // namespace
+}  // namespace sfft
