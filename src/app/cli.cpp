@@ -45,7 +45,7 @@ constexpr int kMaxSize = 65535;  // the PIC header holds 16 bits
 struct Parser {
     CliOptions o;
     bool widthSet = false, heightSet = false;
-    bool texturesSet = false, rtraceWords = false;
+    bool texturesSet = false, rtraceWords = false, compatSet = false;
 
     void RtraceWord(const std::string& word) {
         rtraceWords = true;
@@ -152,6 +152,11 @@ struct Parser {
             r.shadows = ParseChoice<ShadowMode>(value(), name, {{"opaque", ShadowMode::Opaque}, {"translucent", ShadowMode::Translucent}, {"refractive", ShadowMode::Refractive}});
             return;
         }
+        if (name == "--compat") {
+            o.build.rtraceCompatible = ParseChoice<bool>(value(), name, {{"rtrace", true}, {"fixed", false}});
+            compatSet = true;
+            return;
+        }
         if (name == "--textures") {
             o.reader.textures = ParseChoice<TextureMode>(value(), name, {{"auto", TextureMode::Auto}, {"none", TextureMode::None}, {"inline", TextureMode::Inline}, {"section", TextureMode::Section}});
             texturesSet = true;
@@ -203,6 +208,8 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     }
     // rtrace reads no textures unless told to; sfftrace's own default finds them.
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
+    if (!p.compatSet) o.build.rtraceCompatible = p.rtraceWords;
+    o.render.rtraceCompatible = o.build.rtraceCompatible;
     return o;
 }
 
@@ -228,6 +235,8 @@ Options (rtrace word in brackets):
   --shadows MODE             opaque | translucent | refractive [l0 l1 l2]
   --textures MODE            auto | none | inline | section [t0 t1 t2]; default auto
                              (with rtrace option words the default is rtrace's t0)
+  --compat rtrace|fixed      reproduce the reference's picture-changing defects, or fix them;
+                             default: rtrace with rtrace option words, fixed otherwise
   --jitter                   jitter sample positions [j1]
   --seed N                   seed for jitter and area-light samples
   --threads N                worker threads (default: all cores)

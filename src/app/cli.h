@@ -7,6 +7,7 @@
 
 #include "image/image_io.h"
 #include "render/options.h"
+#include "render/render_scene.h"
 #include "sff/reader.h"
 
 namespace sfft {
@@ -14,6 +15,7 @@ namespace sfft {
 struct CliOptions {
     RenderOptions render;
     ReaderOptions reader;
+    BuildOptions build;
     std::string scene;   // "-" = stdin
     std::string output;  // "-" = stdout
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension

@@ -70,7 +70,7 @@ int Run(const sfft::CliOptions& cli) {
     Warnings warnings;
     const Scene scene = ReadSffFile(cli.scene, cli.reader, &warnings);
     const auto tRead = Clock::now();
-    RenderScene renderScene = BuildRenderScene(scene, &warnings);
+    RenderScene renderScene = BuildRenderScene(scene, cli.build, &warnings);
     if (!cli.quiet)
         for (const std::string& w : warnings.All()) std::cerr << w << "\n";
 

@@ -87,6 +87,13 @@ void UserBounds(const RTCBoundsFunctionArguments* args) {
     args->bounds_o->upper_z = static_cast<float>(b.upper.z + pad);
 }
 
+// Where a quadric and a mesh coincide (a box standing on a floor polygon), the reference finds
+// the quadric: it tests quadrics at once and flat objects later, keeping only strictly nearer
+// hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
+// beyond the current closest hit, and record a closest distance `tie` short of their own (the
+// true distance travels in the hit's u field, which user geometry does not otherwise use).
+inline double TieTolerance(double t) { return 2e-6 * std::fabs(t); }
+
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
 void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
@@ -101,13 +108,14 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
         if (lane.skip) continue;
         double t;
         float& tfar = RTCRayN_tfar(rays, args->N, i);
-        if (!NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, lane.fromSurface, &t))
+        const double limit = tfar + TieTolerance(tfar);
+        if (!NearestRoot(RootsFn(shape, lane.ray), lane.tMin, limit, lane.fromSurface, &t))
             continue;
-        tfar = static_cast<float>(t);
+        tfar = static_cast<float>(std::max(lane.tMin, t - TieTolerance(t)));
         RTCHitN_Ng_x(hits, args->N, i) = 0.0f;
         RTCHitN_Ng_y(hits, args->N, i) = 0.0f;
         RTCHitN_Ng_z(hits, args->N, i) = 1.0f;
-        RTCHitN_u(hits, args->N, i) = 0.0f;
+        RTCHitN_u(hits, args->N, i) = static_cast<float>(t);
         RTCHitN_v(hits, args->N, i) = 0.0f;
         RTCHitN_primID(hits, args->N, i) = args->primID;
         RTCHitN_geomID(hits, args->N, i) = args->geomID;
@@ -248,15 +256,37 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
     ctx.query = &q;
     RTCRayHit rh;
     FillRay(q, &rh.ray);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(impl_->scene, &ctx.base, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-    hit->t = rh.ray.tfar;
-    hit->prim = impl_->PrimOf(rh.hit.geomID, rh.hit.primID);
-    hit->u = rh.hit.u;
-    hit->v = rh.hit.v;
-    return true;
+    // A ray leaving a flat primitive must not find it again; the origin offset makes that
+    // rare, and this loop makes it impossible.
+    for (int attempt = 0; attempt < 4; ++attempt) {
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(impl_->scene, &ctx.base, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+        const TriangleMesh* mesh = impl_->meshOf[rh.hit.geomID];
+        hit->prim = impl_->PrimOf(rh.hit.geomID, rh.hit.primID);
+        hit->u = rh.hit.u;
+        hit->v = rh.hit.v;
+        if (!mesh) {
+            hit->t = rh.hit.u;  // the exact distance (see UserIntersect)
+            return true;
+        }
+        if (hit->prim == q.source && q.sourceSkipped) {
+            rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
+            rh.ray.tfar = q.tMax >= 3e38 ? std::numeric_limits<float>::infinity()
+                                         : static_cast<float>(q.tMax);
+            continue;
+        }
+        // Embree measured from the float (and possibly offset) origin; re-solve the plane of
+        // the triangle from the exact origin.
+        const auto& idx = mesh->indices[rh.hit.primID];
+        const Vec3 v0(mesh->vertices[idx[0]]), v1(mesh->vertices[idx[1]]), v2(mesh->vertices[idx[2]]);
+        const Vec3 n = glm::cross(v1 - v0, v2 - v0);
+        const double denom = glm::dot(q.ray.dir, n);
+        hit->t = denom != 0.0 ? glm::dot(v0 - q.ray.org, n) / denom : rh.ray.tfar;
+        return true;
+    }
+    return false;
 }
 
 bool EmbreeScene::Occluded(const TraceRay& q) const {

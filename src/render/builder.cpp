@@ -14,7 +14,8 @@ namespace {
 
 class Builder {
 public:
-    Builder(const Scene& scene, Warnings* warnings) : scene_(scene), warnings_(warnings) {}
+    Builder(const Scene& scene, const BuildOptions& options, Warnings* warnings)
+        : scene_(scene), options_(options), warnings_(warnings) {}
 
     RenderScene Build();
 
@@ -29,6 +30,7 @@ private:
     }
 
     const Scene& scene_;
+    BuildOptions options_;
     Warnings* warnings_;
     RenderScene out_;
     Vec3 origin_{0.0};
@@ -110,14 +112,28 @@ void Builder::AddObject(const Object& object) {
     }
 }
 
+// The reference's inside test drops the normal's largest axis, and z on ties; a polygon
+// parallel to the z axis at exactly 45 degrees to x and y (|nx| = |ny|, nz = 0) then projects
+// onto a line.
+bool InvisibleToReference(const Vec3& n) {
+    const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    const bool dropsX = ax > ay && ax > az, dropsY = ay > ax && ay > az;
+    return !dropsX && !dropsY && n.z == 0.0;
+}
+
 void Builder::AddPolygons(const Object& object, const PolygonBlock& block) {
     std::vector<std::array<int, 3>> triangles;
+    int hidden = 0;
     for (size_t i = 0; i < block.polygons.size(); ++i) {
         std::vector<Vec3> outline;
         for (int index : block.polygons[i]) outline.push_back(block.vertices[index]);
         const Vec3 normal = PolygonNormal(outline);
         if (normal == Vec3(0.0)) {
             warnings_->Add(block.polygonLocs[i], "degenerate polygon (no area) skipped");
+            continue;
+        }
+        if (options_.rtraceCompatible && InvisibleToReference(normal)) {
+            ++hidden;
             continue;
         }
         if (!TriangulatePolygon(outline, normal, &triangles)) {
@@ -141,6 +157,11 @@ void Builder::AddPolygons(const Object& object, const PolygonBlock& block) {
             mesh.prim.push_back(prim);
         }
     }
+    if (hidden > 0)
+        warnings_->Add(object.loc, std::to_string(hidden) +
+                                       " polygon(s) parallel to the z axis at exactly 45 degrees "
+                                       "hidden, as rtrace never hits them (--compat=fixed shows "
+                                       "them)");
 }
 
 void Builder::AddTriangles(const Object& object, const TriangleBlock& block) {
@@ -164,8 +185,8 @@ void Builder::AddTriangles(const Object& object, const TriangleBlock& block) {
 
 }  // namespace
 
-RenderScene BuildRenderScene(const Scene& scene, Warnings* warnings) {
-    Builder builder(scene, warnings);
+RenderScene BuildRenderScene(const Scene& scene, const BuildOptions& options, Warnings* warnings) {
+    Builder builder(scene, options, warnings);
     return builder.Build();
 }
 

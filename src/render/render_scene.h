@@ -59,8 +59,15 @@ struct RenderScene {
     bool hasTransparency = false;
 };
 
+struct BuildOptions {
+    // Reproduce the reference's defects that change pictures (docs/format-notes.md): a
+    // polygon parallel to the z axis at exactly 45 degrees to x and y projects onto a line in
+    // its inside test, so the reference never hits it.
+    bool rtraceCompatible = false;
+};
+
 // Turns a scene description into render primitives. Throws InputError for what cannot be
 // rendered yet; warns about skipped degenerate primitives.
-RenderScene BuildRenderScene(const Scene& scene, Warnings* warnings);
+RenderScene BuildRenderScene(const Scene& scene, const BuildOptions& options, Warnings* warnings);
 
 }  // namespace sfft

@@ -405,6 +405,7 @@ Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, doub
     Rgb b = attenuated;
     int seen[16];
     int seenCount = 0;
+    Rgb lastKt(1.0);  // of the farthest occluder so far, when it is a quadric
     for (int guard = 0; guard < 256; ++guard) {
         Hit hit;
         if (!embree_.Intersect(shadow, &hit)) break;
@@ -423,9 +424,18 @@ Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, doub
             }
             b *= kt;
             if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
+            const PrimKind kind = scene_.prims[hit.prim].kind;
+            lastKt = kind == PrimKind::Polygon || kind == PrimKind::Triangle ? Rgb(1.0) : kt;
         }
         shadow.tMin = hit.t + threshold_;
         if (shadow.tMin >= shadow.tMax) break;
+    }
+    // The reference first tests the last occluder of the previous shadow ray (per light and
+    // depth) and then all objects again, without skipping it when it is a transparent
+    // quadric: in coherent regions that occluder filters twice.
+    if (options_.rtraceCompatible) {
+        b *= lastKt;
+        if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
     }
     return b;
 }

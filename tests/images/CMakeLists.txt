@@ -12,18 +12,18 @@ function(add_reference_test name manifest only)
   set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endfunction()
 
-# Scenes whose features the core renderer covers and that match today. Not listed yet:
-# demo_256_t0, spd1_gears, spd1_sombrero, spddef_gears, feat_shadows_l1/l2 (transparent
-# objects; see the issue notes) and every scene that needs textures, patches, CSG, lists,
-# transformations or text.
+# Scenes whose features the core renderer covers. Not listed yet: every scene that needs
+# textures, patches, CSG, lists, transformations or text (issues 3 and 4) or options of
+# issue 6.
 add_reference_test(logo reference/MANIFEST.tsv "^logo_")
+add_reference_test(demo_untextured reference/MANIFEST.tsv "^demo_256_t0")
 add_reference_test(own_lightstest reference/MANIFEST.tsv "^own_lightstest_")
 add_reference_test(scn_9dna reference/MANIFEST.tsv "^scn_9dna_")
-add_reference_test(spd1 reference/MANIFEST.tsv "^spd1_(balls|jacks|lattice|mount|rings|shells|tetra|tree)_")
+add_reference_test(spd1 reference/MANIFEST.tsv "^spd1_")
 add_reference_test(spd2_teapot reference/MANIFEST.tsv "^spd2_teapot_")
-add_reference_test(spd_default reference/MANIFEST.tsv "^spddef_(tetra|teapot|tree|mount)_")
+add_reference_test(spd_default reference/MANIFEST.tsv "^spddef_")
 add_reference_test(features_core reference/features/MANIFEST.tsv
-  "^feat_(cam_|obj_(box|cone|cylinder|polygon|polyblock|sphere|triangles)|light_|surf_(metal|flags)|shadows_l0|opt_depth|opt_faces\\.|opt_faces_n1|opt_ambient\\.)")
+  "^feat_(cam_|obj_(box|cone|cylinder|polygon|polyblock|sphere|triangles)|light_|surf_(metal|flags)|shadows_|opt_depth|opt_faces\\.|opt_faces_n1|opt_ambient\\.)")
 
 # The bundled scenes have golden images of their own.
 add_test(NAME golden.bundled

@@ -37,7 +37,7 @@ std::string TestScene(double offset, const char* extraObject = "") {
 Image Render(const std::string& text, int threads, int samplingLevels = 0) {
     Warnings warnings;
     const Scene scene = ReadSffText("test.sff", text, "", ReaderOptions{}, &warnings);
-    RenderScene rs = BuildRenderScene(scene, &warnings);
+    RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     EmbreeScene embree(rs);
     RenderOptions options;
@@ -78,6 +78,20 @@ TEST(Render, FarFromTheOriginMatches) {
             if (std::abs(near.pixels[i] - far.pixels[i]) > 0.02) ++over;
         EXPECT_LE(over, static_cast<int>(near.pixels.size() / 200)) << "offset " << offset;
     }
+}
+
+// The reference never hits a polygon parallel to the z axis at exactly 45 degrees to x and y (its inside test projects
+// it onto a line); --compat=rtrace reproduces that, the default shows the polygon.
+TEST(Render, DiagonalVerticalPolygonHiddenOnlyInRtraceCompatibility) {
+    const std::string wall = "5 1 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n1 -1 0\n1 -1 2\n-1 1 2\n-1 1 0\n\n";
+    Warnings warnings;
+    const Scene scene = ReadSffText("test.sff", TestScene(0.0, wall.c_str()), "", ReaderOptions{}, &warnings);
+    BuildOptions options;
+    const size_t shown = BuildRenderScene(scene, options, &warnings).polygonNormals.size();
+    options.rtraceCompatible = true;
+    const size_t hidden = BuildRenderScene(scene, options, &warnings).polygonNormals.size();
+    EXPECT_EQ(shown, hidden + 1);
+    EXPECT_NE(warnings.All().back().find("45 degrees"), std::string::npos);
 }
 
 }  // namespace
