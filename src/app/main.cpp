@@ -68,11 +68,24 @@ int Run(const sfft::CliOptions& cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
     Warnings warnings;
-    const Scene scene = ReadSffFile(cli.scene, cli.reader, &warnings);
-    const auto tRead = Clock::now();
-    RenderScene renderScene = BuildRenderScene(scene, cli.build, &warnings);
-    if (!cli.quiet)
-        for (const std::string& w : warnings.All()) std::cerr << w << "\n";
+    // Warnings come out before any error, which usually explains them.
+    struct PrintWarnings {
+        const Warnings& warnings;
+        bool quiet;
+        ~PrintWarnings() {
+            if (!quiet)
+                for (const std::string& w : warnings.All()) std::cerr << w << "\n";
+        }
+    };
+    Scene scene;
+    RenderScene renderScene;
+    Clock::time_point tRead;
+    {
+        PrintWarnings print{warnings, cli.quiet};
+        scene = ReadSffFile(cli.scene, cli.reader, &warnings);
+        tRead = Clock::now();
+        renderScene = BuildRenderScene(scene, cli.build, &warnings);
+    }
 
     const int threads = cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
