@@ -30,26 +30,12 @@ add_compile_options(-Wall -Wextra)
 # Keep double-precision results independent of the compiler's FMA contraction choices.
 add_compile_options(-ffp-contract=off)
 
-add_library(sfftrace_core STATIC
-  src/util/error.cpp
-  src/util/transform.cpp
-  src/sff/lexer.cpp
-  src/sff/reader.cpp
-  src/geometry/sphere.cpp
-  src/geometry/box.cpp
-  src/geometry/cone.cpp
-  src/geometry/polygon.cpp
-  src/geometry/triangle.cpp
-  src/render/builder.cpp
-  src/render/camera.cpp
-  src/render/tracer.cpp
-  src/render/sampler.cpp
-  src/embree/embree_scene.cpp
-  src/image/image_io.cpp
-  src/app/cli.cpp
-)
+# Every module's sources; main.cpp is the executable's alone.
+file(GLOB SFFTRACE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
+list(REMOVE_ITEM SFFTRACE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+add_library(sfftrace_core STATIC ${SFFTRACE_CORE_SOURCES})
 target_include_directories(sfftrace_core PUBLIC src)
-target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenImageIO::OpenImageIO)
+target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenImageIO::OpenImageIO OpenSubdiv::osdCPU)
 target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
 
 add_executable(sfftrace src/app/main.cpp)
