@@ -21,10 +21,26 @@ struct QueryContext {
     const TraceRay* query;
 };
 
+// A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
+// and `prims` alike.
 template <class Shape>
 struct UserGeometryData {
-    const std::vector<Shape>* shapes;
-    const std::vector<int>* prims;
+    const std::vector<Shape>* shapes = nullptr;
+    std::vector<int> shapeIndex;
+    std::vector<int> prims;
+};
+
+// Transformed quadrics and groups: one user primitive each.
+struct ComplexGeometryData {
+    const RenderScene* scene = nullptr;
+    std::vector<int> prims;
+};
+
+// A mesh of the primitives Embree sees (those outside groups); Embree's primID indexes
+// `triangle`, the triangle's index in the RenderScene mesh.
+struct MeshData {
+    const TriangleMesh* mesh = nullptr;
+    std::vector<std::uint32_t> triangle;
 };
 
 // Moves a float ray origin off the surface it starts on, in units of float ulps, so it cannot
@@ -44,82 +60,86 @@ glm::vec3 OffsetOrigin(const glm::vec3& p, const glm::vec3& n) {
     return out;
 }
 
+// One ray of a callback: the exact query for single rays, the float lane otherwise.
 struct Lane {
     Ray ray;
     double tMin;
-    bool fromSurface;
-    bool skip;
+    int source;
+    bool skipSource;
 };
 
-template <class Shape>
-Lane ReadLane(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i, int prim) {
-    Lane lane;
+Lane ReadLane(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
     if (n == 1 && ctx->query) {
         const TraceRay& q = *ctx->query;
-        lane.ray = q.ray;
-        lane.tMin = q.tMin;
-        lane.fromSurface = q.source == prim;
-        lane.skip = lane.fromSurface && q.sourceSkipped;
-        return lane;
+        return {q.ray, q.tMin, q.source, q.sourceSkipped};
     }
+    Lane lane;
     lane.ray.org = Vec3(RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i));
     lane.ray.dir = glm::normalize(
         Vec3(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)));
     lane.tMin = RTCRayN_tnear(rays, n, i);
-    lane.fromSurface = lane.skip = false;
+    lane.source = -1;
+    lane.skipSource = false;
     return lane;
 }
 
-template <class Shape, Bounds3 (*BoundsFn)(const Shape&)>
-void UserBounds(const RTCBoundsFunctionArguments* args) {
-    const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
-    const Bounds3 b = BoundsFn((*data->shapes)[args->primID]);
+void SetBounds(const Bounds3& b, RTCBounds* out) {
     // Pad for the rounding to float.
     const double pad = 1e-6 * std::max({glm::length(b.upper - b.lower), std::fabs(b.lower.x),
                                         std::fabs(b.lower.y), std::fabs(b.lower.z),
                                         std::fabs(b.upper.x), std::fabs(b.upper.y),
                                         std::fabs(b.upper.z)});
-    args->bounds_o->lower_x = static_cast<float>(b.lower.x - pad);
-    args->bounds_o->lower_y = static_cast<float>(b.lower.y - pad);
-    args->bounds_o->lower_z = static_cast<float>(b.lower.z - pad);
-    args->bounds_o->upper_x = static_cast<float>(b.upper.x + pad);
-    args->bounds_o->upper_y = static_cast<float>(b.upper.y + pad);
-    args->bounds_o->upper_z = static_cast<float>(b.upper.z + pad);
+    out->lower_x = static_cast<float>(b.lower.x - pad);
+    out->lower_y = static_cast<float>(b.lower.y - pad);
+    out->lower_z = static_cast<float>(b.lower.z - pad);
+    out->upper_x = static_cast<float>(b.upper.x + pad);
+    out->upper_y = static_cast<float>(b.upper.y + pad);
+    out->upper_z = static_cast<float>(b.upper.z + pad);
 }
 
 // Where a quadric and a mesh coincide (a box standing on a floor polygon), the reference finds
 // the quadric: it tests quadrics at once and flat objects later, keeping only strictly nearer
 // hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
 // beyond the current closest hit, and record a closest distance `tie` short of their own (the
-// true distance travels in the hit's u field, which user geometry does not otherwise use).
+// exact hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use).
 inline double TieTolerance(double t) { return 2e-6 * std::fabs(t); }
+
+void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const Lane& lane,
+                   const Hit& hit) {
+    RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
+    RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, args->N);
+    const unsigned n = args->N;
+    RTCRayN_tfar(rays, n, i) = static_cast<float>(std::max(lane.tMin, hit.t - TieTolerance(hit.t)));
+    RTCHitN_u(hits, n, i) = static_cast<float>(hit.t);
+    RTCHitN_Ng_x(hits, n, i) = hit.u;
+    RTCHitN_Ng_y(hits, n, i) = hit.v;
+    RTCHitN_Ng_z(hits, n, i) = hit.flip ? -1.0f : 1.0f;
+    std::uint32_t prim = static_cast<std::uint32_t>(hit.prim);
+    float primBits;
+    std::memcpy(&primBits, &prim, sizeof primBits);
+    RTCHitN_v(hits, n, i) = primBits;
+    RTCHitN_primID(hits, n, i) = args->primID;
+    RTCHitN_geomID(hits, n, i) = args->geomID;
+    RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
+}
 
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
 void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
-    const Shape& shape = (*data->shapes)[args->primID];
-    const int prim = (*data->prims)[args->primID];
+    const Shape& shape = (*data->shapes)[data->shapeIndex[args->primID]];
+    const int prim = data->prims[args->primID];
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
-    RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, args->N);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        const Lane lane = ReadLane<Shape>(ctx, rays, args->N, i, prim);
-        if (lane.skip) continue;
+        const Lane lane = ReadLane(ctx, rays, args->N, i);
+        const bool fromSurface = lane.source == prim;
+        if (fromSurface && lane.skipSource) continue;
+        const double tfar = RTCRayN_tfar(rays, args->N, i);
         double t;
-        float& tfar = RTCRayN_tfar(rays, args->N, i);
-        const double limit = tfar + TieTolerance(tfar);
-        if (!NearestRoot(RootsFn(shape, lane.ray), lane.tMin, limit, lane.fromSurface, &t))
-            continue;
-        tfar = static_cast<float>(std::max(lane.tMin, t - TieTolerance(t)));
-        RTCHitN_Ng_x(hits, args->N, i) = 0.0f;
-        RTCHitN_Ng_y(hits, args->N, i) = 0.0f;
-        RTCHitN_Ng_z(hits, args->N, i) = 1.0f;
-        RTCHitN_u(hits, args->N, i) = static_cast<float>(t);
-        RTCHitN_v(hits, args->N, i) = 0.0f;
-        RTCHitN_primID(hits, args->N, i) = args->primID;
-        RTCHitN_geomID(hits, args->N, i) = args->geomID;
-        RTCHitN_instID(hits, args->N, i, 0) = args->context->instID[0];
+        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar + TieTolerance(tfar),
+                        fromSurface, &t))
+            RecordUserHit(args, i, lane, Hit{t, prim, 0.0f, 0.0f, false});
     }
 }
 
@@ -127,15 +147,48 @@ template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
 void UserOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
-    const Shape& shape = (*data->shapes)[args->primID];
-    const int prim = (*data->prims)[args->primID];
+    const Shape& shape = (*data->shapes)[data->shapeIndex[args->primID]];
+    const int prim = data->prims[args->primID];
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        const Lane lane = ReadLane<Shape>(ctx, args->ray, args->N, i, prim);
-        if (lane.skip) continue;
-        double t;
+        const Lane lane = ReadLane(ctx, args->ray, args->N, i);
+        const bool fromSurface = lane.source == prim;
+        if (fromSurface && lane.skipSource) continue;
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
-        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, lane.fromSurface, &t))
+        double t;
+        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, fromSurface, &t))
+            tfar = -std::numeric_limits<float>::infinity();
+    }
+}
+
+void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
+    const auto* data = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
+    const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
+    const int prim = data->prims[args->primID];
+    RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const Lane lane = ReadLane(ctx, rays, args->N, i);
+        if (lane.source == prim && lane.skipSource) continue;
+        const double tfar = RTCRayN_tfar(rays, args->N, i);
+        Hit hit;
+        if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
+                             lane.source, &hit))
+            RecordUserHit(args, i, lane, hit);
+    }
+}
+
+void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
+    const auto* data = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
+    const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
+    const int prim = data->prims[args->primID];
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const Lane lane = ReadLane(ctx, args->ray, args->N, i);
+        if (lane.source == prim && lane.skipSource) continue;
+        float& tfar = RTCRayN_tfar(args->ray, args->N, i);
+        Hit hit;
+        if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar, lane.source, &hit))
             tfar = -std::numeric_limits<float>::infinity();
     }
 }
@@ -143,35 +196,76 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
 }  // namespace
 
 struct EmbreeScene::Impl {
+    const RenderScene* rs = nullptr;
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     UserGeometryData<Sphere> spheres;
     UserGeometryData<Box> boxes;
     UserGeometryData<Cone> cones;
-    // Per Embree geometry ID: the mesh it is (or null for user geometry, whose prim table is
-    // in the user data).
-    std::vector<const TriangleMesh*> meshOf;
-    std::vector<const std::vector<int>*> userPrimsOf;
+    ComplexGeometryData complex;
+    MeshData polygons, triangles;
+    // Per Embree geometry ID: the mesh it is, or null for user geometry.
+    std::vector<const MeshData*> meshOf;
+
+    // The primitive a user-geometry hit belongs to at the top level.
+    int Top(unsigned geomID, unsigned primID, int prim) const {
+        return complexGeometry == geomID ? complex.prims[primID] : prim;
+    }
+    unsigned complexGeometry = RTC_INVALID_GEOMETRY_ID;
+
+    bool Plain(int prim) const {
+        return rs->prims[prim].group < 0 && rs->prims[prim].transform < 0;
+    }
 
     template <class Shape, Bounds3 (*BoundsFn)(const Shape&), Roots (*RootsFn)(const Shape&, const Ray&)>
     void AddUser(UserGeometryData<Shape>* data, const std::vector<Shape>& shapes,
                  const std::vector<int>& prims) {
-        if (shapes.empty()) return;
-        *data = {&shapes, &prims};
+        data->shapes = &shapes;
+        for (size_t i = 0; i < shapes.size(); ++i)
+            if (Plain(prims[i])) {
+                data->shapeIndex.push_back(static_cast<int>(i));
+                data->prims.push_back(prims[i]);
+            }
+        if (data->prims.empty()) return;
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-        rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(shapes.size()));
+        rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(data->prims.size()));
         rtcSetGeometryUserData(geom, data);
-        rtcSetGeometryBoundsFunction(geom, &UserBounds<Shape, BoundsFn>, nullptr);
+        rtcSetGeometryBoundsFunction(
+            geom,
+            [](const RTCBoundsFunctionArguments* args) {
+                const auto* d = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
+                SetBounds(BoundsFn((*d->shapes)[d->shapeIndex[args->primID]]), args->bounds_o);
+            },
+            nullptr);
         rtcSetGeometryIntersectFunction(geom, &UserIntersect<Shape, RootsFn>);
         rtcSetGeometryOccludedFunction(geom, &UserOccluded<Shape, RootsFn>);
-        rtcCommitGeometry(geom);
-        const unsigned id = rtcAttachGeometry(scene, geom);
-        rtcReleaseGeometry(geom);
-        Register(id, nullptr, &prims);
+        Attach(geom, nullptr);
     }
 
-    void AddMesh(const TriangleMesh& mesh) {
-        if (mesh.indices.empty()) return;
+    void AddComplex() {
+        complex.scene = rs;
+        for (int p : rs->complexPrims) complex.prims.push_back(p);
+        if (complex.prims.empty()) return;
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+        rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(complex.prims.size()));
+        rtcSetGeometryUserData(geom, &complex);
+        rtcSetGeometryBoundsFunction(
+            geom,
+            [](const RTCBoundsFunctionArguments* args) {
+                const auto* d = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
+                SetBounds(PrimBounds(*d->scene, d->prims[args->primID]), args->bounds_o);
+            },
+            nullptr);
+        rtcSetGeometryIntersectFunction(geom, &ComplexIntersect);
+        rtcSetGeometryOccludedFunction(geom, &ComplexOccluded);
+        complexGeometry = Attach(geom, nullptr);
+    }
+
+    void AddMesh(MeshData* data, const TriangleMesh& mesh) {
+        data->mesh = &mesh;
+        for (size_t i = 0; i < mesh.indices.size(); ++i)
+            if (rs->prims[mesh.prim[i]].group < 0) data->triangle.push_back(static_cast<std::uint32_t>(i));
+        if (data->triangle.empty()) return;
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
         // One spare element: Embree reads vertices with 16-byte loads.
         auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
@@ -180,26 +274,19 @@ struct EmbreeScene::Impl {
         std::memcpy(v, mesh.vertices.data(), mesh.vertices.size() * 3 * sizeof(float));
         auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
             geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t),
-            mesh.indices.size()));
-        std::memcpy(idx, mesh.indices.data(), mesh.indices.size() * 3 * sizeof(std::uint32_t));
+            data->triangle.size()));
+        for (size_t i = 0; i < data->triangle.size(); ++i)
+            std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(), 3 * sizeof(std::uint32_t));
+        Attach(geom, data);
+    }
+
+    unsigned Attach(RTCGeometry geom, const MeshData* mesh) {
         rtcCommitGeometry(geom);
         const unsigned id = rtcAttachGeometry(scene, geom);
         rtcReleaseGeometry(geom);
-        Register(id, &mesh, nullptr);
-    }
-
-    void Register(unsigned id, const TriangleMesh* mesh, const std::vector<int>* prims) {
-        if (meshOf.size() <= id) {
-            meshOf.resize(id + 1, nullptr);
-            userPrimsOf.resize(id + 1, nullptr);
-        }
+        if (meshOf.size() <= id) meshOf.resize(id + 1, nullptr);
         meshOf[id] = mesh;
-        userPrimsOf[id] = prims;
-    }
-
-    int PrimOf(unsigned geomID, unsigned primID) const {
-        if (meshOf[geomID]) return meshOf[geomID]->prim[primID];
-        return (*userPrimsOf[geomID])[primID];
+        return id;
     }
 };
 
@@ -209,6 +296,7 @@ static void ErrorCallback(void*, RTCError code, const char* message) {
 }
 
 EmbreeScene::EmbreeScene(const RenderScene& rs) : impl_(std::make_unique<Impl>()) {
+    impl_->rs = &rs;
     impl_->device = rtcNewDevice(nullptr);
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
     rtcSetDeviceErrorFunction(impl_->device, &ErrorCallback, nullptr);
@@ -218,8 +306,9 @@ EmbreeScene::EmbreeScene(const RenderScene& rs) : impl_(std::make_unique<Impl>()
     impl_->AddUser<Sphere, SphereBounds, SphereRoots>(&impl_->spheres, rs.spheres, rs.spherePrim);
     impl_->AddUser<Box, BoxBounds, BoxRoots>(&impl_->boxes, rs.boxes, rs.boxPrim);
     impl_->AddUser<Cone, ConeBounds, ConeRoots>(&impl_->cones, rs.cones, rs.conePrim);
-    impl_->AddMesh(rs.polygonMesh);
-    impl_->AddMesh(rs.triangleMesh);
+    impl_->AddComplex();
+    impl_->AddMesh(&impl_->polygons, rs.polygonMesh);
+    impl_->AddMesh(&impl_->triangles, rs.triangleMesh);
     rtcCommitScene(impl_->scene);
 }
 
@@ -263,14 +352,17 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(impl_->scene, &ctx.base, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-        const TriangleMesh* mesh = impl_->meshOf[rh.hit.geomID];
-        hit->prim = impl_->PrimOf(rh.hit.geomID, rh.hit.primID);
-        hit->u = rh.hit.u;
-        hit->v = rh.hit.v;
-        if (!mesh) {
-            hit->t = rh.hit.u;  // the exact distance (see UserIntersect)
+        const MeshData* mesh = impl_->meshOf[rh.hit.geomID];
+        if (!mesh) {  // user geometry: the exact hit (see RecordUserHit)
+            std::uint32_t prim;
+            std::memcpy(&prim, &rh.hit.v, sizeof prim);
+            *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
+            hit->top = impl_->Top(rh.hit.geomID, rh.hit.primID, hit->prim);
             return true;
         }
+        const std::uint32_t triangle = mesh->triangle[rh.hit.primID];
+        *hit = {0.0, mesh->mesh->prim[triangle], rh.hit.u, rh.hit.v, false};
+        hit->top = hit->prim;
         if (hit->prim == q.source && q.sourceSkipped) {
             rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
             rh.ray.tfar = q.tMax >= 3e38 ? std::numeric_limits<float>::infinity()
@@ -279,8 +371,9 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
         }
         // Embree measured from the float (and possibly offset) origin; re-solve the plane of
         // the triangle from the exact origin.
-        const auto& idx = mesh->indices[rh.hit.primID];
-        const Vec3 v0(mesh->vertices[idx[0]]), v1(mesh->vertices[idx[1]]), v2(mesh->vertices[idx[2]]);
+        const auto& idx = mesh->mesh->indices[triangle];
+        const auto& vx = mesh->mesh->vertices;
+        const Vec3 v0(vx[idx[0]]), v1(vx[idx[1]]), v2(vx[idx[2]]);
         const Vec3 n = glm::cross(v1 - v0, v2 - v0);
         const double denom = glm::dot(q.ray.dir, n);
         hit->t = denom != 0.0 ? glm::dot(v0 - q.ray.org, n) / denom : rh.ray.tfar;

@@ -1,18 +1,14 @@
 // The one place that talks to Embree (3.x API). Quadrics are user geometry that call the
-// double-precision intersectors of src/geometry; polygons and triangles are native meshes.
+// double-precision intersectors of src/geometry; polygons and triangles are native meshes;
+// transformed quadrics and groups (CSG trees, lists) are user geometry over
+// render/primitives.
 #pragma once
 
 #include <memory>
 
-#include "render/render_scene.h"
+#include "render/primitives.h"
 
 namespace sfft {
-
-struct Hit {
-    double t = 0.0;
-    int prim = -1;
-    float u = 0.0f, v = 0.0f;  // barycentrics on mesh triangles
-};
 
 // A query ray: `source` is the primitive the ray leaves from (-1 for eye rays); it is never
 // hit again when it is opaque, and only by its far side when it is a transparent quadric.

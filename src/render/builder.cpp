@@ -2,6 +2,7 @@
 #include <string>
 
 #include "geometry/polygon.h"
+#include "render/primitives.h"
 #include "render/render_scene.h"
 
 namespace sfft {
@@ -12,6 +13,31 @@ namespace {
     throw InputError(loc, "not supported yet: " + feature);
 }
 
+// The reference's inside test drops the normal's largest axis, and z on ties; a polygon
+// parallel to the z axis at exactly 45 degrees to x and y (|nx| = |ny|, nz = 0) then projects
+// onto a line.
+bool InvisibleToReference(const Vec3& n) {
+    const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    const bool dropsX = ax > ay && ax > az, dropsY = ay > ax && ay > az;
+    return !dropsX && !dropsY && n.z == 0.0;
+}
+
+Mat4 Translation(const Vec3& t) {
+    Mat4 m = Mat4::Identity();
+    for (int i = 0; i < 3; ++i) m.m[i][3] = t[i];
+    return m;
+}
+
+// What an object inherits from the CSG trees and lists around it: their composed
+// transformation, and the outermost explicit surface, refraction and textures (sff.md §12).
+struct Context {
+    std::optional<Mat4> toWorld;
+    int group = -1;
+    int surface = -1;
+    double refraction = -1.0;
+    int textures = -1;
+};
+
 class Builder {
 public:
     Builder(const Scene& scene, const BuildOptions& options, Warnings* warnings)
@@ -20,14 +46,22 @@ public:
     RenderScene Build();
 
 private:
-    void AddObject(const Object& object);
-    int AddPrim(PrimKind kind, int index, int surface, double refraction);
-    void AddPolygons(const Object& object, const PolygonBlock& block);
-    void AddTriangles(const Object& object, const TriangleBlock& block);
+    // Adds an object; inside a group, returns the group nodes it became.
+    std::vector<int> AddObject(const Object& object, const Context& parent);
+    std::vector<int> AddGroupObject(const Object& object, Context ctx);
+    int AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx);
+    std::vector<int> AddQuadric(PrimKind kind, const Object& object, const Context& ctx);
+    std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block, const Context& ctx);
+    std::vector<int> AddTriangles(const Object& object, const TriangleBlock& block, const Context& ctx);
+    int AddLeaf(const Context& ctx, int prim);
+    Vec3 ToRender(const Context& ctx, const Vec3& p) const {
+        return (ctx.toWorld ? ctx.toWorld->TransformPoint(p) : p) - origin_;
+    }
     std::uint32_t AddVertex(TriangleMesh& mesh, const Vec3& p) {
-        mesh.vertices.emplace_back(p - origin_);
+        mesh.vertices.emplace_back(p);
         return static_cast<std::uint32_t>(mesh.vertices.size() - 1);
     }
+    Bounds3 NodeBounds(const Group& group, int node) const;
 
     const Scene& scene_;
     BuildOptions options_;
@@ -53,8 +87,10 @@ RenderScene Builder::Build() {
         NotSupported(std::string("texture ") + TextureTypeName(t.type) + " (type " +
                          std::to_string(static_cast<int>(t.type)) + ")",
                      t.loc);
-    for (int root : scene_.roots) AddObject(scene_.objects[root]);
+    for (int root : scene_.roots) AddObject(scene_.objects[root], Context{});
+    for (Group& g : out_.groups) g.bounds = NodeBounds(g, g.root);
     for (const Prim& p : out_.prims) {
+        if (p.kind == PrimKind::Group) continue;
         if (p.surface < 0) {
             out_.hasTransparency = true;  // interpolated surfaces: be conservative
             continue;
@@ -65,68 +101,146 @@ RenderScene Builder::Build() {
     return std::move(out_);
 }
 
-int Builder::AddPrim(PrimKind kind, int index, int surface, double refraction) {
-    out_.prims.push_back({kind, index, surface, refraction});
+int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx) {
+    Prim prim{kind, index, ctx.surface >= 0 ? ctx.surface : object.surface,
+              ctx.refraction > 0.0 ? ctx.refraction : object.refraction};
+    prim.group = ctx.group;
+    prim.textures = ctx.textures;
+    if (prim.textures < 0 && !object.textures.empty()) {
+        prim.textures = static_cast<int>(out_.textureChains.size());
+        out_.textureChains.push_back(object.textures);
+    }
+    out_.prims.push_back(prim);
     return static_cast<int>(out_.prims.size() - 1);
 }
 
-void Builder::AddObject(const Object& object) {
-    if (object.transform) NotSupported("transformation (65)", object.transformLocs.front());
+int Builder::AddLeaf(const Context& ctx, int prim) {
+    Group& g = out_.groups[ctx.group];
+    GroupNode node;
+    node.prim = prim;
+    g.nodes.push_back(node);
+    return static_cast<int>(g.nodes.size() - 1);
+}
+
+std::vector<int> Builder::AddObject(const Object& object, const Context& parent) {
+    Context ctx = parent;
+    if (object.transform)
+        ctx.toWorld = parent.toWorld ? *parent.toWorld * *object.transform : *object.transform;
     switch (object.kind) {
-        case ObjectKind::Sphere: {
-            const auto& s = std::get<SphereShape>(object.shape);
-            out_.spherePrim.push_back(AddPrim(PrimKind::Sphere, static_cast<int>(out_.spheres.size()),
-                                              object.surface, object.refraction));
-            out_.spheres.push_back({s.center - origin_, s.radius});
-            break;
-        }
-        case ObjectKind::Box: {
-            const auto& b = std::get<BoxShape>(object.shape);
-            out_.boxPrim.push_back(AddPrim(PrimKind::Box, static_cast<int>(out_.boxes.size()),
-                                           object.surface, object.refraction));
-            out_.boxes.push_back({b.center - origin_, b.halfSize});
-            break;
-        }
-        case ObjectKind::Cone: {
-            const auto& c = std::get<ConeShape>(object.shape);
-            out_.conePrim.push_back(AddPrim(PrimKind::Cone, static_cast<int>(out_.cones.size()),
-                                            object.surface, object.refraction));
-            out_.cones.push_back(
-                MakeCone(c.base - origin_, c.baseRadius, c.apex - origin_, c.apexRadius));
-            break;
-        }
+        case ObjectKind::Sphere:
+        case ObjectKind::Box:
+        case ObjectKind::Cone:
+            return AddQuadric(object.kind == ObjectKind::Sphere ? PrimKind::Sphere
+                              : object.kind == ObjectKind::Box  ? PrimKind::Box
+                                                                : PrimKind::Cone,
+                              object, ctx);
         case ObjectKind::Polygon:
-            AddPolygons(object, std::get<PolygonBlock>(object.shape));
-            break;
+            return AddPolygons(object, std::get<PolygonBlock>(object.shape), ctx);
         case ObjectKind::Triangle:
-            AddTriangles(object, std::get<TriangleBlock>(object.shape));
-            break;
+            return AddTriangles(object, std::get<TriangleBlock>(object.shape), ctx);
         case ObjectKind::Patch:
             NotSupported("bicubic patch (3)", object.loc);
         case ObjectKind::Text:
             NotSupported("text3d (7)", object.loc);
         case ObjectKind::Csg:
-            NotSupported("CSG (66)", object.loc);
         case ObjectKind::List:
-            NotSupported("list (67)", object.loc);
+            return AddGroupObject(object, ctx);
     }
+    return {};
 }
 
-// The reference's inside test drops the normal's largest axis, and z on ties; a polygon
-// parallel to the z axis at exactly 45 degrees to x and y (|nx| = |ny|, nz = 0) then projects
-// onto a line.
-bool InvisibleToReference(const Vec3& n) {
-    const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-    const bool dropsX = ax > ay && ax > az, dropsY = ay > ax && ay > az;
-    return !dropsX && !dropsY && n.z == 0.0;
+std::vector<int> Builder::AddGroupObject(const Object& object, Context ctx) {
+    if (ctx.surface < 0 && object.surface >= 0) ctx.surface = object.surface;
+    if (ctx.refraction <= 0.0 && object.refraction >= 1.0 - 1e-12) ctx.refraction = object.refraction;
+    if (ctx.textures < 0 && !object.textures.empty()) {
+        ctx.textures = static_cast<int>(out_.textureChains.size());
+        out_.textureChains.push_back(object.textures);
+    }
+    const bool top = ctx.group < 0;
+    if (top) {
+        Group group;
+        group.prim = static_cast<int>(out_.prims.size());
+        out_.prims.push_back({PrimKind::Group, static_cast<int>(out_.groups.size()), -1, 1.0});
+        out_.complexPrims.push_back(group.prim);
+        out_.groups.push_back(std::move(group));
+        ctx.group = static_cast<int>(out_.groups.size() - 1);
+    }
+    GroupNode node;
+    auto addChildren = [&](const std::vector<int>& children, std::vector<int>* nodes) {
+        for (int child : children) {
+            const std::vector<int> added = AddObject(scene_.objects[child], ctx);
+            nodes->insert(nodes->end(), added.begin(), added.end());
+        }
+    };
+    if (object.kind == ObjectKind::Csg) {
+        const auto& csg = std::get<CsgShape>(object.shape);
+        node.kind = GroupNode::Kind::Csg;
+        node.op = csg.op;
+        addChildren(csg.left, &node.left);
+        addChildren(csg.right, &node.right);
+    } else {
+        node.kind = GroupNode::Kind::List;
+        addChildren(std::get<ListShape>(object.shape).members, &node.left);
+    }
+    Group& g = out_.groups[ctx.group];
+    g.nodes.push_back(std::move(node));
+    const int index = static_cast<int>(g.nodes.size() - 1);
+    if (top) g.root = index;
+    return {index};
 }
 
-void Builder::AddPolygons(const Object& object, const PolygonBlock& block) {
+std::vector<int> Builder::AddQuadric(PrimKind kind, const Object& object, const Context& ctx) {
+    int index = 0;
+    // With a transformation the shape stays in object space and rays are mapped into it;
+    // without, the shape moves into the render frame.
+    const Vec3 shift = ctx.toWorld ? Vec3(0.0) : origin_;
+    switch (kind) {
+        case PrimKind::Sphere: {
+            const auto& s = std::get<SphereShape>(object.shape);
+            index = static_cast<int>(out_.spheres.size());
+            out_.spheres.push_back({s.center - shift, s.radius});
+            break;
+        }
+        case PrimKind::Box: {
+            const auto& b = std::get<BoxShape>(object.shape);
+            index = static_cast<int>(out_.boxes.size());
+            out_.boxes.push_back({b.center - shift, b.halfSize});
+            break;
+        }
+        default: {
+            const auto& c = std::get<ConeShape>(object.shape);
+            index = static_cast<int>(out_.cones.size());
+            out_.cones.push_back(MakeCone(c.base - shift, c.baseRadius, c.apex - shift, c.apexRadius));
+            break;
+        }
+    }
+    const int prim = AddPrim(kind, index, object, ctx);
+    (kind == PrimKind::Sphere ? out_.spherePrim : kind == PrimKind::Box ? out_.boxPrim : out_.conePrim)
+        .push_back(prim);
+    if (ctx.toWorld) {
+        const Mat4 toRender = Translation(-origin_) * *ctx.toWorld;
+        const auto inverse = toRender.Inverse();
+        if (!inverse) throw InputError(object.loc, "TRANSFORMATION Matrix not invertible (singular)");
+        const auto& a = toRender.m;
+        const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+                           a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+        out_.transforms.push_back({toRender, *inverse, det < 0.0 ? -1.0 : 1.0});
+        out_.prims[prim].transform = static_cast<int>(out_.transforms.size() - 1);
+        if (ctx.group < 0) out_.complexPrims.push_back(prim);
+    }
+    if (ctx.group >= 0) return {AddLeaf(ctx, prim)};
+    return {};
+}
+
+std::vector<int> Builder::AddPolygons(const Object& object, const PolygonBlock& block,
+                                      const Context& ctx) {
+    std::vector<int> leaves;
     std::vector<std::array<int, 3>> triangles;
     int hidden = 0;
     for (size_t i = 0; i < block.polygons.size(); ++i) {
         std::vector<Vec3> outline;
-        for (int index : block.polygons[i]) outline.push_back(block.vertices[index]);
+        for (int index : block.polygons[i]) outline.push_back(ToRender(ctx, block.vertices[index]));
         const Vec3 normal = PolygonNormal(outline);
         if (normal == Vec3(0.0)) {
             warnings_->Add(block.polygonLocs[i], "degenerate polygon (no area) skipped");
@@ -145,7 +259,7 @@ void Builder::AddPolygons(const Object& object, const PolygonBlock& block) {
                     triangles.push_back({0, static_cast<int>(k), static_cast<int>(k + 1)});
         }
         const int prim = AddPrim(PrimKind::Polygon, static_cast<int>(out_.polygonNormals.size()),
-                                 object.surface, object.refraction);
+                                 object, ctx);
         out_.polygonNormals.push_back(normal);
         TriangleMesh& mesh = out_.polygonMesh;
         out_.polygonTriangles.push_back(
@@ -156,31 +270,68 @@ void Builder::AddPolygons(const Object& object, const PolygonBlock& block) {
             mesh.indices.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});
             mesh.prim.push_back(prim);
         }
+        if (ctx.group >= 0) leaves.push_back(AddLeaf(ctx, prim));
     }
     if (hidden > 0)
         warnings_->Add(object.loc, std::to_string(hidden) +
                                        " polygon(s) parallel to the z axis at exactly 45 degrees "
                                        "hidden, as rtrace never hits them (--compat=fixed shows "
                                        "them)");
+    return leaves;
 }
 
-void Builder::AddTriangles(const Object& object, const TriangleBlock& block) {
+std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock& block,
+                                       const Context& ctx) {
+    std::vector<int> leaves;
     for (const TriangleRecord& t : block.triangles) {
-        if (IsDegenerateTriangle(t.position[0], t.position[1], t.position[2])) {
+        std::array<Vec3, 3> p;
+        for (int i = 0; i < 3; ++i) p[i] = ToRender(ctx, t.position[i]);
+        if (IsDegenerateTriangle(p[0], p[1], p[2])) {
             warnings_->Add(t.loc, "degenerate triangle (no area) skipped");
             continue;
         }
+        Object perVertex = object;
+        if (block.perVertexSurfaces) perVertex.surface = -1;
         const int prim = AddPrim(PrimKind::Triangle, static_cast<int>(out_.smoothTriangles.size()),
-                                 block.perVertexSurfaces ? -1 : object.surface, object.refraction);
+                                 perVertex, ctx);
         SmoothTriangle smooth;
-        for (int i = 0; i < 3; ++i) smooth.normal[i] = glm::normalize(t.normal[i]);
+        for (int i = 0; i < 3; ++i) {
+            // Normals follow the inverse transpose (the reference moves them as directions).
+            const Vec3 n = ctx.toWorld ? ctx.toWorld->TransformNormal(t.normal[i]) : t.normal[i];
+            smooth.normal[i] = glm::normalize(n);
+        }
         smooth.surface = t.surface;
         out_.smoothTriangles.push_back(smooth);
         TriangleMesh& mesh = out_.triangleMesh;
-        mesh.indices.push_back({AddVertex(mesh, t.position[0]), AddVertex(mesh, t.position[1]),
-                                AddVertex(mesh, t.position[2])});
+        mesh.indices.push_back({AddVertex(mesh, p[0]), AddVertex(mesh, p[1]), AddVertex(mesh, p[2])});
         mesh.prim.push_back(prim);
+        if (ctx.group >= 0) leaves.push_back(AddLeaf(ctx, prim));
     }
+    return leaves;
+}
+
+Bounds3 Builder::NodeBounds(const Group& group, int index) const {
+    const GroupNode& node = group.nodes[index];
+    if (node.kind == GroupNode::Kind::Leaf) return PrimBounds(out_, node.prim);
+    auto unite = [&](const std::vector<int>& nodes) {
+        Bounds3 b;
+        for (int n : nodes) {
+            const Bounds3 c = NodeBounds(group, n);
+            b.Extend(c.lower);
+            b.Extend(c.upper);
+        }
+        return b;
+    };
+    const Bounds3 left = unite(node.left);
+    if (node.kind == GroupNode::Kind::List || node.op == CsgOp::Difference) return left;
+    const Bounds3 right = unite(node.right);
+    if (node.op == CsgOp::Union) {
+        Bounds3 b = left;
+        b.Extend(right.lower);
+        b.Extend(right.upper);
+        return b;
+    }
+    return {glm::max(left.lower, right.lower), glm::min(left.upper, right.upper)};
 }
 
 }  // namespace

@@ -15,13 +15,37 @@
 
 namespace sfft {
 
-enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle };
+enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle, Group };
 
 struct Prim {
     PrimKind kind;
-    int index;  // into the array of its kind
-    int surface;  // -1: per-vertex surfaces (triangles)
+    int index;    // into the array of its kind (groups: into RenderScene::groups)
+    int surface;  // -1: per-vertex surfaces (triangles); inherited ones already resolved
     double refraction;
+    int transform = -1;  // quadrics: into RenderScene::transforms (object to render frame)
+    int group = -1;      // the CSG tree or list this primitive belongs to, or -1
+    int textures = -1;   // into RenderScene::textureChains, or -1 for none
+};
+
+// An object-to-render-frame transformation and its inverse.
+struct Transform {
+    Mat4 toRender, fromRender;
+    double orientation;  // sign of the linear part's determinant: normals flip when negative
+};
+
+// CSG trees and lists, evaluated as one primitive each.
+struct GroupNode {
+    enum class Kind { Leaf, Csg, List } kind = Kind::Leaf;
+    CsgOp op = CsgOp::Union;
+    std::vector<int> left, right;  // child nodes; a list's members are in `left`
+    int prim = -1;                 // leaves
+};
+
+struct Group {
+    int prim = -1;  // the group's own primitive
+    int root = -1;  // node index
+    std::vector<GroupNode> nodes;
+    Bounds3 bounds;
 };
 
 // Triangles for Embree's native meshes, in float, with the primitive each belongs to.
@@ -44,6 +68,12 @@ struct RenderScene {
     std::vector<Surface> surfaces;
 
     std::vector<Prim> prims;
+    std::vector<Transform> transforms;
+    std::vector<Group> groups;
+    // Primitives Embree sees as one user primitive each beyond the plain quadrics: quadrics
+    // with a transformation, and groups.
+    std::vector<int> complexPrims;
+    std::vector<std::vector<int>> textureChains;  // indices into the Scene's textures
     std::vector<Sphere> spheres;
     std::vector<Box> boxes;
     std::vector<Cone> cones;

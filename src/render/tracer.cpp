@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "geometry/triangle.h"
 
 namespace sfft {
 
@@ -99,6 +98,7 @@ bool Tracer::IsOpaque(int prim) const {
 // The reference never lets a ray that leaves a flat primitive hit it again, nor one that
 // leaves an opaque quadric from outside.
 bool Tracer::SkipsSource(int prim, bool childInside) const {
+    if (scene_.prims[prim].group >= 0) return false;  // CSG trees and lists are not convex
     const PrimKind kind = scene_.prims[prim].kind;
     if (kind == PrimKind::Polygon || kind == PrimKind::Triangle) return true;
     return !childInside && IsOpaque(prim);
@@ -109,45 +109,33 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     sp.prim = hit.prim;
     sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
     const Prim& prim = scene_.prims[hit.prim];
+    sp.normal = PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
+    if (hit.flip) sp.normal = -sp.normal;
     sp.geometricNormal = Vec3(0.0);
-    switch (prim.kind) {
-        case PrimKind::Sphere:
-            sp.normal = SphereNormal(scene_.spheres[prim.index], sp.p);
-            break;
-        case PrimKind::Box:
-            sp.normal = BoxNormal(scene_.boxes[prim.index], sp.p);
-            break;
-        case PrimKind::Cone:
-            sp.normal = ConeNormal(scene_.cones[prim.index], sp.p);
-            break;
-        case PrimKind::Polygon:
-            sp.normal = sp.geometricNormal = scene_.polygonNormals[prim.index];
-            break;
-        case PrimKind::Triangle: {
+    if (prim.kind == PrimKind::Polygon) {
+        sp.geometricNormal = scene_.polygonNormals[prim.index];
+    } else if (prim.kind == PrimKind::Triangle) {
+        const auto& idx = scene_.triangleMesh.indices[prim.index];
+        const auto& vx = scene_.triangleMesh.vertices;
+        sp.geometricNormal = glm::normalize(glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]),
+                                                       Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
+        if (prim.surface < 0) {
+            // Every surface parameter interpolated from the three vertices' surfaces.
             const SmoothTriangle& tri = scene_.smoothTriangles[prim.index];
             const double u = hit.u, v = hit.v, w = 1.0 - u - v;
-            sp.normal = glm::normalize(w * tri.normal[0] + u * tri.normal[1] + v * tri.normal[2]);
-            const auto& idx = scene_.triangleMesh.indices[prim.index];
-            const auto& vx = scene_.triangleMesh.vertices;
-            sp.geometricNormal = glm::normalize(glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]),
-                                                           Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
-            if (prim.surface < 0) {
-                // Every surface parameter interpolated from the three vertices' surfaces.
-                const Surface& a = scene_.surfaces[tri.surface[0]];
-                const Surface& b = scene_.surfaces[tri.surface[1]];
-                const Surface& c = scene_.surfaces[tri.surface[2]];
-                Surface s = a;
-                s.color = w * a.color + u * b.color + v * c.color;
-                s.diffuse = w * a.diffuse + u * b.diffuse + v * c.diffuse;
-                s.specular = w * a.specular + u * b.specular + v * c.specular;
-                s.transparent = w * a.transparent + u * b.transparent + v * c.transparent;
-                s.metalness = w * a.metalness + u * b.metalness + v * c.metalness;
-                s.diffuseFactor = w * a.diffuseFactor + u * b.diffuseFactor + v * c.diffuseFactor;
-                s.phong = w * a.phong + u * b.phong + v * c.phong;
-                sp.surface = s;
-                return sp;
-            }
-            break;
+            const Surface& a = scene_.surfaces[tri.surface[0]];
+            const Surface& b = scene_.surfaces[tri.surface[1]];
+            const Surface& c = scene_.surfaces[tri.surface[2]];
+            Surface s = a;
+            s.color = w * a.color + u * b.color + v * c.color;
+            s.diffuse = w * a.diffuse + u * b.diffuse + v * c.diffuse;
+            s.specular = w * a.specular + u * b.specular + v * c.specular;
+            s.transparent = w * a.transparent + u * b.transparent + v * c.transparent;
+            s.metalness = w * a.metalness + u * b.metalness + v * c.metalness;
+            s.diffuseFactor = w * a.diffuseFactor + u * b.diffuseFactor + v * c.diffuseFactor;
+            s.phong = w * a.phong + u * b.phong + v * c.phong;
+            sp.surface = s;
+            return sp;
         }
     }
     sp.surface = scene_.surfaces[prim.surface];
@@ -157,7 +145,7 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
 bool Tracer::Trace(const Query& q, Rng& rng, RayStats& stats, Rgb* color, int* prim) const {
     Hit hit;
     if (!embree_.Intersect(q.trace, &hit)) return false;
-    *prim = hit.prim;
+    *prim = hit.top;
     *color = ShadeHit(q, hit, rng, stats) * Attenuation(hit.t);
     return true;
 }
@@ -174,42 +162,17 @@ Sample Tracer::TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const {
 
 bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) const {
     const Prim& prim = scene_.prims[index];
-    Roots roots;
-    switch (prim.kind) {
-        case PrimKind::Sphere:
-            roots = SphereRoots(scene_.spheres[prim.index], ray);
-            break;
-        case PrimKind::Box:
-            roots = BoxRoots(scene_.boxes[prim.index], ray);
-            break;
-        case PrimKind::Cone:
-            roots = ConeRoots(scene_.cones[prim.index], ray);
-            break;
-        case PrimKind::Polygon:
-        case PrimKind::Triangle: {
-            const bool polygon = prim.kind == PrimKind::Polygon;
-            const TriangleMesh& mesh = polygon ? scene_.polygonMesh : scene_.triangleMesh;
-            const int first = polygon ? scene_.polygonTriangles[prim.index][0] : prim.index;
-            const int count = polygon ? scene_.polygonTriangles[prim.index][1] : 1;
-            bool found = false;
-            for (int i = first; i < first + count; ++i) {
-                const auto& idx = mesh.indices[i];
-                TriangleHit th;
-                if (IntersectTriangle(Vec3(mesh.vertices[idx[0]]), Vec3(mesh.vertices[idx[1]]),
-                                      Vec3(mesh.vertices[idx[2]]), ray, &th) &&
-                    th.t > threshold_ && th.t < tMax) {
-                    tMax = th.t;
-                    *hit = {th.t, index, static_cast<float>(th.u), static_cast<float>(th.v)};
-                    found = true;
-                }
-            }
-            return found;
-        }
+    if (prim.kind == PrimKind::Group || prim.transform >= 0) {
+        if (!IntersectComplex(scene_, index, ray, threshold_, tMax, -1, hit)) return false;
+        hit->top = index;
+        return true;
     }
-    double t;
-    if (!NearestRoot(roots, threshold_, tMax, false, &t)) return false;
-    *hit = {t, index, 0.0f, 0.0f};
-    return true;
+    for (const Crossing& c : PrimCrossings(scene_, index, ray, threshold_, false))
+        if (c.t < tMax) {
+            *hit = {c.t, index, c.u, c.v, false, index};
+            return true;
+        }
+    return false;
 }
 
 Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
@@ -236,7 +199,7 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
-    return {ShadeHit(q, best, rng, stats) * Attenuation(best.t), best.prim};
+    return {ShadeHit(q, best, rng, stats) * Attenuation(best.t), best.top};
 }
 
 Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) const {

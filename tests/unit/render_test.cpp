@@ -80,6 +80,40 @@ TEST(Render, FarFromTheOriginMatches) {
     }
 }
 
+// Renders the objects in `objects` on a lit floor and returns the image.
+Image RenderObjects(const std::string& objects) {
+    const std::string scene =
+        "t\n4 5 9\n0 0.8 0\n0 1 0\n25 25\nc\n0.2 0.3 0.4\n0.1 0.1 0.1\nl\n1 5 10 5 1 1 1\n\n"
+        "s\n1 0.9 0.3 0.2 0.8 0.8 0.8 0.3 0.3 0.3 40 0.2 0 0 0\n"
+        "2 0.8 0.8 0.8 0.3 0.3 0.3 0 0 0 0 0 0\n\no\n"
+        "5 2 1 0 -0.001 0 1 1 1 -\n4 1 2 3 4\n\n-6 0 -6\n6 0 -6\n6 0 6\n-6 0 6\n\n" +
+        objects;
+    return Render(scene, 2);
+}
+
+int PixelsOver(const Image& a, const Image& b, float limit) {
+    int over = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        if (std::abs(a.pixels[i] - b.pixels[i]) > limit) ++over;
+    return over;
+}
+
+// A box minus a box that shares three of its faces is the remaining box, with no speckles
+// where the faces coincide.
+TEST(Render, CsgCoincidentFacesRenderClean) {
+    const Image csg = RenderObjects(
+        "66 0 0 0 1\n2 1 1 0 1 0 1 1 1\n66 1\n2 1 1 0.5 1 0 0.5 1 1\n66 2\n");
+    const Image box = RenderObjects("2 1 1 -0.5 1 0 0.5 1 1\n");
+    EXPECT_LE(PixelsOver(csg, box, 0.02), 3);
+}
+
+// A transformed quadric renders as the same quadric placed directly.
+TEST(Render, TransformedSphereMatchesThePlacedOne) {
+    const Image moved = RenderObjects("1 1 1 0 0 0 1\n65 0 1 0 0 0.5 0 1 0 1 0 0 1 -0.5 0 0 0 1\n");
+    const Image placed = RenderObjects("1 1 1 0.5 1 -0.5 1\n");
+    EXPECT_LE(PixelsOver(moved, placed, 0.02), 3);
+}
+
 // The reference never hits a polygon parallel to the z axis at exactly 45 degrees to x and y (its inside test projects
 // it onto a line); --compat=rtrace reproduces that, the default shows the polygon.
 TEST(Render, DiagonalVerticalPolygonHiddenOnlyInRtraceCompatibility) {

@@ -1,0 +1,204 @@
+#include "render/primitives.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/triangle.h"
+
+namespace sfft {
+
+namespace {
+
+struct LocalRay {
+    Ray ray;
+    const Transform* transform = nullptr;
+};
+
+// The ray in the primitive's own frame (unchanged without a transformation).
+LocalRay ToLocal(const RenderScene& scene, const Prim& prim, const Ray& ray) {
+    if (prim.transform < 0) return {ray, nullptr};
+    const Transform& x = scene.transforms[prim.transform];
+    const Vec3 o = x.fromRender.TransformPoint(ray.org);
+    const Vec3 d = x.fromRender.TransformPoint(ray.org + ray.dir) - o;
+    return {{o, glm::normalize(d)}, &x};
+}
+
+// A distance along the local ray back to one along the render-frame ray.
+double ToRenderDistance(const LocalRay& local, const Ray& ray, double t) {
+    if (!local.transform) return t;
+    const Vec3 p = local.transform->toRender.TransformPoint(local.ray.org + t * local.ray.dir);
+    return glm::dot(p - ray.org, ray.dir);
+}
+
+Roots QuadricRoots(const RenderScene& scene, const Prim& prim, const Ray& ray) {
+    switch (prim.kind) {
+        case PrimKind::Sphere: return SphereRoots(scene.spheres[prim.index], ray);
+        case PrimKind::Box: return BoxRoots(scene.boxes[prim.index], ray);
+        default: return ConeRoots(scene.cones[prim.index], ray);
+    }
+}
+
+Vec3 QuadricNormal(const RenderScene& scene, const Prim& prim, const Vec3& p) {
+    switch (prim.kind) {
+        case PrimKind::Sphere: return SphereNormal(scene.spheres[prim.index], p);
+        case PrimKind::Box: return BoxNormal(scene.boxes[prim.index], p);
+        default: return ConeNormal(scene.cones[prim.index], p);
+    }
+}
+
+bool IsMesh(PrimKind kind) { return kind == PrimKind::Polygon || kind == PrimKind::Triangle; }
+
+// The triangles of a mesh-backed primitive: (mesh, first, count).
+void MeshRange(const RenderScene& scene, const Prim& prim, const TriangleMesh** mesh, int* first,
+               int* count) {
+    if (prim.kind == PrimKind::Polygon) {
+        *mesh = &scene.polygonMesh;
+        *first = scene.polygonTriangles[prim.index][0];
+        *count = scene.polygonTriangles[prim.index][1];
+    } else {
+        *mesh = &scene.triangleMesh;
+        *first = prim.index;
+        *count = 1;
+    }
+}
+
+std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
+                                     const Ray& ray, double tMin, int source);
+
+std::vector<Crossing> UnionOf(const RenderScene& scene, const Group& group,
+                              const std::vector<int>& nodes, const Ray& ray, double tMin,
+                              int source) {
+    std::vector<Crossing> all;
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        std::vector<Crossing> c = GroupCrossings(scene, group, nodes[i], ray, tMin, source);
+        all = i == 0 ? std::move(c) : CombineCsg(CsgOp::Union, all, c);
+    }
+    return all;
+}
+
+std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
+                                     const Ray& ray, double tMin, int source) {
+    const GroupNode& n = group.nodes[node];
+    if (n.kind == GroupNode::Kind::Leaf) return PrimCrossings(scene, n.prim, ray, tMin, n.prim == source);
+    const std::vector<Crossing> left = UnionOf(scene, group, n.left, ray, tMin, source);
+    if (n.kind == GroupNode::Kind::List) return left;
+    return CombineCsg(n.op, left, UnionOf(scene, group, n.right, ray, tMin, source));
+}
+
+}  // namespace
+
+Bounds3 PrimBounds(const RenderScene& scene, int index) {
+    const Prim& prim = scene.prims[index];
+    if (prim.kind == PrimKind::Group) return scene.groups[prim.index].bounds;
+    Bounds3 b;
+    if (IsMesh(prim.kind)) {
+        const TriangleMesh* mesh;
+        int first, count;
+        MeshRange(scene, prim, &mesh, &first, &count);
+        for (int i = first; i < first + count; ++i)
+            for (auto v : mesh->indices[i]) b.Extend(Vec3(mesh->vertices[v]));
+        return b;
+    }
+    const Bounds3 local = prim.kind == PrimKind::Sphere ? SphereBounds(scene.spheres[prim.index])
+                          : prim.kind == PrimKind::Box  ? BoxBounds(scene.boxes[prim.index])
+                                                        : ConeBounds(scene.cones[prim.index]);
+    if (prim.transform < 0) return local;
+    const Mat4& m = scene.transforms[prim.transform].toRender;
+    for (int corner = 0; corner < 8; ++corner)
+        b.Extend(m.TransformPoint(Vec3(corner & 1 ? local.upper.x : local.lower.x,
+                                       corner & 2 ? local.upper.y : local.lower.y,
+                                       corner & 4 ? local.upper.z : local.lower.z)));
+    return b;
+}
+
+std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const Ray& ray,
+                                    double tMin, bool fromSurface) {
+    const Prim& prim = scene.prims[index];
+    std::vector<Crossing> out;
+    auto add = [&](double t, float u, float v) {
+        if (!(t > tMin)) return;
+        const Vec3 n = PrimNormal(scene, index, ray.org + t * ray.dir, u, v);
+        out.push_back({t, glm::dot(n, ray.dir) < 0.0, index, false, u, v});
+    };
+    if (IsMesh(prim.kind)) {
+        if (fromSurface) return out;  // a flat surface cannot be met again
+        const TriangleMesh* mesh;
+        int first, count;
+        MeshRange(scene, prim, &mesh, &first, &count);
+        for (int i = first; i < first + count; ++i) {
+            const auto& idx = mesh->indices[i];
+            TriangleHit h;
+            if (IntersectTriangle(Vec3(mesh->vertices[idx[0]]), Vec3(mesh->vertices[idx[1]]),
+                                  Vec3(mesh->vertices[idx[2]]), ray, &h)) {
+                add(h.t, static_cast<float>(h.u), static_cast<float>(h.v));
+                break;  // one plane, one crossing (shared triangle edges would repeat it)
+            }
+        }
+        return out;
+    }
+    const LocalRay local = ToLocal(scene, prim, ray);
+    Roots roots = QuadricRoots(scene, prim, local.ray);
+    int first = 0;
+    if (fromSurface && roots.count == 2) first = std::abs(roots.t[0]) <= std::abs(roots.t[1]) ? 1 : 0;
+    for (int i = 0; i < roots.count; ++i)
+        if (!fromSurface || (roots.count == 2 && i == first))
+            add(ToRenderDistance(local, ray, roots.t[i]), 0.0f, 0.0f);
+    return out;
+}
+
+Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, float v) {
+    const Prim& prim = scene.prims[index];
+    switch (prim.kind) {
+        case PrimKind::Polygon:
+            return scene.polygonNormals[prim.index];
+        case PrimKind::Triangle: {
+            const SmoothTriangle& tri = scene.smoothTriangles[prim.index];
+            return glm::normalize((1.0 - u - v) * tri.normal[0] + double(u) * tri.normal[1] +
+                                  double(v) * tri.normal[2]);
+        }
+        case PrimKind::Group:
+            return Vec3(0.0, 0.0, 1.0);  // groups are never shaded themselves
+        default:
+            break;
+    }
+    if (prim.transform < 0) return QuadricNormal(scene, prim, p);
+    const Transform& x = scene.transforms[prim.transform];
+    const Vec3 n = QuadricNormal(scene, prim, x.fromRender.TransformPoint(p));
+    return glm::normalize(x.toRender.TransformNormal(n) * x.orientation);
+}
+
+bool IntersectComplex(const RenderScene& scene, int index, const Ray& ray, double tMin,
+                      double tMax, int source, Hit* hit) {
+    const Prim& prim = scene.prims[index];
+    if (prim.kind != PrimKind::Group) {
+        for (const Crossing& c : PrimCrossings(scene, index, ray, tMin, index == source))
+            if (c.t < tMax) {
+                *hit = {c.t, index, 0.0f, 0.0f, false};
+                return true;
+            }
+        return false;
+    }
+    const Group& group = scene.groups[prim.index];
+    const GroupNode& root = group.nodes[group.root];
+    if (root.kind == GroupNode::Kind::List) {
+        // A list is its members, tested one after another: the nearest hit wins.
+        bool found = false;
+        for (int member : root.left)
+            for (const Crossing& c : GroupCrossings(scene, group, member, ray, tMin, source))
+                if (c.t < tMax) {
+                    tMax = c.t;
+                    *hit = {c.t, c.leaf, c.u, c.v, c.flip};
+                    found = true;
+                    break;
+                }
+        return found;
+    }
+    for (const Crossing& c : GroupCrossings(scene, group, group.root, ray, tMin, source))
+        if (c.t < tMax) {
+            *hit = {c.t, c.leaf, c.u, c.v, c.flip};
+            return true;
+        }
+    return false;
+}
+
+}  // namespace sfft
