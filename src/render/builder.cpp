@@ -54,8 +54,8 @@ private:
     std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block, const Context& ctx);
     std::vector<int> AddTriangles(const Object& object, const TriangleBlock& block, const Context& ctx);
     int AddLeaf(const Context& ctx, int prim);
-    Vec3 ToRender(const Context& ctx, const Vec3& p) const {
-        return (ctx.toWorld ? ctx.toWorld->TransformPoint(p) : p) - origin_;
+    static Vec3 ToWorld(const Context& ctx, const Vec3& p) {
+        return ctx.toWorld ? ctx.toWorld->TransformPoint(p) : p;
     }
     std::uint32_t AddVertex(TriangleMesh& mesh, const Vec3& p) {
         mesh.vertices.emplace_back(p);
@@ -239,8 +239,10 @@ std::vector<int> Builder::AddPolygons(const Object& object, const PolygonBlock& 
     std::vector<std::array<int, 3>> triangles;
     int hidden = 0;
     for (size_t i = 0; i < block.polygons.size(); ++i) {
+        // The normal from world coordinates, as the reference computes it (its exact ties
+        // decide which polygons it cannot see).
         std::vector<Vec3> outline;
-        for (int index : block.polygons[i]) outline.push_back(ToRender(ctx, block.vertices[index]));
+        for (int index : block.polygons[i]) outline.push_back(ToWorld(ctx, block.vertices[index]));
         const Vec3 normal = PolygonNormal(outline);
         if (normal == Vec3(0.0)) {
             warnings_->Add(block.polygonLocs[i], "degenerate polygon (no area) skipped");
@@ -265,7 +267,7 @@ std::vector<int> Builder::AddPolygons(const Object& object, const PolygonBlock& 
         out_.polygonTriangles.push_back(
             {static_cast<int>(mesh.indices.size()), static_cast<int>(triangles.size())});
         std::vector<std::uint32_t> ids;
-        for (const Vec3& p : outline) ids.push_back(AddVertex(mesh, p));
+        for (const Vec3& p : outline) ids.push_back(AddVertex(mesh, p - origin_));
         for (const auto& t : triangles) {
             mesh.indices.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});
             mesh.prim.push_back(prim);
@@ -285,7 +287,7 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
     std::vector<int> leaves;
     for (const TriangleRecord& t : block.triangles) {
         std::array<Vec3, 3> p;
-        for (int i = 0; i < 3; ++i) p[i] = ToRender(ctx, t.position[i]);
+        for (int i = 0; i < 3; ++i) p[i] = ToWorld(ctx, t.position[i]) - origin_;
         if (IsDegenerateTriangle(p[0], p[1], p[2])) {
             warnings_->Add(t.loc, "degenerate triangle (no area) skipped");
             continue;

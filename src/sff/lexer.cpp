@@ -77,14 +77,14 @@ std::string SffLexer::Token(const std::string& what) {
     return text_.substr(start, pos_ - start);
 }
 
-bool SffLexer::AtListEnd() {
+bool SffLexer::AtListEnd(bool numericRecords) {
     listEndedByHeader_ = false;
     size_t p = pos_;
     while (p < text_.size() && (text_[p] == ' ' || text_[p] == '\t' || text_[p] == '\f' ||
                                 text_[p] == '\v' || text_[p] == '\r'))
         ++p;
     if (p >= text_.size() || text_[p] == '\n') return true;
-    if (std::isalpha(static_cast<unsigned char>(text_[p]))) {
+    if (numericRecords && std::isalpha(static_cast<unsigned char>(text_[p]))) {
         if (warnings_)
             warnings_->Add(Loc(), "'" + Excerpt(text_, p) +
                                       "' stands where a record should start: read as the next "
@@ -94,6 +94,12 @@ bool SffLexer::AtListEnd() {
         return true;
     }
     return false;
+}
+
+std::string SffLexer::RestOfLine() {
+    const size_t start = pos_;
+    while (!AtEof() && text_[pos_] != '\n') ++pos_;
+    return text_.substr(start, pos_ - start);
 }
 
 void SffLexer::EndList() {

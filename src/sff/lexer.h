@@ -22,9 +22,12 @@ public:
     std::string Token(const std::string& what);
 
     // True when the next line is empty (only blanks) or the file has ended: the end of a list.
-    // A line that starts with a word where a record should start is also taken as the end of
-    // the list, with a warning (a section header whose preceding empty line is missing).
-    bool AtListEnd();
+    // In lists of numeric records (`numericRecords`), a line that starts with a word is also
+    // taken as the end of the list, with a warning (a section header whose preceding empty
+    // line is missing).
+    bool AtListEnd(bool numericRecords = true);
+    // The rest of the current line, as written (the line end is not consumed).
+    std::string RestOfLine();
     // Consumes the empty line that ended a list (nothing when a header word ended it).
     void EndList();
     // Skips the rest of the current line, then every following line that starts with '#'.

@@ -486,7 +486,7 @@ TriangleBlock SffReader::ReadTriangleBlock(SffLexer& data, const Vec3& origin, c
 
 TextShape SffReader::ReadTextCommands(SffLexer& data) {
     TextShape text;
-    while (!data.AtListEnd()) {
+    while (!data.AtListEnd(false)) {
         TextCommand cmd;
         cmd.loc = data.Loc();
         std::string word = data.Token("TEXT command");
@@ -515,16 +515,13 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
         } else if (word == "AT") {
             cmd.kind = TextCommand::Kind::At;
             numbers(3, "AT");
-            // The string runs from the first '"' to the next '"' on the same line.
-            const std::string rest = data.Token("TEXT AT string");
-            std::string line = rest;
-            if (line.empty() || line.front() != '"')
+            // The string runs from the first '"' to the last one on the line, blanks kept.
+            const std::string line = data.RestOfLine();
+            const size_t open = line.find('"'), close = line.rfind('"');
+            if (open == std::string::npos)
                 data.Fail("bad TEXT AT string: expected a quoted string");
-            while (line.size() < 2 || line.back() != '"') {
-                if (data.AtListEnd()) data.Fail("bad TEXT AT string: the closing quote is missing");
-                line += " " + data.Token("TEXT AT string");
-            }
-            cmd.text = line.substr(1, line.size() - 2);
+            if (close == open) data.Fail("bad TEXT AT string: the closing quote is missing");
+            cmd.text = line.substr(open + 1, close - open - 1);
         } else {
             data.Fail("unknown TEXT command '" + word +
                       "' (SPACING, ORIENTATION, SCALE, FONT, ENCODING, AT)");

@@ -15,7 +15,9 @@ namespace sfft {
 // TextureSet serves every thread.
 class TextureSet {
 public:
-    // Throws InputError naming the texture's FileLoc when an image map cannot be read.
+    // Builds the noise tables only when a texture uses noise, and nothing at all for a scene
+    // without textures. Throws InputError naming the texture's FileLoc when an image map cannot
+    // be read or is smaller than 2x2, or when the matrix fails the reference's inversion.
     explicit TextureSet(const Scene& scene);
     ~TextureSet();
     TextureSet(const TextureSet&) = delete;

@@ -182,6 +182,19 @@ TEST(Reader, ErrorsNameFileLineAndField) {
               "t.sff:16: incomplete CSG OBJECT(S): this CSG tree has no end");
 }
 
+TEST(Reader, TextCommandsKeepTheirWordsAndBlanks) {
+    const Scene s = Read(std::string(kLightsAndSurfaces) +
+                         "Objects\n7 1 1 -\nspacing 0.1\nSCALE 1 1 0.5\n"
+                         "at 1 2 3 \"two  words\"\n\n1 1 1 0 0 0 1\n");
+    ASSERT_EQ(s.objects.size(), 2u);
+    const auto& text = std::get<TextShape>(s.objects[0].shape);
+    ASSERT_EQ(text.commands.size(), 3u);
+    EXPECT_EQ(text.commands[1].kind, TextCommand::Kind::Scale);
+    EXPECT_EQ(text.commands[2].kind, TextCommand::Kind::At);
+    EXPECT_EQ(text.commands[2].text, "two  words");
+    EXPECT_EQ(text.commands[2].numbers, (std::vector<double>{1, 2, 3}));
+}
+
 TEST(Reader, SingularTextureMatrixNamesLikelyCause) {
     const std::string scene = std::string(kLightsAndSurfaces) +
                               "Objects\n1 1 1 0 0 0 2\n\nTextures\n"
