@@ -100,7 +100,7 @@ struct Parser {
             }
             case 'b': if (integer(0, 3) != 0) NotYet(w, "backface culling"); break;
             case 'd': if (integer(0, 1 << 20) != 0) NotYet(w, "distributed ambient rays"); break;
-            case 'z': if (integer(0, 1) != 0) NotYet(w, "the normal-perturbation guard"); break;
+            case 'z': r.guardPerturbedNormals = integer(0, 1) == 1; break;
             case 'v': if (integer(0, 2) != 0) NotYet(w, "stereo views"); break;
             case 'P': if (num() != 0.0) NotYet(w, "depth of field"); break;
             case 'D': case 'T': case 'F': case 'E': num(); NotYet(w, "this option"); break;
@@ -122,6 +122,7 @@ struct Parser {
         if (name == "--quiet" || name == "-q") { o.quiet = true; return; }
         if (name == "--stats") { o.stats = true; return; }
         if (name == "--jitter") { r.jitter = true; return; }
+        if (name == "--guard-normals") { r.guardPerturbedNormals = true; return; }
         if (name == "-o" || name == "--output") { o.output = value(); return; }
         if (name == "--size") {
             const std::string v = value();
@@ -238,6 +239,8 @@ Options (rtrace word in brackets):
   --compat rtrace|fixed      reproduce the reference's picture-changing defects, or fix them;
                              default: rtrace with rtrace option words, fixed otherwise
   --jitter                   jitter sample positions [j1]
+  --guard-normals            reject texture normal perturbations that turn the mirror
+                             direction under the surface [z1]
   --seed N                   seed for jitter and area-light samples
   --threads N                worker threads (default: all cores)
   --stats                    print rays by kind, Mrays/s, time per phase, peak memory

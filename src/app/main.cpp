@@ -19,6 +19,7 @@
 #include "render/sampler.h"
 #include "render/tracer.h"
 #include "sff/reader.h"
+#include "texture/texture.h"
 
 #ifndef SFFTRACE_VERSION
 #define SFFTRACE_VERSION "unknown"
@@ -90,10 +91,11 @@ int Run(const sfft::CliOptions& cli) {
     const int threads = cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     EmbreeScene embree(renderScene);
+    const TextureSet textures(scene);
     const auto tBuild = Clock::now();
 
     const CameraModel camera(renderScene.camera, cli.render.width, cli.render.height);
-    const Tracer tracer(renderScene, embree, cli.render, camera);
+    const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
     ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
     const RenderResult result =
         RenderImage(tracer, camera, cli.render, [&](double f) { bar.Update(f); });

@@ -83,10 +83,6 @@ RenderScene Builder::Build() {
         light.position -= origin_;
         out_.lights.push_back(light);
     }
-    for (const Texture& t : scene_.textures)
-        NotSupported(std::string("texture ") + TextureTypeName(t.type) + " (type " +
-                         std::to_string(static_cast<int>(t.type)) + ")",
-                     t.loc);
     for (int root : scene_.roots) AddObject(scene_.objects[root], Context{});
     for (Group& g : out_.groups) g.bounds = NodeBounds(g, g.root);
     for (const Prim& p : out_.prims) {

@@ -19,6 +19,7 @@ struct RenderOptions {
     bool flipNormalsOnlyInside = false;  // n1
     bool jitter = false;                 // j1
     bool supersampleAllObjects = false;  // i1
+    bool guardPerturbedNormals = false;  // z1
     bool rtraceCompatible = false;       // reproduce the reference's picture-changing defects
     unsigned seed = 1;
     int threads = 0;  // 0 = all cores

@@ -81,9 +81,9 @@ struct Tracer::SurfacePoint {
     Surface surface;
 };
 
-Tracer::Tracer(const RenderScene& scene, const EmbreeScene& embree, const RenderOptions& options,
-               const CameraModel& camera)
-    : scene_(scene), embree_(embree), options_(options) {
+Tracer::Tracer(const RenderScene& scene, const EmbreeScene& embree, const TextureSet* textures,
+               const RenderOptions& options, const CameraModel& camera)
+    : scene_(scene), embree_(embree), textures_(textures), options_(options) {
     gazeDistance_ = camera.GazeDistance();
     pixelDistance_ = camera.PixelDistance();
     threshold_ = pixelDistance_ * 1e-4;
@@ -206,10 +206,28 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
     SurfacePoint sp = Evaluate(q, hit);
     const Surface& s = sp.surface;
     const Vec3& d = q.trace.ray.dir;
-    const double k = -2.0 * glm::dot(d, sp.normal);
-    const Vec3 reflected = glm::normalize(k * sp.normal + d);
+    double k = -2.0 * glm::dot(d, sp.normal);
+    Vec3 reflected = glm::normalize(k * sp.normal + d);
     Vec3 n = sp.normal;
     if (k < 0.0 && (!options_.flipNormalsOnlyInside || q.inside)) n = -n;
+    const Vec3 facingNormal = n;  // before textures perturb it
+    const int chain = scene_.prims[sp.prim].textures;
+    const bool guardNormal = chain >= 0 && options_.guardPerturbedNormals &&
+                             textures_->ModifiesNormal(scene_.textureChains[chain]);
+    if (chain >= 0) {
+        Vec3 world = sp.p + scene_.worldOrigin;
+        textures_->Apply(scene_.textureChains[chain], &world, &n, &sp.surface);
+        sp.p = world - scene_.worldOrigin;  // bump3 moves the shading point
+        if (guardNormal) {
+            // z1: keep the perturbation only if the mirror direction stays above the surface.
+            k = -2.0 * glm::dot(d, n);
+            const Vec3 perturbed = glm::normalize(k * n + d);
+            if (glm::dot(perturbed, facingNormal) < kRoundoff)
+                n = facingNormal;
+            else
+                reflected = perturbed;
+        }
+    }
     sp.normal = n;
 
     if (s.emitter) return s.color * -glm::dot(d, n);
@@ -299,6 +317,8 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
         const double distance = glm::length(toLight);
         toLight /= distance;
         double diffuse = glm::dot(n, toLight);
+        // z1: a perturbed normal may not turn the light to the other side.
+        if (guardNormal && (glm::dot(facingNormal, toLight) < 0.0) == (diffuse > 0.0)) diffuse = -diffuse;
         const bool opposite = diffuse < 0.0;
         if (opposite && throughRefraction) diffuse = -diffuse;
         double intensity = -1.0;

@@ -11,6 +11,7 @@
 #include "render/options.h"
 #include "render/render_scene.h"
 #include "render/rng.h"
+#include "texture/texture.h"
 
 namespace sfft {
 
@@ -34,8 +35,9 @@ struct Sample {
 
 class Tracer {
 public:
-    Tracer(const RenderScene& scene, const EmbreeScene& embree, const RenderOptions& options,
-           const CameraModel& camera);
+    // `textures` may be null for a scene without textures.
+    Tracer(const RenderScene& scene, const EmbreeScene& embree, const TextureSet* textures,
+           const RenderOptions& options, const CameraModel& camera);
 
     // Traces an eye ray against the whole scene.
     Sample TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const;
@@ -62,6 +64,7 @@ private:
 
     const RenderScene& scene_;
     const EmbreeScene& embree_;
+    const TextureSet* textures_;
     RenderOptions options_;
     double gazeDistance_, pixelDistance_, threshold_;
     int lastShadeLevel_;

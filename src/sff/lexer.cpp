@@ -1,5 +1,6 @@
 #include "sff/lexer.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -42,17 +43,33 @@ void SffLexer::SkipWhitespace() {
     }
 }
 
+// The word at pos, shortened, with unprintable bytes written as \xNN.
 static std::string Excerpt(const std::string& text, size_t pos) {
-    size_t end = pos;
-    while (end < text.size() && !std::isspace(static_cast<unsigned char>(text[end])) &&
-           end - pos < 24)
-        ++end;
-    return text.substr(pos, end - pos);
+    std::string out;
+    for (size_t i = pos; i < text.size() && i - pos < 24; ++i) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (std::isspace(c)) break;
+        if (std::isprint(c)) {
+            out.push_back(static_cast<char>(c));
+        } else {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\x%02X", c);
+            out += buf;
+        }
+    }
+    return out;
+}
+
+// The line of the last printable character: where a file that ends too early ends.
+int SffLexer::LastLine() const {
+    size_t end = text_.size();
+    while (end > 0 && std::isspace(static_cast<unsigned char>(text_[end - 1]))) --end;
+    return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + static_cast<long>(end), '\n'));
 }
 
 double SffLexer::Number(const std::string& what, double lo, double hi) {
     SkipWhitespace();
-    if (AtEof()) Fail("unexpected end of file: expected " + what);
+    if (AtEof()) FailAtEnd("unexpected end of file: expected " + what);
     const char* start = text_.c_str() + pos_;
     char* end = nullptr;
     const double value = std::strtod(start, &end);
@@ -71,7 +88,7 @@ int SffLexer::Integer(const std::string& what, double lo, double hi) {
 
 std::string SffLexer::Token(const std::string& what) {
     SkipWhitespace();
-    if (AtEof()) Fail("unexpected end of file: expected " + what);
+    if (AtEof()) FailAtEnd("unexpected end of file: expected " + what);
     const size_t start = pos_;
     while (!AtEof() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
     return text_.substr(start, pos_ - start);

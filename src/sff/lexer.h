@@ -40,9 +40,12 @@ public:
     FileLoc Loc() const { return {name_, line_}; }
     const std::string& FileName() const { return name_; }
     Warnings* GetWarnings() const { return warnings_; }
+    int LastLine() const;
 
     [[noreturn]] void Fail(const std::string& message) const;
     [[noreturn]] void FailAt(int line, const std::string& message) const;
+    // Fails at the file's last line that holds anything: for files that end too early.
+    [[noreturn]] void FailAtEnd(const std::string& message) const { FailAt(LastLine(), message); }
 
 private:
     void SkipWhitespace();

@@ -98,18 +98,18 @@ Scene SffReader::Read() {
     lex_.Advance();  // title line
     ReadView();
 
-    if (lex_.AtEnd()) lex_.Fail("the file ends before its Lights section");
+    if (lex_.AtEnd()) lex_.FailAtEnd("the file ends before its Lights section");
     lex_.Advance();  // lights header
     while (!lex_.AtListEnd()) ReadLight();
     lex_.EndList();
 
-    if (lex_.AtEnd()) lex_.Fail("the file ends before its Surfaces section");
+    if (lex_.AtEnd()) lex_.FailAtEnd("the file ends before its Surfaces section");
     lex_.Advance();  // surfaces header
     while (!lex_.AtListEnd()) ReadSurface();
     if (scene_.surfaces.empty()) lex_.Fail("no SURFACES: the Surfaces section is empty");
     lex_.EndList();
 
-    if (lex_.AtEnd()) lex_.Fail("the file ends before its Objects section");
+    if (lex_.AtEnd()) lex_.FailAtEnd("the file ends before its Objects section");
     lex_.Advance();  // objects header
     ReadObjects();
     ReadTextureSection();
@@ -343,12 +343,18 @@ void SffReader::ReadPrimitive(int id) {
             lex_.Advance();
             auto data = OpenData(name, kind, object.loc);
             SffLexer& in = data ? *data : lex_;
-            if (object.kind == ObjectKind::Polygon)
-                object.shape = ReadPolygonBlock(in, origin, scale);
-            else if (object.kind == ObjectKind::Patch)
-                object.shape = ReadPatchBlock(in, origin, scale);
-            else
-                object.shape = ReadTriangleBlock(in, origin, scale, object.surface < 0);
+            try {
+                if (object.kind == ObjectKind::Polygon)
+                    object.shape = ReadPolygonBlock(in, origin, scale);
+                else if (object.kind == ObjectKind::Patch)
+                    object.shape = ReadPatchBlock(in, origin, scale);
+                else
+                    object.shape = ReadTriangleBlock(in, origin, scale, object.surface < 0);
+            } catch (const InputError& e) {
+                if (!data) throw;
+                throw InputError(e.Loc(), e.Message() + " (in the data of the object at " +
+                                              object.loc.ToString() + ")");
+            }
             if (!data) lex_.EndList();
             break;
         }

@@ -17,19 +17,18 @@ function(add_reference_test name manifest only)
   set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endfunction()
 
-# Scenes whose features are implemented. Not listed yet: those that need textures (issue 4),
-# patches or text (issue 3): demo with t2, own_patchtest, scn_csgdemo.
-add_reference_test(logo reference/MANIFEST.tsv "^logo_")
-add_reference_test(demo_untextured reference/MANIFEST.tsv "^demo_256_t0")
-add_reference_test(own_lightstest reference/MANIFEST.tsv "^own_lightstest_")
-add_reference_test(scn_9dna reference/MANIFEST.tsv "^scn_9dna_")
-add_reference_test(spd1 reference/MANIFEST.tsv "^spd1_")
-add_reference_test(spd2_teapot reference/MANIFEST.tsv "^spd2_teapot_")
-add_reference_test(spd_default reference/MANIFEST.tsv "^spddef_")
-# Every feature picture but those that wait for textures (issue 4), patches (issue 3) or
-# options of issue 6 (b1 b2, d, D, T, P, F, v, B, R).
+# Scenes whose features are implemented. Not listed yet: those that need patches or text
+# (own_patchtest, scn_csgdemo; issue 3) or options of issue 6 (b1 b2, d D T, P F, v E, B R),
+# and feat_refr_box_l2 (see the issue notes). Jittered pictures (j1) are compared
+# statistically.
+add_reference_test(main reference/MANIFEST.tsv "." "^(own_patchtest|scn_csgdemo)_")
 add_reference_test(features reference/features/MANIFEST.tsv "."
-  "^feat_(tex|obj_patch|xf_patch|csg_glass|opt_base|opt_ambient_d|opt_faces_b|refr_|surf_strauss)")
+  "^feat_(obj_patch|xf_patch|opt_base_(j1|p2_j1|P|v[12]|d1|p2_BR)|opt_ambient_d|opt_faces_b|refr_box_l2)")
+add_test(NAME ref.features_jitter
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
+          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
+          --manifest reference/features/MANIFEST.tsv --only "^feat_opt_base_(j1|p2_j1)\\.")
+set_tests_properties(ref.features_jitter PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # The bundled scenes have golden images of their own.
 add_test(NAME golden.bundled

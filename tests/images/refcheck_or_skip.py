@@ -15,4 +15,5 @@ manifest = os.path.join(a.shared, a.manifest)
 if not (os.path.isfile(tool) and os.path.isfile(manifest)):
     print(f'SKIPPED: reference pictures not found ({manifest}); put the shared folder beside the checkout')
     sys.exit(77)
-sys.exit(subprocess.call([sys.executable, tool, '--bin', a.bin, '--manifest', manifest, '--only', a.only, '--skip', a.skip]))
+sys.exit(subprocess.call([sys.executable, tool, '--bin', a.bin, '--manifest', manifest,
+                          '--only', a.only, '--skip', a.skip]))

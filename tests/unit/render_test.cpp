@@ -44,7 +44,8 @@ Image Render(const std::string& text, int threads, int samplingLevels = 0) {
     options.width = options.height = 96;
     options.samplingLevels = samplingLevels;
     const CameraModel camera(rs.camera, options.width, options.height);
-    const Tracer tracer(rs, embree, options, camera);
+    const TextureSet textures(scene);
+    const Tracer tracer(rs, embree, &textures, options, camera);
     return RenderImage(tracer, camera, options).image;
 }
 
