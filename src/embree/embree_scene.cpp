@@ -19,6 +19,10 @@ namespace {
 struct QueryContext {
     RTCIntersectContext base;
     const TraceRay* query;
+    // The normal of the last (so the nearest) hit a complex primitive recorded, for the
+    // primitives that compute it with the hit (text).
+    int normalPrim = -1;
+    Vec3 normal{0.0};
 };
 
 // A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
@@ -163,7 +167,7 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
 
 void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
-    const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
+    auto* ctx = reinterpret_cast<QueryContext*>(args->context);
     const int prim = data->prims[args->primID];
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
     for (unsigned i = 0; i < args->N; ++i) {
@@ -173,8 +177,13 @@ void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
         const double tfar = RTCRayN_tfar(rays, args->N, i);
         Hit hit;
         if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
-                             lane.source, &hit))
+                             lane.source, &hit)) {
             RecordUserHit(args, i, lane, hit);
+            if (args->N == 1) {
+                ctx->normalPrim = hit.prim;
+                ctx->normal = hit.normal;
+            }
+        }
     }
 }
 
@@ -358,6 +367,7 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
             std::memcpy(&prim, &rh.hit.v, sizeof prim);
             *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
             hit->top = impl_->Top(rh.hit.geomID, rh.hit.primID, hit->prim);
+            if (ctx.normalPrim == hit->prim) hit->normal = ctx.normal;
             return true;
         }
         const std::uint32_t triangle = mesh->triangle[rh.hit.primID];

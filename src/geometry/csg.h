@@ -15,6 +15,7 @@ struct Crossing {
     int leaf;       // the primitive whose surface this is
     bool flip;      // the leaf's outward normal must be flipped (a subtracted part)
     float u = 0.0f, v = 0.0f;  // surface parameters where the leaf has them (triangles)
+    Vec3 normal{0.0};          // the leaf's outward normal, where the leaf computes it here
 };
 
 // Whether the ray starts inside a solid, given its crossings beyond the start in order: a

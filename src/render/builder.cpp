@@ -53,6 +53,7 @@ private:
     std::vector<int> AddQuadric(PrimKind kind, const Object& object, const Context& ctx);
     std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block, const Context& ctx);
     std::vector<int> AddTriangles(const Object& object, const TriangleBlock& block, const Context& ctx);
+    std::vector<int> AddText(const Object& object, const TextShape& text, const Context& ctx);
     int AddLeaf(const Context& ctx, int prim);
     static Vec3 ToWorld(const Context& ctx, const Vec3& p) {
         return ctx.toWorld ? ctx.toWorld->TransformPoint(p) : p;
@@ -68,6 +69,7 @@ private:
     Warnings* warnings_;
     RenderScene out_;
     Vec3 origin_{0.0};
+    TextContext text_;  // fonts and layout state carry over from one text object to the next
 };
 
 RenderScene Builder::Build() {
@@ -137,7 +139,7 @@ std::vector<int> Builder::AddObject(const Object& object, const Context& parent)
         case ObjectKind::Patch:
             NotSupported("bicubic patch (3)", object.loc);
         case ObjectKind::Text:
-            NotSupported("text3d (7)", object.loc);
+            return AddText(object, std::get<TextShape>(object.shape), ctx);
         case ObjectKind::Csg:
         case ObjectKind::List:
             return AddGroupObject(object, ctx);
@@ -304,6 +306,34 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
         mesh.indices.push_back({AddVertex(mesh, p[0]), AddVertex(mesh, p[1]), AddVertex(mesh, p[2])});
         mesh.prim.push_back(prim);
         if (ctx.group >= 0) leaves.push_back(AddLeaf(ctx, prim));
+    }
+    return leaves;
+}
+
+std::vector<int> Builder::AddText(const Object& object, const TextShape& text,
+                                  const Context& ctx) {
+    if (ctx.toWorld && !ctx.toWorld->IsAffine())
+        NotSupported("a perspective transformation (65) of text", object.loc);
+    std::vector<int> leaves;
+    for (GlyphPrism glyph : BuildText(text, &text_)) {
+        if (ctx.toWorld) {
+            const Mat4& m = *ctx.toWorld;
+            glm::dmat3 linear;
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) linear[c][r] = m.m[r][c];
+            glyph.origin = m.TransformPoint(glyph.origin);
+            glyph.frame = linear * glyph.frame;
+            if (glm::determinant(glyph.frame) == 0.0)
+                throw InputError(object.loc, "TRANSFORMATION Matrix not invertible (singular)");
+            glyph.inverse = glm::inverse(glyph.frame);
+        }
+        glyph.origin -= origin_;
+        const int prim = AddPrim(PrimKind::Glyph, static_cast<int>(out_.glyphs.size()), object, ctx);
+        out_.glyphs.push_back(std::move(glyph));
+        if (ctx.group >= 0)
+            leaves.push_back(AddLeaf(ctx, prim));
+        else
+            out_.complexPrims.push_back(prim);
     }
     return leaves;
 }

@@ -80,8 +80,17 @@ std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& grou
                                      const Ray& ray, double tMin, int source) {
     const GroupNode& n = group.nodes[node];
     if (n.kind == GroupNode::Kind::Leaf) return PrimCrossings(scene, n.prim, ray, tMin, n.prim == source);
+    if (n.kind == GroupNode::Kind::List) {
+        // A list is one surface made of its members: all their crossings, nearest first.
+        std::vector<Crossing> all;
+        for (int member : n.left) {
+            const std::vector<Crossing> c = GroupCrossings(scene, group, member, ray, tMin, source);
+            all.insert(all.end(), c.begin(), c.end());
+        }
+        std::sort(all.begin(), all.end(), [](const Crossing& a, const Crossing& b) { return a.t < b.t; });
+        return all;
+    }
     const std::vector<Crossing> left = UnionOf(scene, group, n.left, ray, tMin, source);
-    if (n.kind == GroupNode::Kind::List) return left;
     return CombineCsg(n.op, left, UnionOf(scene, group, n.right, ray, tMin, source));
 }
 
@@ -90,6 +99,7 @@ std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& grou
 Bounds3 PrimBounds(const RenderScene& scene, int index) {
     const Prim& prim = scene.prims[index];
     if (prim.kind == PrimKind::Group) return scene.groups[prim.index].bounds;
+    if (prim.kind == PrimKind::Glyph) return GlyphBounds(scene.glyphs[prim.index]);
     Bounds3 b;
     if (IsMesh(prim.kind)) {
         const TriangleMesh* mesh;
@@ -120,6 +130,13 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
         const Vec3 n = PrimNormal(scene, index, ray.org + t * ray.dir, u, v);
         out.push_back({t, glm::dot(n, ray.dir) < 0.0, index, false, u, v});
     };
+    if (prim.kind == PrimKind::Glyph) {
+        std::vector<GlyphCrossing> glyph;
+        GlyphCrossings(scene.glyphs[prim.index], ray, &glyph);
+        for (const GlyphCrossing& c : glyph)
+            if (c.t > tMin) out.push_back({c.t, c.entering, index, false, 0.0f, 0.0f, c.normal});
+        return out;
+    }
     if (IsMesh(prim.kind)) {
         if (fromSurface) return out;  // a flat surface cannot be met again
         const TriangleMesh* mesh;
@@ -157,7 +174,9 @@ Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, flo
                                   double(v) * tri.normal[2]);
         }
         case PrimKind::Group:
-            return Vec3(0.0, 0.0, 1.0);  // groups are never shaded themselves
+        case PrimKind::Glyph:
+            // Groups are never shaded themselves; glyphs hand their normal over with the hit.
+            return Vec3(0.0, 0.0, 1.0);
         default:
             break;
     }
@@ -173,29 +192,15 @@ bool IntersectComplex(const RenderScene& scene, int index, const Ray& ray, doubl
     if (prim.kind != PrimKind::Group) {
         for (const Crossing& c : PrimCrossings(scene, index, ray, tMin, index == source))
             if (c.t < tMax) {
-                *hit = {c.t, index, 0.0f, 0.0f, false};
+                *hit = {c.t, index, 0.0f, 0.0f, false, index, c.normal};
                 return true;
             }
         return false;
     }
     const Group& group = scene.groups[prim.index];
-    const GroupNode& root = group.nodes[group.root];
-    if (root.kind == GroupNode::Kind::List) {
-        // A list is its members, tested one after another: the nearest hit wins.
-        bool found = false;
-        for (int member : root.left)
-            for (const Crossing& c : GroupCrossings(scene, group, member, ray, tMin, source))
-                if (c.t < tMax) {
-                    tMax = c.t;
-                    *hit = {c.t, c.leaf, c.u, c.v, c.flip};
-                    found = true;
-                    break;
-                }
-        return found;
-    }
     for (const Crossing& c : GroupCrossings(scene, group, group.root, ray, tMin, source))
         if (c.t < tMax) {
-            *hit = {c.t, c.leaf, c.u, c.v, c.flip};
+            *hit = {c.t, c.leaf, c.u, c.v, c.flip, index, c.normal};
             return true;
         }
     return false;

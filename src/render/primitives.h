@@ -14,6 +14,7 @@ struct Hit {
     float u = 0.0f, v = 0.0f;  // barycentrics on triangles
     bool flip = false;         // the prim's normal faces into the solid here (CSG difference)
     int top = -1;              // the primitive Embree found: the group, or prim itself
+    Vec3 normal{0.0};          // the outward normal, where the primitive computed it (text)
 };
 
 Bounds3 PrimBounds(const RenderScene& scene, int prim);

@@ -11,11 +11,12 @@
 #include "geometry/box.h"
 #include "geometry/cone.h"
 #include "geometry/sphere.h"
+#include "geometry/text3d.h"
 #include "scene/scene.h"
 
 namespace sfft {
 
-enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle, Group };
+enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle, Glyph, Group };
 
 struct Prim {
     PrimKind kind;
@@ -77,6 +78,7 @@ struct RenderScene {
     std::vector<Sphere> spheres;
     std::vector<Box> boxes;
     std::vector<Cone> cones;
+    std::vector<GlyphPrism> glyphs;  // text3d, one prism per character, in the render frame
     std::vector<int> spherePrim, boxPrim, conePrim;
     std::vector<Vec3> polygonNormals;  // per polygon prim
     // Per polygon prim: its first triangle in polygonMesh and how many it has. Smooth

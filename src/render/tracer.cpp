@@ -98,10 +98,17 @@ bool Tracer::IsOpaque(int prim) const {
 // The reference never lets a ray that leaves a flat primitive hit it again, nor one that
 // leaves an opaque quadric from outside.
 bool Tracer::SkipsSource(int prim, bool childInside) const {
-    if (scene_.prims[prim].group >= 0) return false;  // CSG trees and lists are not convex
-    const PrimKind kind = scene_.prims[prim].kind;
-    if (kind == PrimKind::Polygon || kind == PrimKind::Triangle) return true;
-    return !childInside && IsOpaque(prim);
+    switch (scene_.prims[prim].kind) {
+        case PrimKind::Polygon:
+        case PrimKind::Triangle:
+            return scene_.prims[prim].group < 0;
+        case PrimKind::Sphere:
+        case PrimKind::Box:
+        case PrimKind::Cone:
+            return scene_.prims[prim].group < 0 && !childInside && IsOpaque(prim);
+        default:
+            return false;  // text, CSG trees and lists are not convex: they may meet themselves
+    }
 }
 
 Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
@@ -109,7 +116,7 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     sp.prim = hit.prim;
     sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
     const Prim& prim = scene_.prims[hit.prim];
-    sp.normal = PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
+    sp.normal = hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
     if (hit.flip) sp.normal = -sp.normal;
     sp.geometricNormal = Vec3(0.0);
     if (prim.kind == PrimKind::Polygon) {
@@ -162,7 +169,7 @@ Sample Tracer::TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const {
 
 bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) const {
     const Prim& prim = scene_.prims[index];
-    if (prim.kind == PrimKind::Group || prim.transform >= 0) {
+    if (prim.kind == PrimKind::Group || prim.kind == PrimKind::Glyph || prim.transform >= 0) {
         if (!IntersectComplex(scene_, index, ray, threshold_, tMax, -1, hit)) return false;
         hit->top = index;
         return true;
