@@ -41,6 +41,11 @@ target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERS
 add_executable(sfftrace src/app/main.cpp)
 target_link_libraries(sfftrace PRIVATE sfftrace_core)
 
+option(SFFTRACE_BUILD_BENCHMARKS "Build the Google Benchmark targets in bench/" ON)
+if(SFFTRACE_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()
+
 if(SFFTRACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
