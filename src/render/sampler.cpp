@@ -25,7 +25,7 @@ public:
     // A sample at image-plane position (x, y) in corner units; its random numbers come from
     // its position on the finest sampling lattice, so shared positions give shared results.
     Sample At(double x, double y, double delta, const int* ids, int idCount,
-              RayStats& stats) const {
+              ThreadContext& tc) const {
         const auto lx = static_cast<std::uint64_t>(std::llround(x * divisions_ * 2));
         const auto ly = static_cast<std::uint64_t>(std::llround(y * divisions_ * 2));
         Rng rng(options_.seed, lx, ly, 0);
@@ -34,12 +34,12 @@ public:
             y += (rng.Uniform() - 0.5) * delta;
         }
         const Ray ray = camera_.RayThrough(x, y);
-        if (ids) return tracer_.TraceEyeAmong(ray, ids, idCount, rng, stats);
-        return tracer_.TraceEye(ray, rng, stats);
+        if (ids) return tracer_.TraceEyeAmong(ray, ids, idCount, rng, tc);
+        return tracer_.TraceEye(ray, rng, tc);
     }
 
     Rgb Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
-                const Sample& p8, RayStats& stats) const {
+                const Sample& p8, ThreadContext& tc) const {
         Rgb color(0.0);
         if (options_.samplingLevels == 0) return Average(p0, p2, p6, p8, 4);
         int ids[4];
@@ -47,14 +47,14 @@ public:
         switch (options_.antialias) {
             case AntialiasMode::Adaptive: {
                 Cache cache;
-                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, &color, stats);
+                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, &color, tc);
                 return color;
             }
             case AntialiasMode::SemiAdaptive:
                 if (!BigChange(4, p0, p2, p6, p8, ids, &idCount)) return Average(p0, p2, p6, p8, 4);
-                return Fixed(x, y, ids, idCount, p0, p2, p6, p8, stats);
+                return Fixed(x, y, ids, idCount, p0, p2, p6, p8, tc);
             case AntialiasMode::Fixed:
-                return Fixed(x, y, nullptr, 0, p0, p2, p6, p8, stats);
+                return Fixed(x, y, nullptr, 0, p0, p2, p6, p8, tc);
         }
         return color;
     }
@@ -95,15 +95,15 @@ private:
     // A sub-sample of the adaptive refinement: interior lattice points are cached per pixel;
     // points on the pixel's edges are traced again (as the reference does).
     Sample SubSample(double xr, double yr, double px, double py, double delta, const int* ids,
-                     int idCount, Cache* cache, RayStats& stats) const {
+                     int idCount, Cache* cache, ThreadContext& tc) const {
         int i = static_cast<int>(std::lround(divisions_ * (xr - px)));
         int j = static_cast<int>(std::lround(divisions_ * (yr - py)));
         if (i == 0 || i == divisions_ || j == 0 || j == divisions_)
-            return At(px, py, delta, ids, idCount, stats);
+            return At(px, py, delta, ids, idCount, tc);
         --i;
         --j;
         if (!cache->done[i][j]) {
-            cache->sample[i][j] = At(px, py, delta, ids, idCount, stats);
+            cache->sample[i][j] = At(px, py, delta, ids, idCount, tc);
             cache->done[i][j] = true;
         }
         return cache->sample[i][j];
@@ -111,7 +111,7 @@ private:
 
     void Adaptive(double xr, double yr, double x, double y, double delta, const Sample& p0,
                   const Sample& p2, const Sample& p6, const Sample& p8, int weight, Cache* cache,
-                  Rgb* color, RayStats& stats) const {
+                  Rgb* color, ThreadContext& tc) const {
         int ids[4];
         int idCount = 0;
         if (!BigChange(weight, p0, p2, p6, p8, ids, &idCount)) {
@@ -120,27 +120,27 @@ private:
         }
         const double half = delta * 0.5;
         const double x0 = x - half, y0 = y - half;
-        const Sample p1 = SubSample(xr, yr, x0, y - delta, half, ids, idCount, cache, stats);
-        const Sample p3 = SubSample(xr, yr, x - delta, y0, half, ids, idCount, cache, stats);
-        const Sample p4 = SubSample(xr, yr, x0, y0, half, ids, idCount, cache, stats);
-        Adaptive(xr, yr, x0, y0, half, p0, p1, p3, p4, weight * 4, cache, color, stats);
-        const Sample p5 = SubSample(xr, yr, x, y0, half, ids, idCount, cache, stats);
-        Adaptive(xr, yr, x, y0, half, p1, p2, p4, p5, weight * 4, cache, color, stats);
-        const Sample p7 = SubSample(xr, yr, x0, y, half, ids, idCount, cache, stats);
-        Adaptive(xr, yr, x0, y, half, p3, p4, p6, p7, weight * 4, cache, color, stats);
-        Adaptive(xr, yr, x, y, half, p4, p5, p7, p8, weight * 4, cache, color, stats);
+        const Sample p1 = SubSample(xr, yr, x0, y - delta, half, ids, idCount, cache, tc);
+        const Sample p3 = SubSample(xr, yr, x - delta, y0, half, ids, idCount, cache, tc);
+        const Sample p4 = SubSample(xr, yr, x0, y0, half, ids, idCount, cache, tc);
+        Adaptive(xr, yr, x0, y0, half, p0, p1, p3, p4, weight * 4, cache, color, tc);
+        const Sample p5 = SubSample(xr, yr, x, y0, half, ids, idCount, cache, tc);
+        Adaptive(xr, yr, x, y0, half, p1, p2, p4, p5, weight * 4, cache, color, tc);
+        const Sample p7 = SubSample(xr, yr, x0, y, half, ids, idCount, cache, tc);
+        Adaptive(xr, yr, x0, y, half, p3, p4, p6, p7, weight * 4, cache, color, tc);
+        Adaptive(xr, yr, x, y, half, p4, p5, p7, p8, weight * 4, cache, color, tc);
     }
 
     // A (2^p)^2 grid of cell-centre rays averaged with the 4 corners.
     Rgb Fixed(int x, int y, const int* ids, int idCount, const Sample& p0, const Sample& p2,
-              const Sample& p6, const Sample& p8, RayStats& stats) const {
+              const Sample& p6, const Sample& p8, ThreadContext& tc) const {
         const int weight = divisions_ * divisions_ + 4;
         Rgb color = Average(p0, p2, p6, p8, weight);
         const double delta = 1.0 / divisions_;
         const double half = 0.5 * delta;
         for (int i = 0; i < divisions_; ++i)
             for (int j = 0; j < divisions_; ++j)
-                color += At(x - half - i * delta, y - half - j * delta, half, ids, idCount, stats)
+                color += At(x - half - i * delta, y - half - j * delta, half, ids, idCount, tc)
                              .color *
                          (1.0 / weight);
         return color;
@@ -162,7 +162,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     const int w = options.width, h = options.height;
     const int pitch = w + 1;
     PixelSampler sampler(tracer, camera, options);
-    tbb::combinable<RayStats> stats;
+    tbb::combinable<ThreadContext> contexts;
     std::vector<Sample> corners(static_cast<size_t>(pitch) * (h + 1));
     std::atomic<int> rowsDone{0};
     const int totalRows = 2 * (h + 1);
@@ -171,14 +171,23 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         if (progress) progress(static_cast<double>(done) / totalRows);
     };
 
-    tbb::parallel_for(tbb::blocked_range<int>(0, h + 1, 4), [&](const tbb::blocked_range<int>& r) {
-        EmbreeScene::PrepareThread();
-        RayStats& local = stats.local();
-        for (int y = r.begin(); y < r.end(); ++y)
-            for (int x = 0; x <= w; ++x)
-                corners[static_cast<size_t>(y) * pitch + x] = sampler.At(x, y, 1.0, nullptr, 0, local);
-        report(r.end() - r.begin());
-    });
+    // Fixed runs of rows (the simple partitioner splits the same way for any thread count),
+    // each walked serpentine as the reference walks the image, so what carries from sample to
+    // sample (its shadow cache) depends on the image alone.
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, h + 1, 4),
+        [&](const tbb::blocked_range<int>& r) {
+            EmbreeScene::PrepareThread();
+            ThreadContext& local = contexts.local();
+            tracer.StartRun(local);
+            for (int y = r.begin(); y < r.end(); ++y)
+                for (int i = 0; i <= w; ++i) {
+                    const int x = (y % 2 == 0) ? i : w - i;
+                    corners[static_cast<size_t>(y) * pitch + x] = sampler.At(x, y, 1.0, nullptr, 0, local);
+                }
+            report(r.end() - r.begin());
+        },
+        tbb::simple_partitioner());
 
     RenderResult result;
     result.image.width = w;
@@ -186,7 +195,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
     tbb::parallel_for(tbb::blocked_range<int>(1, h + 1, 4), [&](const tbb::blocked_range<int>& r) {
         EmbreeScene::PrepareThread();
-        RayStats& local = stats.local();
+        ThreadContext& local = contexts.local();
+        tracer.StartRun(local);
         for (int y = r.begin(); y < r.end(); ++y) {
             const Sample* above = &corners[static_cast<size_t>(y - 1) * pitch];
             const Sample* below = &corners[static_cast<size_t>(y) * pitch];
@@ -199,8 +209,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
             }
         }
         report(r.end() - r.begin());
-    });
-    stats.combine_each([&](const RayStats& s) { result.stats.Add(s); });
+    }, tbb::simple_partitioner());
+    contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
     return result;
 }
 

@@ -9,6 +9,7 @@ namespace {
 
 constexpr double kRoundoff = 1e-12;
 constexpr double kSpecularPeak = 0.1;
+constexpr int kShadowCacheLevels = 12;  // the reference caches occluders for depths 0..11
 
 bool Big(const Rgb& c, double v) { return c.r > v || c.g > v || c.b > v; }
 
@@ -78,6 +79,7 @@ struct Tracer::SurfacePoint {
     Vec3 normal;    // unit, as the primitive defines it (not yet faced to the ray)
     Vec3 geometricNormal;  // for mesh primitives: the face normal, for ray offsets
     int prim;
+    int depth;  // of the ray that found it
     Surface surface;
 };
 
@@ -114,6 +116,7 @@ bool Tracer::SkipsSource(int prim, bool childInside) const {
 Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     SurfacePoint sp;
     sp.prim = hit.prim;
+    sp.depth = q.depth;
     sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
     const Prim& prim = scene_.prims[hit.prim];
     sp.normal = hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
@@ -149,21 +152,21 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     return sp;
 }
 
-bool Tracer::Trace(const Query& q, Rng& rng, RayStats& stats, Rgb* color, int* prim) const {
+bool Tracer::Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const {
     Hit hit;
     if (!embree_.Intersect(q.trace, &hit)) return false;
     *prim = hit.top;
-    *color = ShadeHit(q, hit, rng, stats) * Attenuation(hit.t);
+    *color = ShadeHit(q, hit, rng, tc) * Attenuation(hit.t);
     return true;
 }
 
-Sample Tracer::TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const {
-    ++stats.eye;
+Sample Tracer::TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const {
+    ++tc.stats.eye;
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
     Sample s;
-    if (!Trace(q, rng, stats, &s.color, &s.prim)) s.color = scene_.background;
+    if (!Trace(q, rng, tc, &s.color, &s.prim)) s.color = scene_.background;
     return s;
 }
 
@@ -183,8 +186,8 @@ bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) con
 }
 
 Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
-                             RayStats& stats) const {
-    ++stats.eye;
+                             ThreadContext& tc) const {
+    ++tc.stats.eye;
     Hit best;
     bool found = false;
     double tMax = 1e300;
@@ -198,18 +201,18 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
     }
     if (!found) {
         if (options_.supersampleAllObjects) {
-            --stats.eye;
-            return TraceEye(ray, rng, stats);
+            --tc.stats.eye;
+            return TraceEye(ray, rng, tc);
         }
         return {scene_.background, -1};
     }
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
-    return {ShadeHit(q, best, rng, stats) * Attenuation(best.t), best.top};
+    return {ShadeHit(q, best, rng, tc) * Attenuation(best.t), best.top};
 }
 
-Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) const {
+Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const {
     SurfacePoint sp = Evaluate(q, hit);
     const Surface& s = sp.surface;
     const Vec3& d = q.trace.ray.dir;
@@ -252,9 +255,9 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
     Rgb color(0.0);
     const bool canRecurse = q.depth < lastShadeLevel_;
 
-    auto child = [&](const Vec3& dir, const Rgb& level, bool inside, RayStats& counter,
+    auto child = [&](const Vec3& dir, const Rgb& level, bool inside,
                      std::uint64_t RayStats::*kind) {
-        (counter.*kind)++;
+        (tc.stats.*kind)++;
         Query c;
         c.trace.ray = {sp.p, dir};
         c.trace.tMin = threshold_;
@@ -268,7 +271,7 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
         c.inside = inside;
         Rgb result;
         int prim;
-        if (!Trace(c, rng, stats, &result, &prim)) result = scene_.background;
+        if (!Trace(c, rng, tc, &result, &prim)) result = scene_.background;
         return result;
     };
 
@@ -297,7 +300,7 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
                 } else {
                     weight = s.transparent * s.color;
                 }
-                color += child(refracted, level, !q.inside, stats, &RayStats::refracted) * weight;
+                color += child(refracted, level, !q.inside, &RayStats::refracted) * weight;
             } else {
                 ks += s.transparent;  // total internal reflection
                 phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
@@ -309,7 +312,7 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
         if (Big(level, options_.shadingThreshold)) {
             const Rgb weight = strauss ? StraussSpecular(ks, s, glm::dot(n, reflected), geometricIncidence)
                                        : phongSpecular;
-            color += child(reflected, level, q.inside, stats, &RayStats::reflected) * weight;
+            color += child(reflected, level, q.inside, &RayStats::reflected) * weight;
         }
     }
     color += scene_.ambient * kd;
@@ -350,10 +353,14 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
                 specular = intensity > kRoundoff ? std::pow(specular, s.phong) * intensity : 0.0;
             }
         }
-        if (diffuse < kRoundoff && specular < kRoundoff) continue;
+        if (diffuse < kRoundoff && specular < kRoundoff) {
+            if (!tc.shadowCache.empty() && q.depth < kShadowCacheLevels)
+                tc.shadowCache[l * kShadowCacheLevels + q.depth] = -1;  // as the reference
+            continue;
+        }
         const Rgb straussSpecular =
             strauss ? StraussSpecular(ks, s, diffuse, geometricIncidence) : Rgb(0.0);
-        const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, stats);
+        const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, tc);
         for (int c = 0; c < 3; ++c) {
             if (b[c] <= kRoundoff) continue;
             if (strauss) {
@@ -370,7 +377,7 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) 
 }
 
 Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, double distance,
-                            RayStats& stats) const {
+                            ThreadContext& tc) const {
     const Light& light = scene_.lights[l];
     Rgb attenuated;
     const double a = Attenuation(distance);
@@ -387,62 +394,82 @@ Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, doub
     if (sp.geometricNormal != Vec3(0.0))
         shadow.offsetNormal = glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal
                                                                        : -sp.geometricNormal;
-    ++stats.shadow;
+    ++tc.stats.shadow;
     if (options_.shadows == ShadowMode::Opaque)
         return embree_.Occluded(shadow) ? Rgb(0.0) : attenuated;
 
-    // Translucent shadows: every distinct occluder up to the light filters by its Kt.
-    Rgb b = attenuated;
+    return TranslucentShadow(l, sp, shadow, attenuated, tc);
+}
+
+// Translucent shadows: every distinct occluder up to the light filters by its raw Kt.
+//
+// The reference also keeps, per light and depth, the last occluder a shadow ray met; the next
+// shadow ray tests that one first and then traverses everything again, where it skips the
+// cached occluder only if it is flat or opaque. So a transparent sphere, box or cone that
+// shadowed the previous ray filters twice. With --compat=rtrace that cache is reproduced
+// (per run of neighbouring samples, see StartRun); otherwise each occluder filters once.
+Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rgb b,
+                              ThreadContext& tc) const {
+    auto transparency = [&](const Hit& hit) {
+        const int surface = scene_.prims[hit.prim].surface;
+        if (surface >= 0) return scene_.surfaces[surface].transparent;
+        Query probe;
+        probe.trace = shadow;
+        return Evaluate(probe, hit).surface.transparent;
+    };
+    const bool cached = !tc.shadowCache.empty() && sp.depth < kShadowCacheLevels;
+    int* cache = cached ? &tc.shadowCache[static_cast<size_t>(l) * kShadowCacheLevels + sp.depth] : nullptr;
+    if (cache && *cache >= 0) {
+        const int occluder = *cache;
+        Hit hit;
+        if (!(occluder == sp.prim && shadow.sourceSkipped) &&
+            IntersectPrim(occluder, shadow.ray, shadow.tMax, &hit)) {
+            b *= transparency(hit);
+            if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
+        } else {
+            *cache = -1;
+        }
+    }
+    const int cachedOccluder = cache ? *cache : -1;
     int seen[16];
     int seenCount = 0;
-    Rgb lastKt(1.0);  // of the farthest occluder so far, when it is a quadric
     for (int guard = 0; guard < 256; ++guard) {
         Hit hit;
         if (!embree_.Intersect(shadow, &hit)) break;
         bool already = false;
-        for (int i = 0; i < seenCount; ++i) already = already || seen[i] == hit.prim;
-        if (!already) {
-            if (seenCount < 16) seen[seenCount++] = hit.prim;
-            const int surface = scene_.prims[hit.prim].surface;
-            Rgb kt;
-            if (surface >= 0) {
-                kt = scene_.surfaces[surface].transparent;
-            } else {
-                Query probe;
-                probe.trace = shadow;
-                kt = Evaluate(probe, hit).surface.transparent;
-            }
-            b *= kt;
+        for (int i = 0; i < seenCount; ++i) already = already || seen[i] == hit.top;
+        const PrimKind kind = scene_.prims[hit.top].kind;
+        const bool flat = kind == PrimKind::Polygon || kind == PrimKind::Triangle;
+        if (!already && !(hit.top == cachedOccluder && flat)) {
+            if (seenCount < 16) seen[seenCount++] = hit.top;
+            b *= transparency(hit);
+            if (cache) *cache = hit.top;
             if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
-            const PrimKind kind = scene_.prims[hit.prim].kind;
-            lastKt = kind == PrimKind::Polygon || kind == PrimKind::Triangle ? Rgb(1.0) : kt;
         }
         shadow.tMin = hit.t + threshold_;
         if (shadow.tMin >= shadow.tMax) break;
     }
-    // The reference first tests the last occluder of the previous shadow ray (per light and
-    // depth) and then all objects again, without skipping it when it is a transparent
-    // quadric: in coherent regions that occluder filters twice.
-    if (options_.rtraceCompatible) {
-        b *= lastKt;
-        if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
-    }
     return b;
 }
 
+void Tracer::StartRun(ThreadContext& tc) const {
+    const bool emulate = options_.rtraceCompatible && options_.shadows != ShadowMode::Opaque;
+    tc.shadowCache.assign(emulate ? scene_.lights.size() * kShadowCacheLevels : 0, -1);
+}
+
 Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                            Rng& rng, RayStats& stats) const {
+                            Rng& rng, ThreadContext& tc) const {
     const Light& light = scene_.lights[l];
     if (light.type != LightType::Extended && light.type != LightType::Planar)
-        return PointBrightness(l, sp, toLight, distance, stats);
+        return PointBrightness(l, sp, toLight, distance, tc);
     const Vec3 lightVector = light.position - sp.p;
     Rgb sum(0.0);
     if (light.type == LightType::Extended) {
         const double diameter = 2.0 * light.radius;
         int samples = static_cast<int>(Attenuation(diameter) * diameter / pixelDistance_);
-        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, stats);
+        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, tc);
         samples = std::min(samples, light.samples - 1);
-        if (samples < 1) return PointBrightness(l, sp, toLight, distance, stats);
+        if (samples < 1) return PointBrightness(l, sp, toLight, distance, tc);
         const Vec3 helper = std::abs(toLight.y) > 1.0 - kRoundoff ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
         const Vec3 lu = glm::normalize(glm::cross(toLight, helper));
         const Vec3 lv = glm::cross(toLight, lu);
@@ -453,14 +480,14 @@ Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, 
                 if ((i == 0 || i == samples) && (j == 0 || j == samples)) continue;
                 const double v = ((j + rng.Uniform() - 0.5) * step - 0.5) * diameter;
                 const Vec3 dir = glm::normalize(lightVector + u * lu + v * lv);
-                sum += PointBrightness(l, sp, dir, distance, stats);
+                sum += PointBrightness(l, sp, dir, distance, tc);
             }
         }
         sum /= (samples + 1.0) * (samples + 1.0) - 4.0;
     } else {
         const double size = std::max(glm::length(light.vector1), glm::length(light.vector2));
         const int samples = static_cast<int>(Attenuation(size) * size / pixelDistance_);
-        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, stats);
+        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, tc);
         // The reference divides by zero for a single sample along the first edge.
         const int s1 = std::max(1, std::min(samples, light.samples1 - 1));
         const int s2 = std::min(samples, light.samples2 - 1);
@@ -469,14 +496,14 @@ Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, 
             const double u = i * k1 + (rng.Uniform() - 0.5) * k1 - 0.5;
             const Vec3 along = lightVector + u * light.vector1;
             if (s2 <= 0) {
-                sum += PointBrightness(l, sp, glm::normalize(along), distance, stats);
+                sum += PointBrightness(l, sp, glm::normalize(along), distance, tc);
                 continue;
             }
             const double k2 = 1.0 / s2;
             for (int j = 0; j <= s2; ++j) {
                 const double v = j * k2 + (rng.Uniform() - 0.5) * k2 - 0.5;
                 sum += PointBrightness(l, sp, glm::normalize(along + v * light.vector2), distance,
-                                       stats);
+                                       tc);
             }
         }
         sum /= s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0);

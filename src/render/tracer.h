@@ -27,6 +27,13 @@ struct RayStats {
     std::uint64_t Total() const { return eye + shadow + reflected + refracted; }
 };
 
+// What one thread carries from ray to ray: its ray counts and, when reproducing the
+// reference's translucent shadows, its shadow-occluder cache (per light and depth).
+struct ThreadContext {
+    RayStats stats;
+    std::vector<int> shadowCache;
+};
+
 // The result of tracing one eye ray.
 struct Sample {
     Rgb color{0.0};
@@ -40,24 +47,28 @@ public:
            const RenderOptions& options, const CameraModel& camera);
 
     // Traces an eye ray against the whole scene.
-    Sample TraceEye(const Ray& ray, Rng& rng, RayStats& stats) const;
+    Sample TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const;
+    // Starts a run of neighbouring samples: the reference's shadow cache begins empty.
+    void StartRun(ThreadContext& tc) const;
     // Traces an eye ray against the listed primitives only (the reference's supersampling
     // rays, which test only the objects seen at the pixel corners); -1 entries are ignored.
     Sample TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
-                         RayStats& stats) const;
+                         ThreadContext& tc) const;
 
 private:
     struct Query;
     struct SurfacePoint;
 
-    bool Trace(const Query& q, Rng& rng, RayStats& stats, Rgb* color, int* prim) const;
-    Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, RayStats& stats) const;
+    bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
+    Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
     bool IntersectPrim(int prim, const Ray& ray, double tMax, Hit* hit) const;
     Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight,
-                        double distance, Rng& rng, RayStats& stats) const;
+                        double distance, Rng& rng, ThreadContext& tc) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
-                        RayStats& stats) const;
+                        ThreadContext& tc) const;
+    Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
+                          ThreadContext& tc) const;
     double Attenuation(double distance) const { return gazeDistance_ / (gazeDistance_ + 0.25 * distance); }
     bool SkipsSource(int prim, bool childInside) const;
     bool IsOpaque(int prim) const;

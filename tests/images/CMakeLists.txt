@@ -18,12 +18,12 @@ function(add_reference_test name manifest only)
 endfunction()
 
 # Scenes whose features are implemented. Not listed yet: those that need patches or text
-# (own_patchtest, scn_csgdemo; issue 3) or options of issue 6 (b1 b2, d D T, P F, v E, B R),
-# and feat_refr_box_l2 (see the issue notes). Jittered pictures (j1) are compared
-# statistically.
+# (own_patchtest; issue 3), options of issue 6 (b1 b2, d D T, P F, v E, B R), and
+# scn_csgdemo (0.58 % of its pixels differ: see the issue notes). Jittered pictures (j1) are
+# compared statistically.
 add_reference_test(main reference/MANIFEST.tsv "." "^(own_patchtest|scn_csgdemo)_")
 add_reference_test(features reference/features/MANIFEST.tsv "."
-  "^feat_(obj_patch|xf_patch|opt_base_(j1|p2_j1|P|v[12]|d1|p2_BR)|opt_ambient_d|opt_faces_b|refr_box_l2)")
+  "^feat_(obj_patch|xf_patch|opt_base_(j1|p2_j1|P|v[12]|d1|p2_BR)|opt_ambient_d|opt_faces_b)")
 add_test(NAME ref.features_jitter
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
