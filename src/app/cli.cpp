@@ -98,17 +98,34 @@ struct Parser {
                 if (c == -1) Bad("option " + w + ": the cluster size may not be -1");
                 break;
             }
-            case 'b': if (integer(0, 3) != 0) NotYet(w, "backface culling"); break;
+            case 'b': r.backfaceCulling = integer(0, 3); break;
             case 'd': if (integer(0, 1 << 20) != 0) NotYet(w, "distributed ambient rays"); break;
             case 'z': r.guardPerturbedNormals = integer(0, 1) == 1; break;
-            case 'v': if (integer(0, 2) != 0) NotYet(w, "stereo views"); break;
-            case 'P': if (num() != 0.0) NotYet(w, "depth of field"); break;
-            case 'D': case 'T': case 'F': case 'E': num(); NotYet(w, "this option"); break;
-            case 'B': NotYet(w, "background masks"); break;
-            case 'R': NotYet(w, "raw images"); break;
+            case 'v': r.lens.eye = static_cast<StereoEye>(integer(0, 2)); break;
+            case 'E': r.lens.separation = num(); break;
+            case 'P': {
+                const double p = num();
+                if (p < 0.0 || p > 1.0) Bad("option " + w + ": the focal aperture must lie from 0 to 1");
+                r.lens.aperture = p;
+                break;
+            }
+            case 'F': {
+                const double f = num();
+                if (f < 0.0) Bad("option " + w + ": the focal distance may not be negative");
+                r.lens.focalDistance = f;
+                break;
+            }
+            case 'B': FileOption(w, &o.maskOutput); break;
+            case 'R': FileOption(w, &o.rawOutput); break;
+            case 'D': case 'T': num(); NotYet(w, "distributed ambient rays"); break;
             case 'M': NotYet(w, "movie mode"); break;
             default: Bad("unknown option word '" + w + "' (see --help)");
         }
+    }
+
+    static void FileOption(const std::string& word, std::string* path) {
+        if (word.size() < 2) Bad("option " + word + " needs a file name, e.g. " + word + "mask.pic");
+        *path = word.substr(1);
     }
 
     [[noreturn]] void NotYet(const std::string& word, const std::string& what) {
@@ -151,6 +168,19 @@ struct Parser {
         }
         if (name == "--shadows") {
             r.shadows = ParseChoice<ShadowMode>(value(), name, {{"opaque", ShadowMode::Opaque}, {"translucent", ShadowMode::Translucent}, {"refractive", ShadowMode::Refractive}});
+            return;
+        }
+        if (name == "--mask") { o.maskOutput = value(); return; }
+        if (name == "--raw") { o.rawOutput = value(); return; }
+        if (name == "--aperture") { RtraceWord("P" + value()); return; }
+        if (name == "--focal-distance") { RtraceWord("F" + value()); return; }
+        if (name == "--eye-separation") { r.lens.separation = ParseNumber(value(), name); return; }
+        if (name == "--stereo") {
+            r.lens.eye = ParseChoice<StereoEye>(value(), name, {{"left", StereoEye::Left}, {"right", StereoEye::Right}, {"none", StereoEye::None}});
+            return;
+        }
+        if (name == "--backface") {
+            r.backfaceCulling = ParseChoice<int>(value(), name, {{"none", 0}, {"intersect", 1}, {"read", 2}});
             return;
         }
         if (name == "--compat") {
@@ -211,6 +241,11 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
     if (!p.compatSet) o.build.rtraceCompatible = p.rtraceWords;
     o.render.rtraceCompatible = o.build.rtraceCompatible;
+    // As in rtrace, culling is off with translucent shadows, which look through back faces.
+    if (o.render.shadows != ShadowMode::Opaque) o.render.backfaceCulling = 0;
+    o.build.cullBackfacesAtRead = o.render.backfaceCulling == 2;
+    o.render.wantMask = !o.maskOutput.empty();
+    o.render.wantRaw = !o.rawOutput.empty();
     return o;
 }
 
@@ -238,6 +273,13 @@ Options (rtrace word in brackets):
                              (with rtrace option words the default is rtrace's t0)
   --compat rtrace|fixed      reproduce the reference's picture-changing defects, or fix them;
                              default: rtrace with rtrace option words, fixed otherwise
+  --aperture X               depth of field: lens size as a fraction of the view [PX]
+  --focal-distance X         distance in focus, also the attenuation distance [FX]
+  --stereo left|right        render one eye of a stereo pair [v1 v2]
+  --eye-separation X         eye distance (negative: fraction of the gaze distance) [EX]
+  --backface none|intersect|read   backface culling of polygons and triangles [b0 b1 b2]
+  --mask FILE                write the background mask [BFILE]
+  --raw FILE                 write the corner samples before antialiasing [RFILE]
   --jitter                   jitter sample positions [j1]
   --guard-normals            reject texture normal perturbations that turn the mirror
                              direction under the surface [z1]

@@ -18,6 +18,7 @@ struct CliOptions {
     BuildOptions build;
     std::string scene;   // "-" = stdin
     std::string output;  // "-" = stdout
+    std::string maskOutput, rawOutput;  // rtrace B and R
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
     bool quiet = false;
     bool stats = false;

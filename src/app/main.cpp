@@ -90,11 +90,11 @@ int Run(const sfft::CliOptions& cli) {
 
     const int threads = cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    EmbreeScene embree(renderScene);
+    EmbreeScene embree(renderScene, cli.render.backfaceCulling != 0);
     const TextureSet textures(scene);
     const auto tBuild = Clock::now();
 
-    const CameraModel camera(renderScene.camera, cli.render.width, cli.render.height);
+    const CameraModel camera(renderScene.camera, cli.render.width, cli.render.height, cli.render.lens);
     const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
     ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
     const RenderResult result =
@@ -102,6 +102,10 @@ int Run(const sfft::CliOptions& cli) {
     const auto tRender = Clock::now();
 
     WriteImage(cli.output, result.image, FormatForPath(cli.output, cli.defaultFormat));
+    if (!cli.maskOutput.empty())
+        WriteMask(cli.maskOutput, result.image.width, result.image.height, result.mask);
+    if (!cli.rawOutput.empty())
+        WriteImage(cli.rawOutput, result.raw, FormatForPath(cli.rawOutput, cli.defaultFormat));
     const auto tWrite = Clock::now();
 
     if (cli.stats) {

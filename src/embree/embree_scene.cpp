@@ -43,9 +43,31 @@ struct ComplexGeometryData {
 // A mesh of the primitives Embree sees (those outside groups); Embree's primID indexes
 // `triangle`, the triangle's index in the RenderScene mesh.
 struct MeshData {
+    const RenderScene* scene = nullptr;
     const TriangleMesh* mesh = nullptr;
     std::vector<std::uint32_t> triangle;
 };
+
+// Whether a mesh primitive faces away from a ray going along `dir`.
+bool Backfacing(const RenderScene& scene, int index, const Vec3& dir) {
+    const Prim& prim = scene.prims[index];
+    if (prim.kind == PrimKind::Polygon) return glm::dot(dir, scene.polygonNormals[prim.index]) >= 0.0;
+    for (const Vec3& n : scene.smoothTriangles[prim.index].normal)
+        if (glm::dot(dir, n) < 0.0) return false;
+    return true;
+}
+
+void CullBackfaces(const RTCFilterFunctionNArguments* args) {
+    const auto* data = static_cast<const MeshData*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned primID = RTCHitN_primID(args->hit, args->N, i);
+        const int prim = data->mesh->prim[data->triangle[primID]];
+        const Vec3 dir(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                       RTCRayN_dir_z(args->ray, args->N, i));
+        if (Backfacing(*data->scene, prim, dir)) args->valid[i] = 0;
+    }
+}
 
 // Moves a float ray origin off the surface it starts on, in units of float ulps, so it cannot
 // re-hit that surface (Waechter and Binder, Ray Tracing Gems ch. 6).
@@ -270,7 +292,8 @@ struct EmbreeScene::Impl {
         complexGeometry = Attach(geom, nullptr);
     }
 
-    void AddMesh(MeshData* data, const TriangleMesh& mesh) {
+    void AddMesh(MeshData* data, const TriangleMesh& mesh, bool cull) {
+        data->scene = rs;
         data->mesh = &mesh;
         for (size_t i = 0; i < mesh.indices.size(); ++i)
             if (rs->prims[mesh.prim[i]].group < 0) data->triangle.push_back(static_cast<std::uint32_t>(i));
@@ -286,6 +309,11 @@ struct EmbreeScene::Impl {
             data->triangle.size()));
         for (size_t i = 0; i < data->triangle.size(); ++i)
             std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(), 3 * sizeof(std::uint32_t));
+        if (cull) {
+            rtcSetGeometryUserData(geom, data);
+            rtcSetGeometryIntersectFilterFunction(geom, &CullBackfaces);
+            rtcSetGeometryOccludedFilterFunction(geom, &CullBackfaces);
+        }
         Attach(geom, data);
     }
 
@@ -304,7 +332,7 @@ static void ErrorCallback(void*, RTCError code, const char* message) {
                              (message ? message : ""));
 }
 
-EmbreeScene::EmbreeScene(const RenderScene& rs) : impl_(std::make_unique<Impl>()) {
+EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces) : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
     impl_->device = rtcNewDevice(nullptr);
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
@@ -316,8 +344,8 @@ EmbreeScene::EmbreeScene(const RenderScene& rs) : impl_(std::make_unique<Impl>()
     impl_->AddUser<Box, BoxBounds, BoxRoots>(&impl_->boxes, rs.boxes, rs.boxPrim);
     impl_->AddUser<Cone, ConeBounds, ConeRoots>(&impl_->cones, rs.cones, rs.conePrim);
     impl_->AddComplex();
-    impl_->AddMesh(&impl_->polygons, rs.polygonMesh);
-    impl_->AddMesh(&impl_->triangles, rs.triangleMesh);
+    impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
+    impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);
     rtcCommitScene(impl_->scene);
 }
 

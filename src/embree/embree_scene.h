@@ -24,7 +24,9 @@ struct TraceRay {
 
 class EmbreeScene {
 public:
-    EmbreeScene(const RenderScene& scene);
+    // `cullBackfaces`: rays never hit polygons and triangles from behind (rtrace b1, b2): a
+    // polygon whose normal, a triangle whose three vertex normals, point along the ray.
+    EmbreeScene(const RenderScene& scene, bool cullBackfaces = false);
     ~EmbreeScene();
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;

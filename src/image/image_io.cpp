@@ -23,14 +23,16 @@ std::string Lower(std::string s) {
     return s;
 }
 
+std::string PicHeader(int width, int height) {
+    const unsigned w = static_cast<unsigned>(width), h = static_cast<unsigned>(height);
+    return {static_cast<char>(w & 0xFF), static_cast<char>(w >> 8), static_cast<char>(h & 0xFF),
+            static_cast<char>(h >> 8)};
+}
+
 std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
     std::string out;
     if (format == ImageFormat::Pic) {
-        const unsigned w = static_cast<unsigned>(image.width), h = static_cast<unsigned>(image.height);
-        out.push_back(static_cast<char>(w & 0xFF));
-        out.push_back(static_cast<char>(w >> 8));
-        out.push_back(static_cast<char>(h & 0xFF));
-        out.push_back(static_cast<char>(h >> 8));
+        out = PicHeader(image.width, image.height);
     } else {
         out = "P6\n" + std::to_string(image.width) + "\n" + std::to_string(image.height) + "\n255\n";
     }
@@ -39,7 +41,7 @@ std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
     return out;
 }
 
-void WriteWithOiio(const std::string& path, const Image& image) {
+void WriteWithOiio(const std::string& path, const Image& image, int channels = 3) {
     auto output = OIIO::ImageOutput::create(path);
     if (!output)
         throw InputError("cannot write " + path + ": no image writer for this file extension (" +
@@ -48,7 +50,7 @@ void WriteWithOiio(const std::string& path, const Image& image) {
     // 8-bit bytes (the reference writes no gamma).
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     const bool floatFormat = ext == ".exr" || ext == ".hdr";
-    OIIO::ImageSpec spec(image.width, image.height, 3,
+    OIIO::ImageSpec spec(image.width, image.height, channels,
                          floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
     if (!output->open(path, spec))
         throw InputError("cannot write " + path + ": " + output->geterror());
@@ -61,6 +63,34 @@ void WriteWithOiio(const std::string& path, const Image& image) {
         ok = output->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
     if (!ok || !output->close()) throw InputError("cannot write " + path + ": " + output->geterror());
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw InputError("cannot write " + path);
+}
+
+// Writes through `write` to a temporary name beside `path`, then renames it, so a failed
+// write never leaves a partial file.
+template <class Write>
+void WriteAtomically(const std::string& path, const Write& write) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    // The temporary keeps the extension so OpenImageIO picks the right writer.
+    const fs::path temp = target.parent_path() /
+                          (".sfftrace-tmp-" + target.stem().string() + target.extension().string());
+    try {
+        write(temp.string());
+        std::error_code ec;
+        fs::rename(temp, target, ec);
+        if (ec) throw InputError("cannot write " + path + ": " + ec.message());
+    } catch (...) {
+        std::error_code ec;
+        fs::remove(temp, ec);
+        throw;
+    }
 }
 
 }  // namespace
@@ -89,29 +119,26 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
         if (!std::cout) throw InputError("cannot write the image to standard output");
         return;
     }
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    // The temporary keeps the extension so OpenImageIO picks the right writer.
-    const fs::path temp = target.parent_path() /
-                          (".sfftrace-tmp-" + target.stem().string() + target.extension().string());
-    try {
-        if (format == ImageFormat::Oiio) {
-            WriteWithOiio(temp.string(), image);
-        } else {
-            std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-            const std::string bytes = PicOrPpmBytes(image, format);
-            out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-            out.close();
-            if (!out) throw InputError("cannot write " + path);
+    WriteAtomically(path, [&](const std::string& temp) {
+        if (format == ImageFormat::Oiio)
+            WriteWithOiio(temp, image);
+        else
+            WriteBytes(temp, PicOrPpmBytes(image, format));
+    });
+}
+
+void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask) {
+    const std::string ext = Lower(std::filesystem::path(path).extension().string());
+    const bool reference = ext.empty() || ext == ".pic" || ext == ".msk";
+    WriteAtomically(path, [&](const std::string& temp) {
+        if (!reference) {
+            WriteWithOiio(temp, Image{width, height, mask}, 1);
+            return;
         }
-        std::error_code ec;
-        fs::rename(temp, target, ec);
-        if (ec) throw InputError("cannot write " + path + ": " + ec.message());
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(temp, ec);
-        throw;
-    }
+        std::string bytes = PicHeader(width, height);
+        for (float v : mask) bytes.push_back(static_cast<char>(QuantizeByte(v)));
+        WriteBytes(temp, bytes);
+    });
 }
 
 Image ReadPic(const std::string& path) {

@@ -22,6 +22,11 @@ unsigned char QuantizeByte(float v);
 // Throws InputError on failure.
 void WriteImage(const std::string& path, const Image& image, ImageFormat format);
 
+// Writes a background mask (values 0..1 per pixel, row 0 at the top): .pic, .msk and names
+// without extension get the reference's layout (the PIC header, then one byte per pixel);
+// other extensions a one-channel image through OpenImageIO. Written like WriteImage.
+void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask);
+
 // Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).
 Image ReadPic(const std::string& path);
 

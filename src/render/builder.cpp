@@ -250,6 +250,10 @@ std::vector<int> Builder::AddPolygons(const Object& object, const PolygonBlock& 
             ++hidden;
             continue;
         }
+        const Vec3 gaze = scene_.camera.look - scene_.camera.eye;
+        if (options_.cullBackfacesAtRead &&
+            glm::dot(gaze, glm::cross(outline[1] - outline[0], outline[2] - outline[0])) >= 0.0)
+            continue;
         if (!TriangulatePolygon(outline, normal, &triangles)) {
             warnings_->Add(block.polygonLocs[i],
                            "self-intersecting polygon rendered as a triangle fan");
@@ -290,6 +294,10 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
             warnings_->Add(t.loc, "degenerate triangle (no area) skipped");
             continue;
         }
+        const Vec3 gaze = scene_.camera.look - scene_.camera.eye;
+        if (options_.cullBackfacesAtRead && glm::dot(gaze, t.normal[0]) >= 0.0 &&
+            glm::dot(gaze, t.normal[1]) >= 0.0 && glm::dot(gaze, t.normal[2]) >= 0.0)
+            continue;
         Object perVertex = object;
         if (block.perVertexSurfaces) perVertex.surface = -1;
         const int prim = AddPrim(PrimKind::Triangle, static_cast<int>(out_.smoothTriangles.size()),

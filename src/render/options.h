@@ -1,6 +1,8 @@
 // Rendering options: what rtrace's option words and sfftrace's long options both set.
 #pragma once
 
+#include "render/camera.h"
+
 namespace sfft {
 
 enum class ShadingModel { Phong = 0, Strauss = 1 };
@@ -21,6 +23,9 @@ struct RenderOptions {
     bool supersampleAllObjects = false;  // i1
     bool guardPerturbedNormals = false;  // z1
     bool rtraceCompatible = false;       // reproduce the reference's picture-changing defects
+    int backfaceCulling = 0;             // b: 1 cull while intersecting, 2 also when reading
+    Lens lens;                           // P F v E
+    bool wantMask = false, wantRaw = false;  // B R outputs
     unsigned seed = 1;
     int threads = 0;  // 0 = all cores
 };

@@ -96,6 +96,8 @@ struct BuildOptions {
     // polygon parallel to the z axis at exactly 45 degrees to x and y projects onto a line in
     // its inside test, so the reference never hits it.
     bool rtraceCompatible = false;
+    // rtrace b2: leave out polygons and triangles that face away from the view direction.
+    bool cullBackfacesAtRead = false;
 };
 
 // Turns a scene description into render primitives. Throws InputError for what cannot be

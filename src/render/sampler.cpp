@@ -13,6 +13,11 @@ namespace {
 
 constexpr double kRoundoff = 1e-12;
 
+struct Pixel {
+    Rgb color{0.0};
+    double missed = 0.0;
+};
+
 class PixelSampler {
 public:
     PixelSampler(const Tracer& tracer, const CameraModel& camera, const RenderOptions& options)
@@ -33,30 +38,39 @@ public:
             x += (rng.Uniform() - 0.5) * delta;
             y += (rng.Uniform() - 0.5) * delta;
         }
-        const Ray ray = camera_.RayThrough(x, y);
+        const Ray ray = camera_.RayThrough(x, y, rng);
         if (ids) return tracer_.TraceEyeAmong(ray, ids, idCount, rng, tc);
         return tracer_.TraceEye(ray, rng, tc);
     }
 
-    Rgb Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
-                const Sample& p8, ThreadContext& tc) const {
-        Rgb color(0.0);
-        if (options_.samplingLevels == 0) return Average(p0, p2, p6, p8, 4);
+    // A pixel from its four corner samples: its colour and the share of its samples that
+    // missed every object (the reference's background mask).
+    Pixel Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
+                  const Sample& p8, ThreadContext& tc) const {
+        Pixel pixel;
         int ids[4];
         int idCount = 0;
+        if (options_.samplingLevels == 0) {
+            Average(p0, p2, p6, p8, 4, &pixel);
+            return pixel;
+        }
         switch (options_.antialias) {
             case AntialiasMode::Adaptive: {
                 Cache cache;
-                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, &color, tc);
-                return color;
+                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, &pixel, tc);
+                break;
             }
             case AntialiasMode::SemiAdaptive:
-                if (!BigChange(4, p0, p2, p6, p8, ids, &idCount)) return Average(p0, p2, p6, p8, 4);
-                return Fixed(x, y, ids, idCount, p0, p2, p6, p8, tc);
+                if (BigChange(4, p0, p2, p6, p8, ids, &idCount))
+                    Fixed(x, y, ids, idCount, p0, p2, p6, p8, &pixel, tc);
+                else
+                    Average(p0, p2, p6, p8, 4, &pixel);
+                break;
             case AntialiasMode::Fixed:
-                return Fixed(x, y, nullptr, 0, p0, p2, p6, p8, tc);
+                Fixed(x, y, nullptr, 0, p0, p2, p6, p8, &pixel, tc);
+                break;
         }
-        return color;
+        return pixel;
     }
 
 private:
@@ -66,9 +80,14 @@ private:
         bool done[kMaxInterior][kMaxInterior] = {};
     };
 
-    static Rgb Average(const Sample& a, const Sample& b, const Sample& c, const Sample& d,
-                       int weight) {
-        return (a.color + b.color + c.color + d.color) * (1.0 / weight);
+    static void Add(const Sample& s, double weight, Pixel* pixel) {
+        pixel->color += s.color * weight;
+        if (s.prim < 0) pixel->missed += weight;
+    }
+
+    static void Average(const Sample& a, const Sample& b, const Sample& c, const Sample& d,
+                        int weight, Pixel* pixel) {
+        for (const Sample* s : {&a, &b, &c, &d}) Add(*s, 1.0 / weight, pixel);
     }
 
     bool BigChange(int weight, const Sample& p0, const Sample& p2, const Sample& p6,
@@ -111,11 +130,11 @@ private:
 
     void Adaptive(double xr, double yr, double x, double y, double delta, const Sample& p0,
                   const Sample& p2, const Sample& p6, const Sample& p8, int weight, Cache* cache,
-                  Rgb* color, ThreadContext& tc) const {
+                  Pixel* pixel, ThreadContext& tc) const {
         int ids[4];
         int idCount = 0;
         if (!BigChange(weight, p0, p2, p6, p8, ids, &idCount)) {
-            *color += Average(p0, p2, p6, p8, weight);
+            Average(p0, p2, p6, p8, weight, pixel);
             return;
         }
         const double half = delta * 0.5;
@@ -123,27 +142,25 @@ private:
         const Sample p1 = SubSample(xr, yr, x0, y - delta, half, ids, idCount, cache, tc);
         const Sample p3 = SubSample(xr, yr, x - delta, y0, half, ids, idCount, cache, tc);
         const Sample p4 = SubSample(xr, yr, x0, y0, half, ids, idCount, cache, tc);
-        Adaptive(xr, yr, x0, y0, half, p0, p1, p3, p4, weight * 4, cache, color, tc);
+        Adaptive(xr, yr, x0, y0, half, p0, p1, p3, p4, weight * 4, cache, pixel, tc);
         const Sample p5 = SubSample(xr, yr, x, y0, half, ids, idCount, cache, tc);
-        Adaptive(xr, yr, x, y0, half, p1, p2, p4, p5, weight * 4, cache, color, tc);
+        Adaptive(xr, yr, x, y0, half, p1, p2, p4, p5, weight * 4, cache, pixel, tc);
         const Sample p7 = SubSample(xr, yr, x0, y, half, ids, idCount, cache, tc);
-        Adaptive(xr, yr, x0, y, half, p3, p4, p6, p7, weight * 4, cache, color, tc);
-        Adaptive(xr, yr, x, y, half, p4, p5, p7, p8, weight * 4, cache, color, tc);
+        Adaptive(xr, yr, x0, y, half, p3, p4, p6, p7, weight * 4, cache, pixel, tc);
+        Adaptive(xr, yr, x, y, half, p4, p5, p7, p8, weight * 4, cache, pixel, tc);
     }
 
     // A (2^p)^2 grid of cell-centre rays averaged with the 4 corners.
-    Rgb Fixed(int x, int y, const int* ids, int idCount, const Sample& p0, const Sample& p2,
-              const Sample& p6, const Sample& p8, ThreadContext& tc) const {
+    void Fixed(int x, int y, const int* ids, int idCount, const Sample& p0, const Sample& p2,
+               const Sample& p6, const Sample& p8, Pixel* pixel, ThreadContext& tc) const {
         const int weight = divisions_ * divisions_ + 4;
-        Rgb color = Average(p0, p2, p6, p8, weight);
+        Average(p0, p2, p6, p8, weight, pixel);
         const double delta = 1.0 / divisions_;
         const double half = 0.5 * delta;
         for (int i = 0; i < divisions_; ++i)
             for (int j = 0; j < divisions_; ++j)
-                color += At(x - half - i * delta, y - half - j * delta, half, ids, idCount, tc)
-                             .color *
-                         (1.0 / weight);
-        return color;
+                Add(At(x - half - i * delta, y - half - j * delta, half, ids, idCount, tc),
+                    1.0 / weight, pixel);
     }
 
     const Tracer& tracer_;
@@ -193,6 +210,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     result.image.width = w;
     result.image.height = h;
     result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
+    if (options.wantRaw) result.raw = result.image;
+    if (options.wantMask) result.mask.resize(static_cast<size_t>(w) * h);
     tbb::parallel_for(tbb::blocked_range<int>(1, h + 1, 4), [&](const tbb::blocked_range<int>& r) {
         EmbreeScene::PrepareThread();
         ThreadContext& local = contexts.local();
@@ -201,11 +220,14 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
             const Sample* above = &corners[static_cast<size_t>(y - 1) * pitch];
             const Sample* below = &corners[static_cast<size_t>(y) * pitch];
             for (int x = 1; x <= w; ++x) {
-                const Rgb c = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x], local);
-                float* out = &result.image.pixels[(static_cast<size_t>(y - 1) * w + (x - 1)) * 3];
-                out[0] = static_cast<float>(c.r);
-                out[1] = static_cast<float>(c.g);
-                out[2] = static_cast<float>(c.b);
+                const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x], local);
+                const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
+                for (int c = 0; c < 3; ++c) {
+                    result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
+                    // The raw image holds each pixel's bottom-right corner, as the reference's.
+                    if (options.wantRaw) result.raw.pixels[index * 3 + c] = static_cast<float>(below[x].color[c]);
+                }
+                if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
             }
         }
         report(r.end() - r.begin());

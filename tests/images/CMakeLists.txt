@@ -17,18 +17,23 @@ function(add_reference_test name manifest only)
   set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endfunction()
 
-# Scenes whose features are implemented. Not listed yet: those that need patches or text
-# (own_patchtest; issue 3), options of issue 6 (b1 b2, d D T, P F, v E, B R), and
-# scn_csgdemo (0.58 % of its pixels differ: see the issue notes). Jittered pictures (j1) are
-# compared statistically.
+# Scenes whose features are implemented. Not listed yet: those that need patches
+# (own_patchtest, feat_*patch*), distributed ambient rays (d D T), and scn_csgdemo (0.58 % of
+# its pixels differ: see the issue notes). Pictures with random samples (jitter, depth of
+# field) are compared statistically; the B and R outputs by outputs_check.py (the manifest
+# would write them beside the read-only scenes).
 add_reference_test(main reference/MANIFEST.tsv "." "^(own_patchtest|scn_csgdemo)_")
 add_reference_test(features reference/features/MANIFEST.tsv "."
-  "^feat_(obj_patch|xf_patch|opt_base_(j1|p2_j1|P|v[12]|d1|p2_BR)|opt_ambient_d|opt_faces_b)")
-add_test(NAME ref.features_jitter
+  "^feat_(obj_patch|xf_patch|opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
+add_test(NAME ref.features_stochastic
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
-          --manifest reference/features/MANIFEST.tsv --only "^feat_opt_base_(j1|p2_j1)\\.")
-set_tests_properties(ref.features_jitter PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+          --manifest reference/features/MANIFEST.tsv --only "^feat_opt_base_(j1|p2_j1|P)")
+set_tests_properties(ref.features_stochastic PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_test(NAME ref.mask_and_raw
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/outputs_check.py
+          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>)
+set_tests_properties(ref.mask_and_raw PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # The bundled scenes have golden images of their own.
 add_test(NAME golden.bundled
