@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 
+#include "geometry/patch_tessellation.h"
 #include "util/error.h"
 
 namespace sfft {
@@ -170,6 +171,21 @@ struct Parser {
             r.shadows = ParseChoice<ShadowMode>(value(), name, {{"opaque", ShadowMode::Opaque}, {"translucent", ShadowMode::Translucent}, {"refractive", ShadowMode::Refractive}});
             return;
         }
+        if (name == "--patches") {
+            const std::string v = value();
+            o.build.patchRate = 0;
+            o.build.patchChordError = 0.0;
+            if (v == "exact") return;
+            if (v == "auto") {
+                o.build.patchChordError = -1.0;  // set from the pixel size once the scene is read
+                return;
+            }
+            if (v.rfind("tessellate", 0) == 0) {
+                o.build.patchRate = v.size() > 11 && v[10] == '=' ? ParseInt(v.substr(11), name, 1, kMaxPatchRate) : 16;
+                return;
+            }
+            Bad("option --patches: '" + v + "' is not one of exact, tessellate[=RATE], auto");
+        }
         if (name == "--mask") { o.maskOutput = value(); return; }
         if (name == "--raw") { o.rawOutput = value(); return; }
         if (name == "--aperture") { RtraceWord("P" + value()); return; }
@@ -278,6 +294,8 @@ Options (rtrace word in brackets):
   --stereo left|right        render one eye of a stereo pair [v1 v2]
   --eye-separation X         eye distance (negative: fraction of the gaze distance) [EX]
   --backface none|intersect|read   backface culling of polygons and triangles [b0 b1 b2]
+  --patches MODE              exact (default) | tessellate[=RATE] (RATE triangles per edge,
+                             16) | auto (chord error under a quarter of a pixel)
   --mask FILE                write the background mask [BFILE]
   --raw FILE                 write the corner samples before antialiasing [RFILE]
   --jitter                   jitter sample positions [j1]

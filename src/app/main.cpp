@@ -85,7 +85,12 @@ int Run(const sfft::CliOptions& cli) {
         PrintWarnings print{warnings, cli.quiet};
         scene = ReadSffFile(cli.scene, cli.reader, &warnings);
         tRead = Clock::now();
-        renderScene = BuildRenderScene(scene, cli.build, &warnings);
+        BuildOptions build = cli.build;
+        if (build.patchChordError < 0.0)  // --patches auto: a quarter of a pixel at the focus
+            build.patchChordError =
+                0.25 * CameraModel(scene.camera, cli.render.width, cli.render.height, cli.render.lens)
+                           .PixelDistance();
+        renderScene = BuildRenderScene(scene, build, &warnings);
     }
 
     const int threads = cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <string>
 
+#include "geometry/patch_tessellation.h"
 #include "geometry/polygon.h"
 #include "render/primitives.h"
 #include "render/render_scene.h"
@@ -54,6 +55,9 @@ private:
     std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block, const Context& ctx);
     std::vector<int> AddTriangles(const Object& object, const TriangleBlock& block, const Context& ctx);
     std::vector<int> AddText(const Object& object, const TextShape& text, const Context& ctx);
+    std::vector<int> AddPatches(const Object& object, const PatchBlock& block, const Context& ctx);
+    int AddSmoothTriangle(const Object& object, const Context& ctx, const std::array<Vec3, 3>& p,
+                          const std::array<Vec3, 3>& normal, const std::array<int, 3>& surfaces);
     int AddLeaf(const Context& ctx, int prim);
     static Vec3 ToWorld(const Context& ctx, const Vec3& p) {
         return ctx.toWorld ? ctx.toWorld->TransformPoint(p) : p;
@@ -137,7 +141,7 @@ std::vector<int> Builder::AddObject(const Object& object, const Context& parent)
         case ObjectKind::Triangle:
             return AddTriangles(object, std::get<TriangleBlock>(object.shape), ctx);
         case ObjectKind::Patch:
-            NotSupported("bicubic patch (3)", object.loc);
+            return AddPatches(object, std::get<PatchBlock>(object.shape), ctx);
         case ObjectKind::Text:
             return AddText(object, std::get<TextShape>(object.shape), ctx);
         case ObjectKind::Csg:
@@ -300,20 +304,65 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
             continue;
         Object perVertex = object;
         if (block.perVertexSurfaces) perVertex.surface = -1;
-        const int prim = AddPrim(PrimKind::Triangle, static_cast<int>(out_.smoothTriangles.size()),
-                                 perVertex, ctx);
-        SmoothTriangle smooth;
-        for (int i = 0; i < 3; ++i) {
+        std::array<Vec3, 3> normal;
+        for (int i = 0; i < 3; ++i)
             // Normals follow the inverse transpose (the reference moves them as directions).
-            const Vec3 n = ctx.toWorld ? ctx.toWorld->TransformNormal(t.normal[i]) : t.normal[i];
-            smooth.normal[i] = glm::normalize(n);
-        }
-        smooth.surface = t.surface;
-        out_.smoothTriangles.push_back(smooth);
-        TriangleMesh& mesh = out_.triangleMesh;
-        mesh.indices.push_back({AddVertex(mesh, p[0]), AddVertex(mesh, p[1]), AddVertex(mesh, p[2])});
-        mesh.prim.push_back(prim);
+            normal[i] = ctx.toWorld ? ctx.toWorld->TransformNormal(t.normal[i]) : t.normal[i];
+        const int prim = AddSmoothTriangle(perVertex, ctx, p, normal, t.surface);
         if (ctx.group >= 0) leaves.push_back(AddLeaf(ctx, prim));
+    }
+    return leaves;
+}
+
+int Builder::AddSmoothTriangle(const Object& object, const Context& ctx,
+                               const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& normal,
+                               const std::array<int, 3>& surfaces) {
+    const int prim =
+        AddPrim(PrimKind::Triangle, static_cast<int>(out_.smoothTriangles.size()), object, ctx);
+    SmoothTriangle smooth;
+    for (int i = 0; i < 3; ++i) smooth.normal[i] = glm::normalize(normal[i]);
+    smooth.surface = surfaces;
+    out_.smoothTriangles.push_back(smooth);
+    TriangleMesh& mesh = out_.triangleMesh;
+    mesh.indices.push_back({AddVertex(mesh, p[0]), AddVertex(mesh, p[1]), AddVertex(mesh, p[2])});
+    mesh.prim.push_back(prim);
+    return prim;
+}
+
+std::vector<int> Builder::AddPatches(const Object& object, const PatchBlock& block,
+                                     const Context& ctx) {
+    // Patches move with their points (an affine map of the 12 points is the map of the
+    // surface); the reference transforms their vertices the same way.
+    if (ctx.toWorld && !ctx.toWorld->IsAffine())
+        NotSupported("a perspective transformation (65) of patches", object.loc);
+    std::vector<Patch> patches;
+    for (const auto& indices : block.patches) {
+        std::array<Vec3, 12> points;
+        for (int i = 0; i < 12; ++i) points[i] = ToWorld(ctx, block.vertices[indices[i]]) - origin_;
+        patches.push_back(MakePatch(points));
+    }
+    std::vector<int> leaves;
+    if (options_.patchRate > 0 || options_.patchChordError > 0.0) {
+        const int rate = options_.patchChordError > 0.0
+                             ? AutoRate(patches, options_.patchChordError)
+                             : options_.patchRate;
+        const PatchMesh mesh = TessellatePatches(patches, rate);
+        for (const auto& t : mesh.triangles) {
+            const std::array<Vec3, 3> p{mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
+            if (IsDegenerateTriangle(p[0], p[1], p[2])) continue;
+            const int prim = AddSmoothTriangle(
+                object, ctx, p, {mesh.normals[t[0]], mesh.normals[t[1]], mesh.normals[t[2]]}, {});
+            if (ctx.group >= 0) leaves.push_back(AddLeaf(ctx, prim));
+        }
+        return leaves;
+    }
+    for (const Patch& patch : patches) {
+        const int prim = AddPrim(PrimKind::Patch, static_cast<int>(out_.patches.size()), object, ctx);
+        out_.patches.push_back(patch);
+        if (ctx.group >= 0)
+            leaves.push_back(AddLeaf(ctx, prim));
+        else
+            out_.complexPrims.push_back(prim);
     }
     return leaves;
 }

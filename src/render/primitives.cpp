@@ -100,6 +100,7 @@ Bounds3 PrimBounds(const RenderScene& scene, int index) {
     const Prim& prim = scene.prims[index];
     if (prim.kind == PrimKind::Group) return scene.groups[prim.index].bounds;
     if (prim.kind == PrimKind::Glyph) return GlyphBounds(scene.glyphs[prim.index]);
+    if (prim.kind == PrimKind::Patch) return PatchBounds(scene.patches[prim.index]);
     Bounds3 b;
     if (IsMesh(prim.kind)) {
         const TriangleMesh* mesh;
@@ -135,6 +136,12 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
         GlyphCrossings(scene.glyphs[prim.index], ray, &glyph);
         for (const GlyphCrossing& c : glyph)
             if (c.t > tMin) out.push_back({c.t, c.entering, index, false, 0.0f, 0.0f, c.normal});
+        return out;
+    }
+    if (prim.kind == PrimKind::Patch) {
+        for (const PatchHit& h : IntersectPatchAll(scene.patches[prim.index], ray, tMin, 1e300))
+            out.push_back({h.t, glm::dot(h.normal, ray.dir) < 0.0, index, false,
+                           static_cast<float>(h.u), static_cast<float>(h.v), h.normal});
         return out;
     }
     if (IsMesh(prim.kind)) {
@@ -173,6 +180,8 @@ Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, flo
             return glm::normalize((1.0 - u - v) * tri.normal[0] + double(u) * tri.normal[1] +
                                   double(v) * tri.normal[2]);
         }
+        case PrimKind::Patch:
+            return PatchNormal(scene.patches[prim.index], u, v);
         case PrimKind::Group:
         case PrimKind::Glyph:
             // Groups are never shaded themselves; glyphs hand their normal over with the hit.

@@ -10,13 +10,14 @@
 
 #include "geometry/box.h"
 #include "geometry/cone.h"
+#include "geometry/patch.h"
 #include "geometry/sphere.h"
 #include "geometry/text3d.h"
 #include "scene/scene.h"
 
 namespace sfft {
 
-enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle, Glyph, Group };
+enum class PrimKind : std::uint8_t { Sphere, Box, Cone, Polygon, Triangle, Glyph, Patch, Group };
 
 struct Prim {
     PrimKind kind;
@@ -79,6 +80,7 @@ struct RenderScene {
     std::vector<Box> boxes;
     std::vector<Cone> cones;
     std::vector<GlyphPrism> glyphs;  // text3d, one prism per character, in the render frame
+    std::vector<Patch> patches;      // bicubic patches, in the render frame
     std::vector<int> spherePrim, boxPrim, conePrim;
     std::vector<Vec3> polygonNormals;  // per polygon prim
     // Per polygon prim: its first triangle in polygonMesh and how many it has. Smooth
@@ -98,6 +100,10 @@ struct BuildOptions {
     bool rtraceCompatible = false;
     // rtrace b2: leave out polygons and triangles that face away from the view direction.
     bool cullBackfacesAtRead = false;
+    // Bicubic patches: 0 = exact intersection; otherwise triangles, this many per patch edge
+    // (or, when `patchChordError` > 0, as many as keep the chord error under it).
+    int patchRate = 0;
+    double patchChordError = 0.0;
 };
 
 // Turns a scene description into render primitives. Throws InputError for what cannot be

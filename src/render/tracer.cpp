@@ -172,7 +172,8 @@ Sample Tracer::TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const {
 
 bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) const {
     const Prim& prim = scene_.prims[index];
-    if (prim.kind == PrimKind::Group || prim.kind == PrimKind::Glyph || prim.transform >= 0) {
+    if (prim.kind == PrimKind::Group || prim.kind == PrimKind::Glyph ||
+        prim.kind == PrimKind::Patch || prim.transform >= 0) {
         if (!IntersectComplex(scene_, index, ray, threshold_, tMax, -1, hit)) return false;
         hit->top = index;
         return true;

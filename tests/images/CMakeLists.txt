@@ -17,14 +17,13 @@ function(add_reference_test name manifest only)
   set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endfunction()
 
-# Scenes whose features are implemented. Not listed yet: those that need patches
-# (own_patchtest, feat_*patch*), distributed ambient rays (d D T), and scn_csgdemo (0.58 % of
-# its pixels differ: see the issue notes). Pictures with random samples (jitter, depth of
+# Every reference picture but those that need distributed ambient rays (d D T) and
+# scn_csgdemo (0.58 % of its pixels differ: see the issue notes). Pictures with random samples (jitter, depth of
 # field) are compared statistically; the B and R outputs by outputs_check.py (the manifest
 # would write them beside the read-only scenes).
-add_reference_test(main reference/MANIFEST.tsv "." "^(own_patchtest|scn_csgdemo)_")
+add_reference_test(main reference/MANIFEST.tsv "." "^scn_csgdemo_")
 add_reference_test(features reference/features/MANIFEST.tsv "."
-  "^feat_(obj_patch|xf_patch|opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
+  "^feat_(opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
 add_test(NAME ref.features_stochastic
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
