@@ -100,7 +100,7 @@ struct Parser {
                 break;
             }
             case 'b': r.backfaceCulling = integer(0, 3); break;
-            case 'd': if (integer(0, 1 << 20) != 0) NotYet(w, "distributed ambient rays"); break;
+            case 'd': r.ambientLevels = integer(0, 1 << 20); break;
             case 'z': r.guardPerturbedNormals = integer(0, 1) == 1; break;
             case 'v': r.lens.eye = static_cast<StereoEye>(integer(0, 2)); break;
             case 'E': r.lens.separation = num(); break;
@@ -118,7 +118,13 @@ struct Parser {
             }
             case 'B': FileOption(w, &o.maskOutput); break;
             case 'R': FileOption(w, &o.rawOutput); break;
-            case 'D': case 'T': num(); NotYet(w, "distributed ambient rays"); break;
+            case 'D': r.ambientRays = integer(2, 1 << 20); break;
+            case 'T': {
+                const double t = num();
+                if (t < 0.0 || t >= 1.0) Bad("option " + w + ": the ambient cache threshold must lie from 0 to below 1");
+                r.ambientCacheThreshold = t;
+                break;
+            }
             case 'M': NotYet(w, "movie mode"); break;
             default: Bad("unknown option word '" + w + "' (see --help)");
         }
@@ -186,6 +192,9 @@ struct Parser {
             }
             Bad("option --patches: '" + v + "' is not one of exact, tessellate[=RATE], auto");
         }
+        if (name == "--ambient-depth") { RtraceWord("d" + value()); return; }
+        if (name == "--ambient-rays") { RtraceWord("D" + value()); return; }
+        if (name == "--ambient-cache") { RtraceWord("T" + value()); return; }
         if (name == "--mask") { o.maskOutput = value(); return; }
         if (name == "--raw") { o.rawOutput = value(); return; }
         if (name == "--aperture") { RtraceWord("P" + value()); return; }
@@ -260,6 +269,10 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     // As in rtrace, culling is off with translucent shadows, which look through back faces.
     if (o.render.shadows != ShadowMode::Opaque) o.render.backfaceCulling = 0;
     o.build.cullBackfacesAtRead = o.render.backfaceCulling == 2;
+    if (o.render.ambientLevels > o.render.shadingLevels - 1)
+        Bad("option d" + std::to_string(o.render.ambientLevels) +
+            ": distributed ambient depths go up to the shading depth less one (s" +
+            std::to_string(o.render.shadingLevels) + ")");
     o.render.wantMask = !o.maskOutput.empty();
     o.render.wantRaw = !o.rawOutput.empty();
     return o;
@@ -296,6 +309,9 @@ Options (rtrace word in brackets):
   --backface none|intersect|read   backface culling of polygons and triangles [b0 b1 b2]
   --patches MODE              exact (default) | tessellate[=RATE] (RATE triangles per edge,
                              16) | auto (chord error under a quarter of a pixel)
+  --ambient-depth N          ray depths below N gather distributed ambient rays [dN]
+  --ambient-rays N           distributed ambient rays per hit, 16 [DN]
+  --ambient-cache X          reuse ambient light across similar eye-ray hits [TX]
   --mask FILE                write the background mask [BFILE]
   --raw FILE                 write the corner samples before antialiasing [RFILE]
   --jitter                   jitter sample positions [j1]

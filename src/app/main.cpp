@@ -123,6 +123,7 @@ int Run(const sfft::CliOptions& cli) {
         std::fprintf(out, "shadow rays    %llu\n", static_cast<unsigned long long>(s.shadow));
         std::fprintf(out, "reflected rays %llu\n", static_cast<unsigned long long>(s.reflected));
         std::fprintf(out, "refracted rays %llu\n", static_cast<unsigned long long>(s.refracted));
+        std::fprintf(out, "ambient rays   %llu\n", static_cast<unsigned long long>(s.ambient));
         std::fprintf(out, "total rays     %llu (%.2f Mrays/s)\n", static_cast<unsigned long long>(s.Total()),
                      render > 0 ? s.Total() / render / 1e6 : 0.0);
         std::fprintf(out, "time read      %.4f s\n", Seconds(t0, tRead));

@@ -26,6 +26,9 @@ struct RenderOptions {
     int backfaceCulling = 0;             // b: 1 cull while intersecting, 2 also when reading
     Lens lens;                           // P F v E
     bool wantMask = false, wantRaw = false;  // B R outputs
+    int ambientLevels = 0;       // d: depths below this gather distributed ambient rays
+    int ambientRays = 16;        // D
+    double ambientCacheThreshold = 0.0;  // T: 0 = no cache
     unsigned seed = 1;
     int threads = 0;  // 0 = all cores
 };

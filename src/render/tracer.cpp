@@ -316,7 +316,10 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
             color += child(reflected, level, q.inside, &RayStats::reflected) * weight;
         }
     }
-    color += scene_.ambient * kd;
+    const bool distributed = q.depth < options_.ambientLevels && options_.ambientRays > 0;
+    // Both models weight distributed specular light by the Phong specular colour.
+    color += distributed ? DistributedAmbient(q, sp, reflected, facingNormal, ks, phongSpecular, rng, tc)
+                         : scene_.ambient * kd;
 
     const Rgb kdLit = kd * s.diffuseFactor;
     const bool hasDiffuse = Big(s.diffuse, kRoundoff);
@@ -453,7 +456,110 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
     return b;
 }
 
+namespace {
+
+// A direction about `axis` in the reference's construction: a frame from the x axis (the y
+// axis when `axis` is too close to x), azimuth uniform, polar cosine `cosine`.
+Vec3 AboutAxis(const Vec3& axis, double cosine, double azimuth) {
+    Vec3 helper(1.0, 0.0, 0.0);
+    if (std::abs(glm::dot(axis, helper)) > 1.0 - kRoundoff) helper = Vec3(0.0, 1.0, 0.0);
+    const Vec3 u = glm::normalize(glm::cross(axis, helper));
+    const Vec3 v = glm::cross(u, axis);
+    const double sine = std::sqrt(1.0 - cosine * cosine);
+    return glm::normalize(u * (std::cos(azimuth) * sine) + v * (std::sin(azimuth) * sine) + axis * cosine);
+}
+
+// How many of the n rays go into the Phong lobe, as the reference splits them.
+int SpecularRays(int n, double s, double phong) {
+    constexpr double half = 0.5;
+    if (s < half) return static_cast<int>(std::lround(n * s));
+    return static_cast<int>(std::lround(n / (1.0 + phong) * (s + phong / (1.0 - half) * (half - half * s))));
+}
+
+}  // namespace
+
+// Distributed ambient light (d, D, T; sff.md §11): instead of the ambient term, rays into the
+// hemisphere (cosine-distributed) and into the Phong lobe about the mirror direction, split in
+// proportion to the mean diffuse and specular coefficients.
+Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec3& reflected,
+                               const Vec3& facingNormal, const Rgb& ks, const Rgb& specularWeight,
+                               Rng& rng, ThreadContext& tc) const {
+    const Surface& s = sp.surface;
+    const Rgb kd = s.diffuse * s.color;
+    double diffuse = (s.diffuse.r + s.diffuse.g + s.diffuse.b) / 3.0;
+    double specular = (ks.r + ks.g + ks.b) / 3.0;
+    if (diffuse + specular <= kRoundoff) return Rgb(0.0);
+    if (std::abs(diffuse + specular - 1.0) > kRoundoff) {
+        const double sum = diffuse + specular;
+        diffuse /= sum;
+        specular /= sum;
+    }
+    AmbientCache& cache = tc.ambientCache;
+    const bool cached = q.depth == 0 && options_.ambientCacheThreshold > kRoundoff;
+    const double similar = 1.0 - options_.ambientCacheThreshold;
+    const int repetitions = std::max(8, static_cast<int>(options_.ambientCacheThreshold * options_.width));
+    if (cached && cache.repetitions <= repetitions && glm::dot(facingNormal, cache.normal) > similar &&
+        glm::dot(reflected, cache.reflected) > similar) {
+        ++cache.repetitions;
+        return cache.diffuse * diffuse * kd + cache.specular * specular * specularWeight;
+    }
+    auto gather = [&](int count, const Rgb& level, auto direction) {
+        Rgb sum(0.0);
+        for (int i = 0; i < count; ++i) {
+            ++tc.stats.ambient;
+            Query c;
+            c.trace.ray = {sp.p, direction()};
+            c.trace.tMin = threshold_;
+            c.trace.source = sp.prim;
+            c.trace.sourceSkipped = SkipsSource(sp.prim, q.inside);
+            if (sp.geometricNormal != Vec3(0.0))
+                c.trace.offsetNormal = glm::dot(c.trace.ray.dir, sp.geometricNormal) >= 0.0
+                                           ? sp.geometricNormal
+                                           : -sp.geometricNormal;
+            c.depth = q.depth + 1;
+            c.level = level;
+            c.inside = q.inside;
+            Rgb result;
+            int prim;
+            if (!Trace(c, rng, tc, &result, &prim)) result = scene_.background;
+            sum += result;
+        }
+        return sum / static_cast<double>(count);
+    };
+    Rgb color(0.0);
+    const int diffuseRays = static_cast<int>(std::lround(options_.ambientRays * diffuse));
+    const int specularRays = SpecularRays(options_.ambientRays, specular, s.phong);
+    Rgb diffuseLight(0.0), specularLight(0.0);
+    if (Big(s.diffuse, kRoundoff) && Big(q.level * s.diffuse, kRoundoff) && diffuseRays > 0) {
+        diffuseLight = gather(diffuseRays, q.level * s.diffuse, [&]() {
+            const double cosine = std::sqrt(rng.Uniform());
+            return AboutAxis(facingNormal, cosine, 2.0 * M_PI * rng.Uniform());
+        });
+        color += diffuseLight * diffuse * kd;
+    }
+    if (Big(ks, kRoundoff) && Big(q.level * ks, kRoundoff) && specularRays > 0 && s.phong > kRoundoff) {
+        specularLight = gather(specularRays, q.level * ks, [&]() {
+            Vec3 dir;
+            do {
+                const double cosine = std::pow(std::sqrt(rng.Uniform()), s.phong + 1.0);
+                dir = AboutAxis(reflected, cosine, 2.0 * M_PI * rng.Uniform());
+            } while (glm::dot(dir, facingNormal) < kRoundoff);
+            return dir;
+        });
+        color += specularLight * specular * specularWeight;
+    }
+    if (cached) {
+        cache.repetitions = 0;
+        cache.normal = facingNormal;
+        cache.reflected = reflected;
+        cache.diffuse = diffuseLight;
+        cache.specular = specularLight;
+    }
+    return color;
+}
+
 void Tracer::StartRun(ThreadContext& tc) const {
+    tc.ambientCache = AmbientCache{};
     const bool emulate = options_.rtraceCompatible && options_.shadows != ShadowMode::Opaque;
     tc.shadowCache.assign(emulate ? scene_.lights.size() * kShadowCacheLevels : 0, -1);
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "embree/embree_scene.h"
@@ -16,15 +17,24 @@
 namespace sfft {
 
 struct RayStats {
-    std::uint64_t eye = 0, shadow = 0, reflected = 0, refracted = 0;
+    std::uint64_t eye = 0, shadow = 0, reflected = 0, refracted = 0, ambient = 0;
 
     void Add(const RayStats& o) {
         eye += o.eye;
         shadow += o.shadow;
         reflected += o.reflected;
         refracted += o.refracted;
+        ambient += o.ambient;
     }
-    std::uint64_t Total() const { return eye + shadow + reflected + refracted; }
+    std::uint64_t Total() const { return eye + shadow + reflected + refracted + ambient; }
+};
+
+// The reference's cache of distributed ambient light (T): eye-ray hits whose normal and mirror
+// direction are close to those of the last computed one reuse its result.
+struct AmbientCache {
+    Vec3 normal{0.0}, reflected{0.0};
+    Rgb diffuse{0.0}, specular{0.0};
+    int repetitions = std::numeric_limits<int>::max();
 };
 
 // What one thread carries from ray to ray: its ray counts and, when reproducing the
@@ -32,6 +42,7 @@ struct RayStats {
 struct ThreadContext {
     RayStats stats;
     std::vector<int> shadowCache;
+    AmbientCache ambientCache;
 };
 
 // The result of tracing one eye ray.
@@ -71,6 +82,9 @@ private:
                           ThreadContext& tc) const;
     double Attenuation(double distance) const { return gazeDistance_ / (gazeDistance_ + 0.25 * distance); }
     bool SkipsSource(int prim, bool childInside) const;
+    Rgb DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec3& reflected,
+                           const Vec3& facingNormal, const Rgb& ks, const Rgb& specularWeight,
+                           Rng& rng, ThreadContext& tc) const;
     bool IsOpaque(int prim) const;
 
     const RenderScene& scene_;

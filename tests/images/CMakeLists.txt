@@ -17,17 +17,17 @@ function(add_reference_test name manifest only)
   set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endfunction()
 
-# Every reference picture but those that need distributed ambient rays (d D T) and
-# scn_csgdemo (0.58 % of its pixels differ: see the issue notes). Pictures with random samples (jitter, depth of
+# Every reference picture but scn_csgdemo (0.58 % of its pixels differ: see the issue notes). Pictures with random samples (jitter, depth of
 # field) are compared statistically; the B and R outputs by outputs_check.py (the manifest
 # would write them beside the read-only scenes).
 add_reference_test(main reference/MANIFEST.tsv "." "^scn_csgdemo_")
 add_reference_test(features reference/features/MANIFEST.tsv "."
   "^feat_(opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
+# Random samples (jitter, depth of field, distributed ambient rays): compared statistically.
 add_test(NAME ref.features_stochastic
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
-          --manifest reference/features/MANIFEST.tsv --only "^feat_opt_base_(j1|p2_j1|P)")
+          --manifest reference/features/MANIFEST.tsv --only "^feat_opt_(base_(j1|p2_j1|P|d1)|ambient_d)")
 set_tests_properties(ref.features_stochastic PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME ref.mask_and_raw
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/outputs_check.py
