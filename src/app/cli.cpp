@@ -125,8 +125,21 @@ struct Parser {
                 r.ambientCacheThreshold = t;
                 break;
             }
-            case 'M': NotYet(w, "movie mode"); break;
+            case 'M': MovieWord(w); break;
             default: Bad("unknown option word '" + w + "' (see --help)");
+        }
+    }
+
+    void MovieWord(const std::string& w) {
+        if (w.size() < 3) Bad("option " + w + ": movie words are Me<file> Ml<file> Mu<file> Ma<file> M+<frames>");
+        const std::string value = w.substr(2);
+        switch (w[1]) {
+            case 'e': o.movie.eye = value; break;
+            case 'l': o.movie.look = value; break;
+            case 'u': o.movie.up = value; break;
+            case 'a': o.movie.angles = value; break;
+            case '+': o.movie.maxFrames = ParseInt(value, w, 1, 1 << 20); break;
+            default: Bad("option " + w + ": movie words are Me<file> Ml<file> Mu<file> Ma<file> M+<frames>");
         }
     }
 
@@ -192,6 +205,11 @@ struct Parser {
             }
             Bad("option --patches: '" + v + "' is not one of exact, tessellate[=RATE], auto");
         }
+        if (name == "--movie-eye") { o.movie.eye = value(); return; }
+        if (name == "--movie-look") { o.movie.look = value(); return; }
+        if (name == "--movie-up") { o.movie.up = value(); return; }
+        if (name == "--movie-angles") { o.movie.angles = value(); return; }
+        if (name == "--movie-frames") { o.movie.maxFrames = ParseInt(value(), name, 1, 1 << 20); return; }
         if (name == "--ambient-depth") { RtraceWord("d" + value()); return; }
         if (name == "--ambient-rays") { RtraceWord("D" + value()); return; }
         if (name == "--ambient-cache") { RtraceWord("T" + value()); return; }
@@ -273,6 +291,7 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
         Bad("option d" + std::to_string(o.render.ambientLevels) +
             ": distributed ambient depths go up to the shading depth less one (s" +
             std::to_string(o.render.shadingLevels) + ")");
+    o.numberedFrames = o.movie.Active() && o.output.find('%') != std::string::npos;
     o.render.wantMask = !o.maskOutput.empty();
     o.render.wantRaw = !o.rawOutput.empty();
     return o;
@@ -312,6 +331,10 @@ Options (rtrace word in brackets):
   --ambient-depth N          ray depths below N gather distributed ambient rays [dN]
   --ambient-rays N           distributed ambient rays per hit, 16 [DN]
   --ambient-cache X          reuse ambient light across similar eye-ray hits [TX]
+  --movie-eye FILE, --movie-look FILE, --movie-up FILE, --movie-angles FILE
+                             movie mode: one eye / look / up / "H V" per line [Me Ml Mu Ma]
+  --movie-frames N           at most N frames, 50 [M+N]; frames go one after another into
+                             a .pic/.ppm file, or to numbered files when IMAGE holds %d
   --mask FILE                write the background mask [BFILE]
   --raw FILE                 write the corner samples before antialiasing [RFILE]
   --jitter                   jitter sample positions [j1]

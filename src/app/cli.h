@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "app/movie.h"
 #include "image/image_io.h"
 #include "render/options.h"
 #include "render/render_scene.h"
@@ -19,6 +20,9 @@ struct CliOptions {
     std::string scene;   // "-" = stdin
     std::string output;  // "-" = stdout
     std::string maskOutput, rawOutput;  // rtrace B and R
+    MovieFiles movie;
+    // With a movie, each frame to its own file: the output name with %d (printf style).
+    bool numberedFrames = false;
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
     bool quiet = false;
     bool stats = false;

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "app/cli.h"
+#include "app/movie.h"
 #include "embree/embree_scene.h"
 #include "image/image_io.h"
 #include "render/camera.h"
@@ -99,25 +100,67 @@ int Run(const sfft::CliOptions& cli) {
     const TextureSet textures(scene);
     const auto tBuild = Clock::now();
 
-    const CameraModel camera(renderScene.camera, cli.render.width, cli.render.height, cli.render.lens);
-    const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
-    ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
-    const RenderResult result =
-        RenderImage(tracer, camera, cli.render, [&](double f) { bar.Update(f); });
-    const auto tRender = Clock::now();
-
-    WriteImage(cli.output, result.image, FormatForPath(cli.output, cli.defaultFormat));
-    if (!cli.maskOutput.empty())
-        WriteMask(cli.maskOutput, result.image.width, result.image.height, result.mask);
-    if (!cli.rawOutput.empty())
-        WriteImage(cli.rawOutput, result.raw, FormatForPath(cli.rawOutput, cli.defaultFormat));
-    const auto tWrite = Clock::now();
+    // One frame, or one per movie camera; frames share the scene and its acceleration
+    // structure, and only the camera moves (relative to the render frame's origin).
+    std::vector<Camera> frames{renderScene.camera};
+    if (cli.movie.Active()) {
+        frames = ReadMovieCameras(cli.movie, scene.camera);
+        for (Camera& c : frames) {
+            c.eye -= renderScene.worldOrigin;
+            c.look -= renderScene.worldOrigin;
+        }
+    }
+    const bool appendFrames = frames.size() > 1 && !cli.numberedFrames;
+    const ImageFormat format = FormatForPath(cli.output, cli.defaultFormat);
+    std::unique_ptr<FrameWriter> images, masks, raws;
+    if (appendFrames) {
+        images = std::make_unique<FrameWriter>(cli.output, format);
+        if (!cli.maskOutput.empty()) masks = std::make_unique<FrameWriter>(cli.maskOutput, ImageFormat::Pic);
+        if (!cli.rawOutput.empty())
+            raws = std::make_unique<FrameWriter>(cli.rawOutput, FormatForPath(cli.rawOutput, cli.defaultFormat));
+    }
+    RayStats stats;
+    Clock::duration renderTime{}, writeTime{};
+    for (size_t f = 0; f < frames.size(); ++f) {
+        const auto frameStart = Clock::now();
+        const CameraModel camera(frames[f], cli.render.width, cli.render.height, cli.render.lens);
+        const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
+        ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
+        const RenderResult result =
+            RenderImage(tracer, camera, cli.render, [&](double x) { bar.Update((f + x) / frames.size()); });
+        stats.Add(result.stats);
+        const auto rendered = Clock::now();
+        const int w = result.image.width, h = result.image.height;
+        if (appendFrames) {
+            images->AddImage(result.image);
+            if (masks) masks->AddMask(w, h, result.mask);
+            if (raws) raws->AddImage(result.raw);
+        } else {
+            auto name = [&](const std::string& pattern) {
+                if (!cli.numberedFrames) return pattern;
+                char buf[4096];
+                std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(f + 1));
+                return std::string(buf);
+            };
+            WriteImage(name(cli.output), result.image, format);
+            if (!cli.maskOutput.empty()) WriteMask(name(cli.maskOutput), w, h, result.mask);
+            if (!cli.rawOutput.empty())
+                WriteImage(name(cli.rawOutput), result.raw, FormatForPath(cli.rawOutput, cli.defaultFormat));
+        }
+        renderTime += rendered - frameStart;
+        writeTime += Clock::now() - rendered;
+    }
+    const auto finishStart = Clock::now();
+    for (auto* writer : {images.get(), masks.get(), raws.get()})
+        if (writer) writer->Finish();
+    writeTime += Clock::now() - finishStart;
 
     if (cli.stats) {
-        const RayStats& s = result.stats;
-        const double render = Seconds(tBuild, tRender);
+        const RayStats& s = stats;
+        const double render = std::chrono::duration<double>(renderTime).count();
         std::FILE* out = cli.output == "-" ? stderr : stdout;
-        std::fprintf(out, "image          %d x %d, %d thread(s)\n", cli.render.width, cli.render.height, threads);
+        std::fprintf(out, "image          %d x %d, %zu frame(s), %d thread(s)\n", cli.render.width,
+                     cli.render.height, frames.size(), threads);
         std::fprintf(out, "primitives     %zu\n", renderScene.prims.size());
         std::fprintf(out, "eye rays       %llu\n", static_cast<unsigned long long>(s.eye));
         std::fprintf(out, "shadow rays    %llu\n", static_cast<unsigned long long>(s.shadow));
@@ -129,7 +172,7 @@ int Run(const sfft::CliOptions& cli) {
         std::fprintf(out, "time read      %.4f s\n", Seconds(t0, tRead));
         std::fprintf(out, "time build     %.4f s\n", Seconds(tRead, tBuild));
         std::fprintf(out, "time render    %.4f s\n", render);
-        std::fprintf(out, "time write     %.4f s\n", Seconds(tRender, tWrite));
+        std::fprintf(out, "time write     %.4f s\n", std::chrono::duration<double>(writeTime).count());
         std::fprintf(out, "peak memory    %.1f MiB\n", PeakMemoryMiB());
     }
     return 0;

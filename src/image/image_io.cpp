@@ -127,6 +127,61 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
     });
 }
 
+std::string MaskBytes(int width, int height, const std::vector<float>& mask) {
+    std::string bytes = PicHeader(width, height);
+    for (float v : mask) bytes.push_back(static_cast<char>(QuantizeByte(v)));
+    return bytes;
+}
+
+FrameWriter::FrameWriter(const std::string& path, ImageFormat format) : path_(path), format_(format) {
+    if (format_ == ImageFormat::Oiio)
+        throw InputError("cannot write several frames to " + path +
+                         ": use .pic or .ppm, or a numbered name such as frame%03d.png");
+    if (path_ == "-") return;
+    const std::filesystem::path target(path_);
+    temp_ = (target.parent_path() / (".sfftrace-tmp-" + target.filename().string())).string();
+    file_ = std::fopen(temp_.c_str(), "wb");
+    if (!file_) throw InputError("cannot write " + path_);
+}
+
+FrameWriter::~FrameWriter() {
+    if (file_) {
+        std::fclose(file_);
+        std::remove(temp_.c_str());
+    }
+}
+
+void FrameWriter::Append(const std::string& bytes) {
+    if (path_ == "-") {
+        std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        if (!std::cout) throw InputError("cannot write the image to standard output");
+        return;
+    }
+    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+        throw InputError("cannot write " + path_);
+}
+
+void FrameWriter::AddImage(const Image& image) { Append(PicOrPpmBytes(image, format_)); }
+
+void FrameWriter::AddMask(int width, int height, const std::vector<float>& mask) {
+    Append(MaskBytes(width, height, mask));
+}
+
+void FrameWriter::Finish() {
+    if (path_ == "-") {
+        std::cout.flush();
+        return;
+    }
+    const bool closed = std::fclose(file_) == 0;
+    file_ = nullptr;
+    std::error_code ec;
+    if (closed) std::filesystem::rename(temp_, path_, ec);
+    if (!closed || ec) {
+        std::remove(temp_.c_str());
+        throw InputError("cannot write " + path_);
+    }
+}
+
 void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask) {
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     const bool reference = ext.empty() || ext == ".pic" || ext == ".msk";
@@ -135,9 +190,7 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
             WriteWithOiio(temp, Image{width, height, mask}, 1);
             return;
         }
-        std::string bytes = PicHeader(width, height);
-        for (float v : mask) bytes.push_back(static_cast<char>(QuantizeByte(v)));
-        WriteBytes(temp, bytes);
+        WriteBytes(temp, MaskBytes(width, height, mask));
     });
 }
 

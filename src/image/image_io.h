@@ -1,6 +1,7 @@
 // All image file I/O: the reference's PIC and PPM formats, and everything OpenImageIO writes.
 #pragma once
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,25 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
 // without extension get the reference's layout (the PIC header, then one byte per pixel);
 // other extensions a one-channel image through OpenImageIO. Written like WriteImage.
 void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask);
+
+// Several frames in one file, as the reference's movie mode writes them: PIC or PPM blocks one
+// after another (also for the mask). Written to a temporary file, renamed by Finish; "-"
+// streams to stdout.
+class FrameWriter {
+public:
+    FrameWriter(const std::string& path, ImageFormat format);
+    ~FrameWriter();
+    void AddImage(const Image& image);
+    void AddMask(int width, int height, const std::vector<float>& mask);
+    void Finish();
+
+private:
+    void Append(const std::string& bytes);
+
+    std::string path_, temp_;
+    ImageFormat format_;
+    std::FILE* file_ = nullptr;
+};
 
 // Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).
 Image ReadPic(const std::string& path);

@@ -34,6 +34,10 @@ add_test(NAME ref.mask_and_raw
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>)
 set_tests_properties(ref.mask_and_raw PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
+add_test(NAME cli.movie
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/movie_check.py
+          --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)
+
 # The bundled scenes have golden images of their own.
 add_test(NAME golden.bundled
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/golden_check.py
