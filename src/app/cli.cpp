@@ -292,6 +292,8 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
             ": distributed ambient depths go up to the shading depth less one (s" +
             std::to_string(o.render.shadingLevels) + ")");
     o.numberedFrames = o.movie.Active() && o.output.find('%') != std::string::npos;
+    // As in rtrace, an aliasing threshold above 0.9 (in either sign) turns supersampling off.
+    if (std::abs(o.render.aliasThreshold) > 0.9) o.render.samplingLevels = 0;
     o.render.wantMask = !o.maskOutput.empty();
     o.render.wantRaw = !o.rawOutput.empty();
     return o;

@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include "app/cli.h"
+
+namespace sfft {
+namespace {
+
+CliOptions Parse(std::vector<std::string> args) { return ParseCommandLine(args); }
+
+std::string ErrorOf(std::vector<std::string> args) {
+    try {
+        ParseCommandLine(args);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+TEST(Cli, RtraceWordsAndItsDefaults) {
+    const CliOptions o = Parse({"w512", "p2", "m0", "l1", "s4", "S0.02", "A0.1", "scene.sff", "out.pic"});
+    EXPECT_EQ(o.render.width, 512);
+    EXPECT_EQ(o.render.height, 512);  // the other side copies the one given
+    EXPECT_EQ(o.render.samplingLevels, 2);
+    EXPECT_EQ(o.render.model, ShadingModel::Phong);
+    EXPECT_EQ(o.render.shadows, ShadowMode::Translucent);
+    EXPECT_EQ(o.render.shadingLevels, 4);
+    EXPECT_DOUBLE_EQ(o.render.shadingThreshold, 0.02);
+    EXPECT_EQ(o.scene, "scene.sff");
+    EXPECT_EQ(o.output, "out.pic");
+    // rtrace's own defaults apply to rtrace command lines: no textures, its defects reproduced.
+    EXPECT_EQ(o.reader.textures, TextureMode::None);
+    EXPECT_TRUE(o.build.rtraceCompatible);
+}
+
+TEST(Cli, LongOptionsAndTheirDefaults) {
+    const CliOptions o = Parse({"scene.sff", "-o", "out.png", "--size", "320x200", "--shading=phong",
+                                "--samples", "3", "--threads", "2"});
+    EXPECT_EQ(o.render.width, 320);
+    EXPECT_EQ(o.render.height, 200);
+    EXPECT_EQ(o.render.model, ShadingModel::Phong);
+    EXPECT_EQ(o.render.threads, 2);
+    EXPECT_EQ(o.output, "out.png");
+    EXPECT_EQ(o.reader.textures, TextureMode::Auto);
+    EXPECT_FALSE(o.build.rtraceCompatible);
+}
+
+TEST(Cli, ReferenceRules) {
+    EXPECT_EQ(Parse({"A0.95", "p3", "s.sff", "o.pic"}).render.samplingLevels, 0);  // A > 0.9
+    EXPECT_EQ(Parse({"b1", "l1", "s.sff", "o.pic"}).render.backfaceCulling, 0);    // l forces b0
+    EXPECT_TRUE(Parse({"b2", "s.sff", "o.pic"}).build.cullBackfacesAtRead);
+    const CliOptions movie = Parse({"Meeyes.txt", "M+7", "s.sff", "o.pic"});
+    EXPECT_EQ(movie.movie.eye, "eyes.txt");
+    EXPECT_EQ(movie.movie.maxFrames, 7);
+    EXPECT_TRUE(Parse({"--movie-eye", "e.txt", "s.sff", "-o", "f%03d.png"}).numberedFrames);
+    EXPECT_EQ(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).reader.textures, TextureMode::Section);
+    EXPECT_FALSE(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).build.rtraceCompatible);
+    EXPECT_EQ(Parse({"s.sff", "-o", "o.png", "--patches", "tessellate=8"}).build.patchRate, 8);
+}
+
+TEST(Cli, Errors) {
+    EXPECT_EQ(ErrorOf({"w8", "s.sff", "o.pic"}), "option w8: 8 must be a whole number from 16 to 65535");
+    EXPECT_EQ(ErrorOf({"q1", "s.sff", "o.pic"}), "unknown option word 'q1' (see --help)");
+    EXPECT_EQ(ErrorOf({"s.sff"}), "expected a scene file and an output image (see --help)");
+    EXPECT_EQ(ErrorOf({"--bogus", "s.sff", "o.pic"}), "unknown option '--bogus' (see --help)");
+    EXPECT_EQ(ErrorOf({"s.sff", "o.pic", "--shading", "gouraud"}),
+              "option --shading: 'gouraud' is not one of phong, strauss");
+    EXPECT_EQ(ErrorOf({"S1.5", "s.sff", "o.pic"}),
+              "option S1.5: the shading threshold must lie strictly between 0 and 1");
+    EXPECT_EQ(ErrorOf({"d8", "s.sff", "o.pic"}),
+              "option d8: distributed ambient depths go up to the shading depth less one (s8)");
+}
+
+}  // namespace
+}  // namespace sfft
