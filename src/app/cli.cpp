@@ -13,7 +13,9 @@ namespace sfft {
 
 namespace {
 
-[[noreturn]] void Bad(const std::string& message) { throw InputError(message); }
+[[noreturn]] void Bad(const std::string& message) {
+    throw InputError(message);
+}
 
 double ParseNumber(const std::string& text, const std::string& option) {
     char* end = nullptr;
@@ -64,49 +66,94 @@ struct Parser {
         auto integer = [&](int lo, int hi) { return ParseInt(value, w, lo, hi); };
         RenderOptions& r = o.render;
         switch (letter) {
-            case 'w': r.width = integer(16, kMaxSize); widthSet = true; break;
-            case 'h': r.height = integer(16, kMaxSize); heightSet = true; break;
-            case 'p': r.samplingLevels = integer(0, 3); break;
-            case 'a': r.antialias = static_cast<AntialiasMode>(integer(0, 2)); break;
+            case 'w':
+                r.width = integer(16, kMaxSize);
+                widthSet = true;
+                break;
+            case 'h':
+                r.height = integer(16, kMaxSize);
+                heightSet = true;
+                break;
+            case 'p':
+                r.samplingLevels = integer(0, 3);
+                break;
+            case 'a':
+                r.antialias = static_cast<AntialiasMode>(integer(0, 2));
+                break;
             case 'A': {
                 const double a = num();
-                if (a <= -1.0 || a >= 1.0) Bad("option " + w + ": the aliasing threshold must lie strictly between -1 and 1");
+                if (a <= -1.0 || a >= 1.0)
+                    Bad("option " + w +
+                        ": the aliasing threshold must lie strictly between -1 and 1");
                 r.aliasThreshold = a;
                 break;
             }
-            case 's': r.shadingLevels = integer(1, 1 << 20); break;
+            case 's':
+                r.shadingLevels = integer(1, 1 << 20);
+                break;
             case 'S': {
                 const double s = num();
-                if (s <= 0.0 || s >= 1.0) Bad("option " + w + ": the shading threshold must lie strictly between 0 and 1");
+                if (s <= 0.0 || s >= 1.0)
+                    Bad("option " + w +
+                        ": the shading threshold must lie strictly between 0 and 1");
                 r.shadingThreshold = s;
                 break;
             }
-            case 'm': r.model = static_cast<ShadingModel>(integer(0, 1)); break;
-            case 'l': r.shadows = static_cast<ShadowMode>(integer(0, 2)); break;
-            case 'n': r.flipNormalsOnlyInside = integer(0, 1) == 1; break;
-            case 'j': r.jitter = integer(0, 1) == 1; break;
-            case 'i': r.supersampleAllObjects = integer(0, 1) == 1; break;
+            case 'm':
+                r.model = static_cast<ShadingModel>(integer(0, 1));
+                break;
+            case 'l':
+                r.shadows = static_cast<ShadowMode>(integer(0, 2));
+                break;
+            case 'n':
+                r.flipNormalsOnlyInside = integer(0, 1) == 1;
+                break;
+            case 'j':
+                r.jitter = integer(0, 1) == 1;
+                break;
+            case 'i':
+                r.supersampleAllObjects = integer(0, 1) == 1;
+                break;
             case 't':
                 o.reader.textures = static_cast<TextureMode>(integer(0, 2) + 1);
                 texturesSet = true;
                 break;
-            case 'O': o.defaultFormat = integer(0, 1) == 0 ? ImageFormat::Pic : ImageFormat::Ppm; break;
-            case 'V': integer(-2, 3); break;  // verbosity: sfftrace prints warnings and errors only
-            case 'x': integer(0, 1); break;   // pixel walk order: meaningless with a BVH
-            case 'I': integer(0, 1); break;   // origin offsets: sfftrace always offsets robustly
+            case 'O':
+                o.defaultFormat = integer(0, 1) == 0 ? ImageFormat::Pic : ImageFormat::Ppm;
+                break;
+            case 'V':
+                integer(-2, 3);
+                break;  // verbosity: sfftrace prints warnings and errors only
+            case 'x':
+                integer(0, 1);
+                break;  // pixel walk order: meaningless with a BVH
+            case 'I':
+                integer(0, 1);
+                break;  // origin offsets: sfftrace always offsets robustly
             case 'c': {
                 const int c = integer(-16, 16);  // cluster size: Embree builds its own BVH
                 if (c == -1) Bad("option " + w + ": the cluster size may not be -1");
                 break;
             }
-            case 'b': r.backfaceCulling = integer(0, 3); break;
-            case 'd': r.ambientLevels = integer(0, 1 << 20); break;
-            case 'z': r.guardPerturbedNormals = integer(0, 1) == 1; break;
-            case 'v': r.lens.eye = static_cast<StereoEye>(integer(0, 2)); break;
-            case 'E': r.lens.separation = num(); break;
+            case 'b':
+                r.backfaceCulling = integer(0, 3);
+                break;
+            case 'd':
+                r.ambientLevels = integer(0, 1 << 20);
+                break;
+            case 'z':
+                r.guardPerturbedNormals = integer(0, 1) == 1;
+                break;
+            case 'v':
+                r.lens.eye = static_cast<StereoEye>(integer(0, 2));
+                break;
+            case 'E':
+                r.lens.separation = num();
+                break;
             case 'P': {
                 const double p = num();
-                if (p < 0.0 || p > 1.0) Bad("option " + w + ": the focal aperture must lie from 0 to 1");
+                if (p < 0.0 || p > 1.0)
+                    Bad("option " + w + ": the focal aperture must lie from 0 to 1");
                 r.lens.aperture = p;
                 break;
             }
@@ -116,35 +163,59 @@ struct Parser {
                 r.lens.focalDistance = f;
                 break;
             }
-            case 'B': FileOption(w, &o.maskOutput); break;
-            case 'R': FileOption(w, &o.rawOutput); break;
-            case 'D': r.ambientRays = integer(2, 1 << 20); break;
+            case 'B':
+                FileOption(w, &o.maskOutput);
+                break;
+            case 'R':
+                FileOption(w, &o.rawOutput);
+                break;
+            case 'D':
+                r.ambientRays = integer(2, 1 << 20);
+                break;
             case 'T': {
                 const double t = num();
-                if (t < 0.0 || t >= 1.0) Bad("option " + w + ": the ambient cache threshold must lie from 0 to below 1");
+                if (t < 0.0 || t >= 1.0)
+                    Bad("option " + w + ": the ambient cache threshold must lie from 0 to below 1");
                 r.ambientCacheThreshold = t;
                 break;
             }
-            case 'M': MovieWord(w); break;
-            default: Bad("unknown option word '" + w + "' (see --help)");
+            case 'M':
+                MovieWord(w);
+                break;
+            default:
+                Bad("unknown option word '" + w + "' (see --help)");
         }
     }
 
     void MovieWord(const std::string& w) {
-        if (w.size() < 3) Bad("option " + w + ": movie words are Me<file> Ml<file> Mu<file> Ma<file> M+<frames>");
+        if (w.size() < 3)
+            Bad("option " + w + ": movie words are Me<file> Ml<file> Mu<file> Ma<file> M+<frames>");
         const std::string value = w.substr(2);
         switch (w[1]) {
-            case 'e': o.movie.eye = value; break;
-            case 'l': o.movie.look = value; break;
-            case 'u': o.movie.up = value; break;
-            case 'a': o.movie.angles = value; break;
-            case '+': o.movie.maxFrames = ParseInt(value, w, 1, 1 << 20); break;
-            default: Bad("option " + w + ": movie words are Me<file> Ml<file> Mu<file> Ma<file> M+<frames>");
+            case 'e':
+                o.movie.eye = value;
+                break;
+            case 'l':
+                o.movie.look = value;
+                break;
+            case 'u':
+                o.movie.up = value;
+                break;
+            case 'a':
+                o.movie.angles = value;
+                break;
+            case '+':
+                o.movie.maxFrames = ParseInt(value, w, 1, 1 << 20);
+                break;
+            default:
+                Bad("option " + w +
+                    ": movie words are Me<file> Ml<file> Mu<file> Ma<file> M+<frames>");
         }
     }
 
     static void FileOption(const std::string& word, std::string* path) {
-        if (word.size() < 2) Bad("option " + word + " needs a file name, e.g. " + word + "mask.pic");
+        if (word.size() < 2)
+            Bad("option " + word + " needs a file name, e.g. " + word + "mask.pic");
         *path = word.substr(1);
     }
 
@@ -154,13 +225,34 @@ struct Parser {
 
     void LongOption(const std::string& name, const std::function<std::string()>& value) {
         RenderOptions& r = o.render;
-        if (name == "--help" || name == "-h") { o.showHelp = true; return; }
-        if (name == "--version") { o.showVersion = true; return; }
-        if (name == "--quiet" || name == "-q") { o.quiet = true; return; }
-        if (name == "--stats") { o.stats = true; return; }
-        if (name == "--jitter") { r.jitter = true; return; }
-        if (name == "--guard-normals") { r.guardPerturbedNormals = true; return; }
-        if (name == "-o" || name == "--output") { o.output = value(); return; }
+        if (name == "--help" || name == "-h") {
+            o.showHelp = true;
+            return;
+        }
+        if (name == "--version") {
+            o.showVersion = true;
+            return;
+        }
+        if (name == "--quiet" || name == "-q") {
+            o.quiet = true;
+            return;
+        }
+        if (name == "--stats") {
+            o.stats = true;
+            return;
+        }
+        if (name == "--jitter") {
+            r.jitter = true;
+            return;
+        }
+        if (name == "--guard-normals") {
+            r.guardPerturbedNormals = true;
+            return;
+        }
+        if (name == "-o" || name == "--output") {
+            o.output = value();
+            return;
+        }
         if (name == "--size") {
             const std::string v = value();
             const size_t x = v.find('x');
@@ -170,24 +262,58 @@ struct Parser {
             widthSet = heightSet = true;
             return;
         }
-        if (name == "--width") { r.width = ParseInt(value(), name, 16, kMaxSize); widthSet = true; return; }
-        if (name == "--height") { r.height = ParseInt(value(), name, 16, kMaxSize); heightSet = true; return; }
-        if (name == "--threads") { r.threads = ParseInt(value(), name, 0, 4096); return; }
-        if (name == "--seed") { r.seed = static_cast<unsigned>(ParseInt(value(), name, 0, 2147483647)); return; }
-        if (name == "--samples") { r.samplingLevels = ParseInt(value(), name, 0, 3); return; }
-        if (name == "--depth") { r.shadingLevels = ParseInt(value(), name, 1, 1 << 20); return; }
-        if (name == "--threshold") { RtraceWord("S" + value()); return; }
-        if (name == "--alias-threshold") { RtraceWord("A" + value()); return; }
+        if (name == "--width") {
+            r.width = ParseInt(value(), name, 16, kMaxSize);
+            widthSet = true;
+            return;
+        }
+        if (name == "--height") {
+            r.height = ParseInt(value(), name, 16, kMaxSize);
+            heightSet = true;
+            return;
+        }
+        if (name == "--threads") {
+            r.threads = ParseInt(value(), name, 0, 4096);
+            return;
+        }
+        if (name == "--seed") {
+            r.seed = static_cast<unsigned>(ParseInt(value(), name, 0, 2147483647));
+            return;
+        }
+        if (name == "--samples") {
+            r.samplingLevels = ParseInt(value(), name, 0, 3);
+            return;
+        }
+        if (name == "--depth") {
+            r.shadingLevels = ParseInt(value(), name, 1, 1 << 20);
+            return;
+        }
+        if (name == "--threshold") {
+            RtraceWord("S" + value());
+            return;
+        }
+        if (name == "--alias-threshold") {
+            RtraceWord("A" + value());
+            return;
+        }
         if (name == "--antialias") {
-            r.antialias = ParseChoice<AntialiasMode>(value(), name, {{"adaptive", AntialiasMode::Adaptive}, {"semi", AntialiasMode::SemiAdaptive}, {"fixed", AntialiasMode::Fixed}});
+            r.antialias = ParseChoice<AntialiasMode>(value(), name,
+                                                     {{"adaptive", AntialiasMode::Adaptive},
+                                                      {"semi", AntialiasMode::SemiAdaptive},
+                                                      {"fixed", AntialiasMode::Fixed}});
             return;
         }
         if (name == "--shading") {
-            r.model = ParseChoice<ShadingModel>(value(), name, {{"strauss", ShadingModel::Strauss}, {"phong", ShadingModel::Phong}});
+            r.model = ParseChoice<ShadingModel>(
+                value(), name,
+                {{"strauss", ShadingModel::Strauss}, {"phong", ShadingModel::Phong}});
             return;
         }
         if (name == "--shadows") {
-            r.shadows = ParseChoice<ShadowMode>(value(), name, {{"opaque", ShadowMode::Opaque}, {"translucent", ShadowMode::Translucent}, {"refractive", ShadowMode::Refractive}});
+            r.shadows = ParseChoice<ShadowMode>(value(), name,
+                                                {{"opaque", ShadowMode::Opaque},
+                                                 {"translucent", ShadowMode::Translucent},
+                                                 {"refractive", ShadowMode::Refractive}});
             return;
         }
         if (name == "--patches") {
@@ -200,39 +326,89 @@ struct Parser {
                 return;
             }
             if (v.rfind("tessellate", 0) == 0) {
-                o.build.patchRate = v.size() > 11 && v[10] == '=' ? ParseInt(v.substr(11), name, 1, kMaxPatchRate) : 16;
+                o.build.patchRate = v.size() > 11 && v[10] == '='
+                                        ? ParseInt(v.substr(11), name, 1, kMaxPatchRate)
+                                        : 16;
                 return;
             }
             Bad("option --patches: '" + v + "' is not one of exact, tessellate[=RATE], auto");
         }
-        if (name == "--movie-eye") { o.movie.eye = value(); return; }
-        if (name == "--movie-look") { o.movie.look = value(); return; }
-        if (name == "--movie-up") { o.movie.up = value(); return; }
-        if (name == "--movie-angles") { o.movie.angles = value(); return; }
-        if (name == "--movie-frames") { o.movie.maxFrames = ParseInt(value(), name, 1, 1 << 20); return; }
-        if (name == "--ambient-depth") { RtraceWord("d" + value()); return; }
-        if (name == "--ambient-rays") { RtraceWord("D" + value()); return; }
-        if (name == "--ambient-cache") { RtraceWord("T" + value()); return; }
-        if (name == "--mask") { o.maskOutput = value(); return; }
-        if (name == "--raw") { o.rawOutput = value(); return; }
-        if (name == "--aperture") { RtraceWord("P" + value()); return; }
-        if (name == "--focal-distance") { RtraceWord("F" + value()); return; }
-        if (name == "--eye-separation") { r.lens.separation = ParseNumber(value(), name); return; }
+        if (name == "--movie-eye") {
+            o.movie.eye = value();
+            return;
+        }
+        if (name == "--movie-look") {
+            o.movie.look = value();
+            return;
+        }
+        if (name == "--movie-up") {
+            o.movie.up = value();
+            return;
+        }
+        if (name == "--movie-angles") {
+            o.movie.angles = value();
+            return;
+        }
+        if (name == "--movie-frames") {
+            o.movie.maxFrames = ParseInt(value(), name, 1, 1 << 20);
+            return;
+        }
+        if (name == "--ambient-depth") {
+            RtraceWord("d" + value());
+            return;
+        }
+        if (name == "--ambient-rays") {
+            RtraceWord("D" + value());
+            return;
+        }
+        if (name == "--ambient-cache") {
+            RtraceWord("T" + value());
+            return;
+        }
+        if (name == "--mask") {
+            o.maskOutput = value();
+            return;
+        }
+        if (name == "--raw") {
+            o.rawOutput = value();
+            return;
+        }
+        if (name == "--aperture") {
+            RtraceWord("P" + value());
+            return;
+        }
+        if (name == "--focal-distance") {
+            RtraceWord("F" + value());
+            return;
+        }
+        if (name == "--eye-separation") {
+            r.lens.separation = ParseNumber(value(), name);
+            return;
+        }
         if (name == "--stereo") {
-            r.lens.eye = ParseChoice<StereoEye>(value(), name, {{"left", StereoEye::Left}, {"right", StereoEye::Right}, {"none", StereoEye::None}});
+            r.lens.eye = ParseChoice<StereoEye>(value(), name,
+                                                {{"left", StereoEye::Left},
+                                                 {"right", StereoEye::Right},
+                                                 {"none", StereoEye::None}});
             return;
         }
         if (name == "--backface") {
-            r.backfaceCulling = ParseChoice<int>(value(), name, {{"none", 0}, {"intersect", 1}, {"read", 2}});
+            r.backfaceCulling =
+                ParseChoice<int>(value(), name, {{"none", 0}, {"intersect", 1}, {"read", 2}});
             return;
         }
         if (name == "--compat") {
-            o.build.rtraceCompatible = ParseChoice<bool>(value(), name, {{"rtrace", true}, {"fixed", false}});
+            o.build.rtraceCompatible =
+                ParseChoice<bool>(value(), name, {{"rtrace", true}, {"fixed", false}});
             compatSet = true;
             return;
         }
         if (name == "--textures") {
-            o.reader.textures = ParseChoice<TextureMode>(value(), name, {{"auto", TextureMode::Auto}, {"none", TextureMode::None}, {"inline", TextureMode::Inline}, {"section", TextureMode::Section}});
+            o.reader.textures = ParseChoice<TextureMode>(value(), name,
+                                                         {{"auto", TextureMode::Auto},
+                                                          {"none", TextureMode::None},
+                                                          {"inline", TextureMode::Inline},
+                                                          {"section", TextureMode::Section}});
             texturesSet = true;
             return;
         }
@@ -247,7 +423,8 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     std::vector<std::string> positional;
     for (size_t i = 0; i < args.size(); ++i) {
         std::string a = args[i];
-        if (a.size() > 1 && a[0] == '-' && (a[1] == '-' || std::isalpha(static_cast<unsigned char>(a[1])))) {
+        if (a.size() > 1 && a[0] == '-' &&
+            (a[1] == '-' || std::isalpha(static_cast<unsigned char>(a[1])))) {
             std::string inlineValue;
             bool hasInline = false;
             const size_t eq = a.find('=');
@@ -277,8 +454,10 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     o.scene = positional[positional.size() - files];
     if (files == 2) o.output = positional.back();
     if (p.widthSet != p.heightSet) {
-        if (p.widthSet) o.render.height = o.render.width;
-        else o.render.width = o.render.height;
+        if (p.widthSet)
+            o.render.height = o.render.width;
+        else
+            o.render.width = o.render.height;
     }
     // rtrace reads no textures unless told to; sfftrace's own default finds them.
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;

@@ -17,8 +17,8 @@ struct CliOptions {
     RenderOptions render;
     ReaderOptions reader;
     BuildOptions build;
-    std::string scene;   // "-" = stdin
-    std::string output;  // "-" = stdout
+    std::string scene;                  // "-" = stdin
+    std::string output;                 // "-" = stdout
     std::string maskOutput, rawOutput;  // rtrace B and R
     MovieFiles movie;
     // With a movie, each frame to its own file: the output name with %d (printf style).

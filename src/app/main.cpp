@@ -1,9 +1,8 @@
 // sfftrace: renders SFF scenes with Embree, as the reference rtrace does, only faster.
 #include <sys/resource.h>
-#include <unistd.h>
-
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -42,7 +41,7 @@ double PeakMemoryMiB() {
 
 // A one-line progress bar on a terminal.
 class ProgressBar {
-public:
+  public:
     explicit ProgressBar(bool enabled) : enabled_(enabled) {}
     ~ProgressBar() {
         if (enabled_ && shown_) std::fprintf(stderr, "\r%60s\r", "");
@@ -55,11 +54,12 @@ public:
         last_ = percent;
         shown_ = true;
         const int bars = percent / 4;
-        std::fprintf(stderr, "\rrendering [%-25.*s] %3d%%", bars, "#########################", percent);
+        std::fprintf(stderr, "\rrendering [%-25.*s] %3d%%", bars, "#########################",
+                     percent);
         std::fflush(stderr);
     }
 
-private:
+  private:
     bool enabled_;
     bool shown_ = false;
     int last_ = -1;
@@ -88,13 +88,14 @@ int Run(const sfft::CliOptions& cli) {
         tRead = Clock::now();
         BuildOptions build = cli.build;
         if (build.patchChordError < 0.0)  // --patches auto: a quarter of a pixel at the focus
-            build.patchChordError =
-                0.25 * CameraModel(scene.camera, cli.render.width, cli.render.height, cli.render.lens)
-                           .PixelDistance();
+            build.patchChordError = 0.25 * CameraModel(scene.camera, cli.render.width,
+                                                       cli.render.height, cli.render.lens)
+                                               .PixelDistance();
         renderScene = BuildRenderScene(scene, build, &warnings);
     }
 
-    const int threads = cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
+    const int threads =
+        cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     EmbreeScene embree(renderScene, cli.render.backfaceCulling != 0);
     const TextureSet textures(scene);
@@ -115,9 +116,11 @@ int Run(const sfft::CliOptions& cli) {
     std::unique_ptr<FrameWriter> images, masks, raws;
     if (appendFrames) {
         images = std::make_unique<FrameWriter>(cli.output, format);
-        if (!cli.maskOutput.empty()) masks = std::make_unique<FrameWriter>(cli.maskOutput, ImageFormat::Pic);
+        if (!cli.maskOutput.empty())
+            masks = std::make_unique<FrameWriter>(cli.maskOutput, ImageFormat::Pic);
         if (!cli.rawOutput.empty())
-            raws = std::make_unique<FrameWriter>(cli.rawOutput, FormatForPath(cli.rawOutput, cli.defaultFormat));
+            raws = std::make_unique<FrameWriter>(cli.rawOutput,
+                                                 FormatForPath(cli.rawOutput, cli.defaultFormat));
     }
     RayStats stats;
     Clock::duration renderTime{}, writeTime{};
@@ -126,8 +129,8 @@ int Run(const sfft::CliOptions& cli) {
         const CameraModel camera(frames[f], cli.render.width, cli.render.height, cli.render.lens);
         const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
         ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
-        const RenderResult result =
-            RenderImage(tracer, camera, cli.render, [&](double x) { bar.Update((f + x) / frames.size()); });
+        const RenderResult result = RenderImage(
+            tracer, camera, cli.render, [&](double x) { bar.Update((f + x) / frames.size()); });
         stats.Add(result.stats);
         const auto rendered = Clock::now();
         const int w = result.image.width, h = result.image.height;
@@ -145,7 +148,8 @@ int Run(const sfft::CliOptions& cli) {
             WriteImage(name(cli.output), result.image, format);
             if (!cli.maskOutput.empty()) WriteMask(name(cli.maskOutput), w, h, result.mask);
             if (!cli.rawOutput.empty())
-                WriteImage(name(cli.rawOutput), result.raw, FormatForPath(cli.rawOutput, cli.defaultFormat));
+                WriteImage(name(cli.rawOutput), result.raw,
+                           FormatForPath(cli.rawOutput, cli.defaultFormat));
         }
         renderTime += rendered - frameStart;
         writeTime += Clock::now() - rendered;
@@ -167,12 +171,14 @@ int Run(const sfft::CliOptions& cli) {
         std::fprintf(out, "reflected rays %llu\n", static_cast<unsigned long long>(s.reflected));
         std::fprintf(out, "refracted rays %llu\n", static_cast<unsigned long long>(s.refracted));
         std::fprintf(out, "ambient rays   %llu\n", static_cast<unsigned long long>(s.ambient));
-        std::fprintf(out, "total rays     %llu (%.2f Mrays/s)\n", static_cast<unsigned long long>(s.Total()),
+        std::fprintf(out, "total rays     %llu (%.2f Mrays/s)\n",
+                     static_cast<unsigned long long>(s.Total()),
                      render > 0 ? s.Total() / render / 1e6 : 0.0);
         std::fprintf(out, "time read      %.4f s\n", Seconds(t0, tRead));
         std::fprintf(out, "time build     %.4f s\n", Seconds(tRead, tBuild));
         std::fprintf(out, "time render    %.4f s\n", render);
-        std::fprintf(out, "time write     %.4f s\n", std::chrono::duration<double>(writeTime).count());
+        std::fprintf(out, "time write     %.4f s\n",
+                     std::chrono::duration<double>(writeTime).count());
         std::fprintf(out, "peak memory    %.1f MiB\n", PeakMemoryMiB());
     }
     return 0;

@@ -1,7 +1,7 @@
 #include "app/movie.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 
 #include "sff/lexer.h"
@@ -16,7 +16,8 @@ template <class Value, class Read>
 std::vector<Value> ReadLines(const std::string& path, int maxFrames, const char* what, Read read) {
     std::vector<Value> values;
     if (path.empty()) return values;
-    SffLexer lex(path, ReadWholeFile(path, FileLoc{}, std::string("movie ") + what + " file"), nullptr);
+    SffLexer lex(path, ReadWholeFile(path, FileLoc{}, std::string("movie ") + what + " file"),
+                 nullptr);
     while (!lex.AtListEnd(false)) {
         if (static_cast<int>(values.size()) == maxFrames)
             lex.Fail(std::string("too many movie frames: at most ") + std::to_string(maxFrames) +
@@ -38,13 +39,17 @@ Vec3 ReadPoint(SffLexer& lex, const std::string& what) {
 
 std::vector<Camera> ReadMovieCameras(const MovieFiles& files, const Camera& scene) {
     const int n = files.maxFrames;
-    const auto eyes = ReadLines<Vec3>(files.eye, n, "eye", [](SffLexer& l) { return ReadPoint(l, "MOVIE EYE"); });
-    const auto looks = ReadLines<Vec3>(files.look, n, "look", [](SffLexer& l) { return ReadPoint(l, "MOVIE LOOK"); });
-    const auto ups = ReadLines<Vec3>(files.up, n, "up", [](SffLexer& l) { return ReadPoint(l, "MOVIE UP"); });
-    const auto angles = ReadLines<std::pair<double, double>>(files.angles, n, "angle", [](SffLexer& l) {
-        const double h = l.Number("MOVIE HORIZONTAL VIEW Angle", 0.5, 89.5);
-        return std::make_pair(h, l.Number("MOVIE VERTICAL VIEW Angle", 0.5, 89.5));
-    });
+    const auto eyes =
+        ReadLines<Vec3>(files.eye, n, "eye", [](SffLexer& l) { return ReadPoint(l, "MOVIE EYE"); });
+    const auto looks = ReadLines<Vec3>(files.look, n, "look",
+                                       [](SffLexer& l) { return ReadPoint(l, "MOVIE LOOK"); });
+    const auto ups =
+        ReadLines<Vec3>(files.up, n, "up", [](SffLexer& l) { return ReadPoint(l, "MOVIE UP"); });
+    const auto angles =
+        ReadLines<std::pair<double, double>>(files.angles, n, "angle", [](SffLexer& l) {
+            const double h = l.Number("MOVIE HORIZONTAL VIEW Angle", 0.5, 89.5);
+            return std::make_pair(h, l.Number("MOVIE VERTICAL VIEW Angle", 0.5, 89.5));
+        });
     const size_t frames = std::max({eyes.size(), looks.size(), ups.size(), angles.size()});
     std::vector<Camera> cameras;
     Camera camera = scene;
@@ -55,9 +60,11 @@ std::vector<Camera> ReadMovieCameras(const MovieFiles& files, const Camera& scen
         if (f < angles.size()) std::tie(camera.halfAngleX, camera.halfAngleY) = angles[f];
         const Vec3 gaze = camera.look - camera.eye;
         if (glm::length(gaze) < 1e-12)
-            throw InputError("movie frame " + std::to_string(f + 1) + ": EYE POINT equal to LOOK POINT");
+            throw InputError("movie frame " + std::to_string(f + 1) +
+                             ": EYE POINT equal to LOOK POINT");
         if (glm::length(camera.up) < 1e-12 ||
-            std::abs(glm::dot(glm::normalize(gaze), glm::normalize(camera.up))) > std::cos(5.0 * M_PI / 180.0))
+            std::abs(glm::dot(glm::normalize(gaze), glm::normalize(camera.up))) >
+                std::cos(5.0 * M_PI / 180.0))
             throw InputError("movie frame " + std::to_string(f + 1) +
                              ": bad UP VECTOR (zero or within 5 degrees of the view direction)");
         cameras.push_back(camera);

@@ -51,7 +51,8 @@ struct MeshData {
 // Whether a mesh primitive faces away from a ray going along `dir`.
 bool Backfacing(const RenderScene& scene, int index, const Vec3& dir) {
     const Prim& prim = scene.prims[index];
-    if (prim.kind == PrimKind::Polygon) return glm::dot(dir, scene.polygonNormals[prim.index]) >= 0.0;
+    if (prim.kind == PrimKind::Polygon)
+        return glm::dot(dir, scene.polygonNormals[prim.index]) >= 0.0;
     for (const Vec3& n : scene.smoothTriangles[prim.index].normal)
         if (glm::dot(dir, n) < 0.0) return false;
     return true;
@@ -100,7 +101,8 @@ Lane ReadLane(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
         return {q.ray, q.tMin, q.source, q.sourceSkipped};
     }
     Lane lane;
-    lane.ray.org = Vec3(RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i));
+    lane.ray.org =
+        Vec3(RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i));
     lane.ray.dir = glm::normalize(
         Vec3(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)));
     lane.tMin = RTCRayN_tnear(rays, n, i);
@@ -111,10 +113,10 @@ Lane ReadLane(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
 
 void SetBounds(const Bounds3& b, RTCBounds* out) {
     // Pad for the rounding to float.
-    const double pad = 1e-6 * std::max({glm::length(b.upper - b.lower), std::fabs(b.lower.x),
-                                        std::fabs(b.lower.y), std::fabs(b.lower.z),
-                                        std::fabs(b.upper.x), std::fabs(b.upper.y),
-                                        std::fabs(b.upper.z)});
+    const double pad =
+        1e-6 * std::max({glm::length(b.upper - b.lower), std::fabs(b.lower.x), std::fabs(b.lower.y),
+                         std::fabs(b.lower.z), std::fabs(b.upper.x), std::fabs(b.upper.y),
+                         std::fabs(b.upper.z)});
     out->lower_x = static_cast<float>(b.lower.x - pad);
     out->lower_y = static_cast<float>(b.lower.y - pad);
     out->lower_z = static_cast<float>(b.lower.z - pad);
@@ -128,7 +130,9 @@ void SetBounds(const Bounds3& b, RTCBounds* out) {
 // hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
 // beyond the current closest hit, and record a closest distance `tie` short of their own (the
 // exact hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use).
-inline double TieTolerance(double t) { return 2e-6 * std::fabs(t); }
+inline double TieTolerance(double t) {
+    return 2e-6 * std::fabs(t);
+}
 
 void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const Lane& lane,
                    const Hit& hit) {
@@ -163,8 +167,8 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
         if (fromSurface && lane.skipSource) continue;
         const double tfar = RTCRayN_tfar(rays, args->N, i);
         double t;
-        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar + TieTolerance(tfar),
-                        fromSurface, &t))
+        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar + TieTolerance(tfar), fromSurface,
+                        &t))
             RecordUserHit(args, i, lane, Hit{t, prim, 0.0f, 0.0f, false});
     }
 }
@@ -248,7 +252,8 @@ struct EmbreeScene::Impl {
         return rs->prims[prim].group < 0 && rs->prims[prim].transform < 0;
     }
 
-    template <class Shape, Bounds3 (*BoundsFn)(const Shape&), Roots (*RootsFn)(const Shape&, const Ray&)>
+    template <class Shape, Bounds3 (*BoundsFn)(const Shape&),
+              Roots (*RootsFn)(const Shape&, const Ray&)>
     void AddUser(UserGeometryData<Shape>* data, const std::vector<Shape>& shapes,
                  const std::vector<int>& prims) {
         data->shapes = &shapes;
@@ -296,19 +301,21 @@ struct EmbreeScene::Impl {
         data->scene = rs;
         data->mesh = &mesh;
         for (size_t i = 0; i < mesh.indices.size(); ++i)
-            if (rs->prims[mesh.prim[i]].group < 0) data->triangle.push_back(static_cast<std::uint32_t>(i));
+            if (rs->prims[mesh.prim[i]].group < 0)
+                data->triangle.push_back(static_cast<std::uint32_t>(i));
         if (data->triangle.empty()) return;
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
         // One spare element: Embree reads vertices with 16-byte loads.
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-            mesh.vertices.size() + 1));
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                              RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                              mesh.vertices.size() + 1));
         std::memcpy(v, mesh.vertices.data(), mesh.vertices.size() * 3 * sizeof(float));
-        auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t),
-            data->triangle.size()));
+        auto* idx = static_cast<std::uint32_t*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(std::uint32_t), data->triangle.size()));
         for (size_t i = 0; i < data->triangle.size(); ++i)
-            std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(), 3 * sizeof(std::uint32_t));
+            std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(),
+                        3 * sizeof(std::uint32_t));
         if (cull) {
             rtcSetGeometryUserData(geom, data);
             rtcSetGeometryIntersectFilterFunction(geom, &CullBackfaces);
@@ -332,7 +339,8 @@ static void ErrorCallback(void*, RTCError code, const char* message) {
                              (message ? message : ""));
 }
 
-EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces) : impl_(std::make_unique<Impl>()) {
+EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
+    : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
     impl_->device = rtcNewDevice(nullptr);
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");

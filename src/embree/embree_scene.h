@@ -23,7 +23,7 @@ struct TraceRay {
 };
 
 class EmbreeScene {
-public:
+  public:
     // `cullBackfaces`: rays never hit polygons and triangles from behind (rtrace b1, b2): a
     // polygon whose normal, a triangle whose three vertex normals, point along the ray.
     EmbreeScene(const RenderScene& scene, bool cullBackfaces = false);
@@ -37,7 +37,7 @@ public:
     // Sets the flush-to-zero and denormals-are-zero modes Embree wants; call in every thread.
     static void PrepareThread();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -4,7 +4,9 @@
 
 namespace sfft {
 
-Bounds3 BoxBounds(const Box& b) { return {b.center - b.halfSize, b.center + b.halfSize}; }
+Bounds3 BoxBounds(const Box& b) {
+    return {b.center - b.halfSize, b.center + b.halfSize};
+}
 
 Roots BoxRoots(const Box& b, const Ray& ray) {
     Roots roots;

@@ -24,7 +24,8 @@ Bounds3 ConeBounds(const Cone& c) {
     const Vec3 centres[2] = {c.base, c.base + c.height * c.w};
     for (int e = 0; e < 2; ++e) {
         Vec3 extent;
-        for (int i = 0; i < 3; ++i) extent[i] = radii[e] * std::sqrt(std::max(0.0, 1.0 - c.w[i] * c.w[i]));
+        for (int i = 0; i < 3; ++i)
+            extent[i] = radii[e] * std::sqrt(std::max(0.0, 1.0 - c.w[i] * c.w[i]));
         b.Extend(centres[e] - extent);
         b.Extend(centres[e] + extent);
     }

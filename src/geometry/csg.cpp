@@ -9,9 +9,12 @@ namespace {
 
 bool Combine(CsgOp op, bool a, bool b) {
     switch (op) {
-        case CsgOp::Union: return a || b;
-        case CsgOp::Intersection: return a && b;
-        case CsgOp::Difference: return a && !b;
+        case CsgOp::Union:
+            return a || b;
+        case CsgOp::Intersection:
+            return a && b;
+        case CsgOp::Difference:
+            return a && !b;
     }
     return false;
 }
@@ -29,9 +32,12 @@ bool InsideAfter(const std::vector<Crossing>& c, double t) {
 // side's state there lets it (sff.md §12; the lazy walk of the reference's csg.c).
 bool Bounds(CsgOp op, bool fromRight, bool otherInside) {
     switch (op) {
-        case CsgOp::Union: return !otherInside;
-        case CsgOp::Intersection: return otherInside;
-        case CsgOp::Difference: return fromRight ? otherInside : !otherInside;
+        case CsgOp::Union:
+            return !otherInside;
+        case CsgOp::Intersection:
+            return otherInside;
+        case CsgOp::Difference:
+            return fromRight ? otherInside : !otherInside;
     }
     return false;
 }

@@ -11,16 +11,18 @@ namespace sfft {
 
 struct Crossing {
     double t;
-    bool entering;  // the ray enters the solid here
-    int leaf;       // the primitive whose surface this is
-    bool flip;      // the leaf's outward normal must be flipped (a subtracted part)
+    bool entering;             // the ray enters the solid here
+    int leaf;                  // the primitive whose surface this is
+    bool flip;                 // the leaf's outward normal must be flipped (a subtracted part)
     float u = 0.0f, v = 0.0f;  // surface parameters where the leaf has them (triangles)
     Vec3 normal{0.0};          // the leaf's outward normal, where the leaf computes it here
 };
 
 // Whether the ray starts inside a solid, given its crossings beyond the start in order: a
 // solid whose first crossing leaves it was entered before.
-inline bool StartsInside(const std::vector<Crossing>& c) { return !c.empty() && !c.front().entering; }
+inline bool StartsInside(const std::vector<Crossing>& c) {
+    return !c.empty() && !c.front().entering;
+}
 
 // The crossings of `op` applied to two solids, both given by their crossings in increasing t.
 // As in the reference, a ray is inside a solid where its next crossing leaves it, and a

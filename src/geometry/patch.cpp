@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-
 #include <glm/vec2.hpp>
+#include <limits>
 
 namespace sfft {
 
@@ -49,7 +48,9 @@ void EvalNet(const Net& net, double u, double v, Vec3* p, Vec3* pu, Vec3* pv) {
     }
 }
 
-double MaxAbs(const Vec3& a) { return std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)}); }
+double MaxAbs(const Vec3& a) {
+    return std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)});
+}
 
 Bounds3 NetBounds(const Net& net) {
     Bounds3 b;
@@ -72,7 +73,9 @@ void Split(const Net& n, int stride, Net* lo, Net* hi) {
     }
 }
 
-double Cross(const glm::dvec2& a, const glm::dvec2& b) { return a.x * b.y - a.y * b.x; }
+double Cross(const glm::dvec2& a, const glm::dvec2& b) {
+    return a.x * b.y - a.y * b.x;
+}
 
 // The (x, y) parts of the net's differences along u and along v; three times them bound the
 // partial derivatives over the net's parameter square (hull of the derivative's net).
@@ -198,7 +201,7 @@ constexpr int kMaxCells = 1 << 14;
 // converges inside it; otherwise it is split, down to leaves. The hulls are exact and the
 // exclusion allows for rounding, so no root is lost.
 class Search {
-public:
+  public:
     Search(const Patch& patch, const Ray& ray, double tMin, double tMax, const PatchHit* from,
            bool all)
         : tFar_(tMax), from_(from), all_(all) {
@@ -225,7 +228,7 @@ public:
 
     std::vector<PatchHit> roots;  // normals not yet set
 
-private:
+  private:
     struct Cell {
         Net net;
         Bounds3 box;

@@ -1,15 +1,15 @@
 #include "geometry/patch_tessellation.h"
 
-#include <algorithm>
-#include <cmath>
-#include <memory>
-#include <stdexcept>
-
 #include <opensubdiv/bfr/refinerSurfaceFactory.h>
 #include <opensubdiv/bfr/surface.h>
 #include <opensubdiv/bfr/tessellation.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
 
 namespace sfft {
 

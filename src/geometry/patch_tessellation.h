@@ -4,9 +4,8 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
-
 #include <glm/vec2.hpp>
+#include <vector>
 
 #include "geometry/patch.h"
 

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <algorithm>
-#include <limits>
-
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+#include <limits>
 
 namespace sfft {
 
@@ -36,8 +35,7 @@ struct Roots {
 
 // The nearest root in (tMin, tMax). When the ray starts on this very surface (`fromSurface`),
 // the root nearest zero is the start point itself and is dropped.
-inline bool NearestRoot(const Roots& roots, double tMin, double tMax, bool fromSurface,
-                        double* t) {
+inline bool NearestRoot(const Roots& roots, double tMin, double tMax, bool fromSurface, double* t) {
     int first = 0;
     if (fromSurface && roots.count == 2)
         first = std::abs(roots.t[0]) <= std::abs(roots.t[1]) ? 1 : 0;

@@ -27,6 +27,8 @@ Roots SphereRoots(const Sphere& s, const Ray& ray) {
     return roots;
 }
 
-Vec3 SphereNormal(const Sphere& s, const Vec3& p) { return (p - s.center) / s.radius; }
+Vec3 SphereNormal(const Sphere& s, const Vec3& p) {
+    return (p - s.center) / s.radius;
+}
 
 }  // namespace sfft

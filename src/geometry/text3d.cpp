@@ -5,11 +5,10 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
-#include <utility>
-
 #include <glm/common.hpp>
 #include <glm/matrix.hpp>
+#include <sstream>
+#include <utility>
 
 #include "sff/reader.h"
 
@@ -79,7 +78,7 @@ double MonotoneRoot(const std::array<double, 4>& b, double lo, double hi, double
 
 // White-space separated tokens, with the line of the latest for errors.
 class FontTokens {
-public:
+  public:
     FontTokens(const std::string& file, const std::string& text) : file_(file), text_(text) {}
 
     // Skips white space; false at the end of the file.
@@ -122,7 +121,7 @@ public:
         throw InputError(FileLoc{file_, tokenLine_}, message);
     }
 
-private:
+  private:
     const std::string& file_;
     const std::string& text_;
     size_t pos_ = 0;

@@ -8,14 +8,13 @@
 #pragma once
 
 #include <array>
+#include <glm/mat3x3.hpp>
+#include <glm/vec2.hpp>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/mat3x3.hpp>
-#include <glm/vec2.hpp>
 
 #include "geometry/ray.h"
 #include "scene/scene.h"

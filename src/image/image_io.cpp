@@ -34,7 +34,8 @@ std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
     if (format == ImageFormat::Pic) {
         out = PicHeader(image.width, image.height);
     } else {
-        out = "P6\n" + std::to_string(image.width) + "\n" + std::to_string(image.height) + "\n255\n";
+        out =
+            "P6\n" + std::to_string(image.width) + "\n" + std::to_string(image.height) + "\n255\n";
     }
     out.reserve(out.size() + image.pixels.size());
     for (float v : image.pixels) out.push_back(static_cast<char>(QuantizeByte(v)));
@@ -62,7 +63,8 @@ void WriteWithOiio(const std::string& path, const Image& image, int channels = 3
         std::transform(image.pixels.begin(), image.pixels.end(), bytes.begin(), QuantizeByte);
         ok = output->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
-    if (!ok || !output->close()) throw InputError("cannot write " + path + ": " + output->geterror());
+    if (!ok || !output->close())
+        throw InputError("cannot write " + path + ": " + output->geterror());
 }
 
 void WriteBytes(const std::string& path, const std::string& bytes) {
@@ -133,7 +135,8 @@ std::string MaskBytes(int width, int height, const std::vector<float>& mask) {
     return bytes;
 }
 
-FrameWriter::FrameWriter(const std::string& path, ImageFormat format) : path_(path), format_(format) {
+FrameWriter::FrameWriter(const std::string& path, ImageFormat format)
+    : path_(path), format_(format) {
     if (format_ == ImageFormat::Oiio)
         throw InputError("cannot write several frames to " + path +
                          ": use .pic or .ppm, or a numbered name such as frame%03d.png");
@@ -161,7 +164,9 @@ void FrameWriter::Append(const std::string& bytes) {
         throw InputError("cannot write " + path_);
 }
 
-void FrameWriter::AddImage(const Image& image) { Append(PicOrPpmBytes(image, format_)); }
+void FrameWriter::AddImage(const Image& image) {
+    Append(PicOrPpmBytes(image, format_));
+}
 
 void FrameWriter::AddMask(int width, int height, const std::vector<float>& mask) {
     Append(MaskBytes(width, height, mask));

@@ -32,14 +32,14 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
 // after another (also for the mask). Written to a temporary file, renamed by Finish; "-"
 // streams to stdout.
 class FrameWriter {
-public:
+  public:
     FrameWriter(const std::string& path, ImageFormat format);
     ~FrameWriter();
     void AddImage(const Image& image);
     void AddMask(int width, int height, const std::vector<float>& mask);
     void Finish();
 
-private:
+  private:
     void Append(const std::string& bytes);
 
     std::string path_, temp_;

@@ -40,20 +40,22 @@ struct Context {
 };
 
 class Builder {
-public:
+  public:
     Builder(const Scene& scene, const BuildOptions& options, Warnings* warnings)
         : scene_(scene), options_(options), warnings_(warnings) {}
 
     RenderScene Build();
 
-private:
+  private:
     // Adds an object; inside a group, returns the group nodes it became.
     std::vector<int> AddObject(const Object& object, const Context& parent);
     std::vector<int> AddGroupObject(const Object& object, Context ctx);
     int AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx);
     std::vector<int> AddQuadric(PrimKind kind, const Object& object, const Context& ctx);
-    std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block, const Context& ctx);
-    std::vector<int> AddTriangles(const Object& object, const TriangleBlock& block, const Context& ctx);
+    std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block,
+                                 const Context& ctx);
+    std::vector<int> AddTriangles(const Object& object, const TriangleBlock& block,
+                                  const Context& ctx);
     std::vector<int> AddText(const Object& object, const TextShape& text, const Context& ctx);
     std::vector<int> AddPatches(const Object& object, const PatchBlock& block, const Context& ctx);
     int AddSmoothTriangle(const Object& object, const Context& ctx, const std::array<Vec3, 3>& p,
@@ -153,7 +155,8 @@ std::vector<int> Builder::AddObject(const Object& object, const Context& parent)
 
 std::vector<int> Builder::AddGroupObject(const Object& object, Context ctx) {
     if (ctx.surface < 0 && object.surface >= 0) ctx.surface = object.surface;
-    if (ctx.refraction <= 0.0 && object.refraction >= 1.0 - 1e-12) ctx.refraction = object.refraction;
+    if (ctx.refraction <= 0.0 && object.refraction >= 1.0 - 1e-12)
+        ctx.refraction = object.refraction;
     if (ctx.textures < 0 && !object.textures.empty()) {
         ctx.textures = static_cast<int>(out_.textureChains.size());
         out_.textureChains.push_back(object.textures);
@@ -212,17 +215,21 @@ std::vector<int> Builder::AddQuadric(PrimKind kind, const Object& object, const 
         default: {
             const auto& c = std::get<ConeShape>(object.shape);
             index = static_cast<int>(out_.cones.size());
-            out_.cones.push_back(MakeCone(c.base - shift, c.baseRadius, c.apex - shift, c.apexRadius));
+            out_.cones.push_back(
+                MakeCone(c.base - shift, c.baseRadius, c.apex - shift, c.apexRadius));
             break;
         }
     }
     const int prim = AddPrim(kind, index, object, ctx);
-    (kind == PrimKind::Sphere ? out_.spherePrim : kind == PrimKind::Box ? out_.boxPrim : out_.conePrim)
+    (kind == PrimKind::Sphere ? out_.spherePrim
+     : kind == PrimKind::Box  ? out_.boxPrim
+                              : out_.conePrim)
         .push_back(prim);
     if (ctx.toWorld) {
         const Mat4 toRender = Translation(-origin_) * *ctx.toWorld;
         const auto inverse = toRender.Inverse();
-        if (!inverse) throw InputError(object.loc, "TRANSFORMATION Matrix not invertible (singular)");
+        if (!inverse)
+            throw InputError(object.loc, "TRANSFORMATION Matrix not invertible (singular)");
         const auto& a = toRender.m;
         const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
                            a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
@@ -266,8 +273,8 @@ std::vector<int> Builder::AddPolygons(const Object& object, const PolygonBlock& 
                 if (!IsDegenerateTriangle(outline[0], outline[k], outline[k + 1]))
                     triangles.push_back({0, static_cast<int>(k), static_cast<int>(k + 1)});
         }
-        const int prim = AddPrim(PrimKind::Polygon, static_cast<int>(out_.polygonNormals.size()),
-                                 object, ctx);
+        const int prim =
+            AddPrim(PrimKind::Polygon, static_cast<int>(out_.polygonNormals.size()), object, ctx);
         out_.polygonNormals.push_back(normal);
         TriangleMesh& mesh = out_.polygonMesh;
         out_.polygonTriangles.push_back(
@@ -348,7 +355,8 @@ std::vector<int> Builder::AddPatches(const Object& object, const PatchBlock& blo
                              : options_.patchRate;
         const PatchMesh mesh = TessellatePatches(patches, rate);
         for (const auto& t : mesh.triangles) {
-            const std::array<Vec3, 3> p{mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
+            const std::array<Vec3, 3> p{mesh.positions[t[0]], mesh.positions[t[1]],
+                                        mesh.positions[t[2]]};
             if (IsDegenerateTriangle(p[0], p[1], p[2])) continue;
             const int prim = AddSmoothTriangle(
                 object, ctx, p, {mesh.normals[t[0]], mesh.normals[t[1]], mesh.normals[t[2]]}, {});
@@ -357,7 +365,8 @@ std::vector<int> Builder::AddPatches(const Object& object, const PatchBlock& blo
         return leaves;
     }
     for (const Patch& patch : patches) {
-        const int prim = AddPrim(PrimKind::Patch, static_cast<int>(out_.patches.size()), object, ctx);
+        const int prim =
+            AddPrim(PrimKind::Patch, static_cast<int>(out_.patches.size()), object, ctx);
         out_.patches.push_back(patch);
         if (ctx.group >= 0)
             leaves.push_back(AddLeaf(ctx, prim));
@@ -367,8 +376,7 @@ std::vector<int> Builder::AddPatches(const Object& object, const PatchBlock& blo
     return leaves;
 }
 
-std::vector<int> Builder::AddText(const Object& object, const TextShape& text,
-                                  const Context& ctx) {
+std::vector<int> Builder::AddText(const Object& object, const TextShape& text, const Context& ctx) {
     if (ctx.toWorld && !ctx.toWorld->IsAffine())
         NotSupported("a perspective transformation (65) of text", object.loc);
     std::vector<int> leaves;
@@ -385,7 +393,8 @@ std::vector<int> Builder::AddText(const Object& object, const TextShape& text,
             glyph.inverse = glm::inverse(glyph.frame);
         }
         glyph.origin -= origin_;
-        const int prim = AddPrim(PrimKind::Glyph, static_cast<int>(out_.glyphs.size()), object, ctx);
+        const int prim =
+            AddPrim(PrimKind::Glyph, static_cast<int>(out_.glyphs.size()), object, ctx);
         out_.glyphs.push_back(std::move(glyph));
         if (ctx.group >= 0)
             leaves.push_back(AddLeaf(ctx, prim));

@@ -18,7 +18,7 @@ struct Lens {
 };
 
 class CameraModel {
-public:
+  public:
     // Throws InputError when the stereo eye lands on the look point or too close to the up
     // vector's direction.
     CameraModel(const Camera& camera, int width, int height, const Lens& lens = {});
@@ -33,7 +33,7 @@ public:
     // World size of a pixel's diagonal at that distance.
     double PixelDistance() const { return pixelDistance_; }
 
-private:
+  private:
     Vec3 eye_, gaze_, screenX_, screenY_, lensX_, lensY_;
     double tanX_, tanY_, openingX_, openingY_;
     double gazeDistance_, pixelDistance_, aperture_;

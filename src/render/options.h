@@ -13,22 +13,22 @@ struct RenderOptions {
     int width = 256, height = 256;
     int samplingLevels = 0;  // p: 0 = mean of the 4 corner rays
     AntialiasMode antialias = AntialiasMode::Adaptive;
-    double aliasThreshold = 0.05;  // A; negative = contrast mode
-    int shadingLevels = 8;         // s: ray-tree depth
+    double aliasThreshold = 0.05;    // A; negative = contrast mode
+    int shadingLevels = 8;           // s: ray-tree depth
     double shadingThreshold = 0.01;  // S
     ShadingModel model = ShadingModel::Strauss;
     ShadowMode shadows = ShadowMode::Opaque;
-    bool flipNormalsOnlyInside = false;  // n1
-    bool jitter = false;                 // j1
-    bool supersampleAllObjects = false;  // i1
-    bool guardPerturbedNormals = false;  // z1
-    bool rtraceCompatible = false;       // reproduce the reference's picture-changing defects
-    int backfaceCulling = 0;             // b: 1 cull while intersecting, 2 also when reading
-    Lens lens;                           // P F v E
+    bool flipNormalsOnlyInside = false;      // n1
+    bool jitter = false;                     // j1
+    bool supersampleAllObjects = false;      // i1
+    bool guardPerturbedNormals = false;      // z1
+    bool rtraceCompatible = false;           // reproduce the reference's picture-changing defects
+    int backfaceCulling = 0;                 // b: 1 cull while intersecting, 2 also when reading
+    Lens lens;                               // P F v E
     bool wantMask = false, wantRaw = false;  // B R outputs
-    int ambientLevels = 0;       // d: depths below this gather distributed ambient rays
-    int ambientRays = 16;        // D
-    double ambientCacheThreshold = 0.0;  // T: 0 = no cache
+    int ambientLevels = 0;                   // d: depths below this gather distributed ambient rays
+    int ambientRays = 16;                    // D
+    double ambientCacheThreshold = 0.0;      // T: 0 = no cache
     unsigned seed = 1;
     int threads = 0;  // 0 = all cores
 };

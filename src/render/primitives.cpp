@@ -32,21 +32,29 @@ double ToRenderDistance(const LocalRay& local, const Ray& ray, double t) {
 
 Roots QuadricRoots(const RenderScene& scene, const Prim& prim, const Ray& ray) {
     switch (prim.kind) {
-        case PrimKind::Sphere: return SphereRoots(scene.spheres[prim.index], ray);
-        case PrimKind::Box: return BoxRoots(scene.boxes[prim.index], ray);
-        default: return ConeRoots(scene.cones[prim.index], ray);
+        case PrimKind::Sphere:
+            return SphereRoots(scene.spheres[prim.index], ray);
+        case PrimKind::Box:
+            return BoxRoots(scene.boxes[prim.index], ray);
+        default:
+            return ConeRoots(scene.cones[prim.index], ray);
     }
 }
 
 Vec3 QuadricNormal(const RenderScene& scene, const Prim& prim, const Vec3& p) {
     switch (prim.kind) {
-        case PrimKind::Sphere: return SphereNormal(scene.spheres[prim.index], p);
-        case PrimKind::Box: return BoxNormal(scene.boxes[prim.index], p);
-        default: return ConeNormal(scene.cones[prim.index], p);
+        case PrimKind::Sphere:
+            return SphereNormal(scene.spheres[prim.index], p);
+        case PrimKind::Box:
+            return BoxNormal(scene.boxes[prim.index], p);
+        default:
+            return ConeNormal(scene.cones[prim.index], p);
     }
 }
 
-bool IsMesh(PrimKind kind) { return kind == PrimKind::Polygon || kind == PrimKind::Triangle; }
+bool IsMesh(PrimKind kind) {
+    return kind == PrimKind::Polygon || kind == PrimKind::Triangle;
+}
 
 // The triangles of a mesh-backed primitive: (mesh, first, count).
 void MeshRange(const RenderScene& scene, const Prim& prim, const TriangleMesh** mesh, int* first,
@@ -79,7 +87,8 @@ std::vector<Crossing> UnionOf(const RenderScene& scene, const Group& group,
 std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
                                      const Ray& ray, double tMin, int source) {
     const GroupNode& n = group.nodes[node];
-    if (n.kind == GroupNode::Kind::Leaf) return PrimCrossings(scene, n.prim, ray, tMin, n.prim == source);
+    if (n.kind == GroupNode::Kind::Leaf)
+        return PrimCrossings(scene, n.prim, ray, tMin, n.prim == source);
     if (n.kind == GroupNode::Kind::List) {
         // A list is one surface made of its members: all their crossings, nearest first.
         std::vector<Crossing> all;
@@ -87,7 +96,8 @@ std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& grou
             const std::vector<Crossing> c = GroupCrossings(scene, group, member, ray, tMin, source);
             all.insert(all.end(), c.begin(), c.end());
         }
-        std::sort(all.begin(), all.end(), [](const Crossing& a, const Crossing& b) { return a.t < b.t; });
+        std::sort(all.begin(), all.end(),
+                  [](const Crossing& a, const Crossing& b) { return a.t < b.t; });
         return all;
     }
     const std::vector<Crossing> left = UnionOf(scene, group, n.left, ray, tMin, source);
@@ -163,7 +173,8 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
     const LocalRay local = ToLocal(scene, prim, ray);
     Roots roots = QuadricRoots(scene, prim, local.ray);
     int first = 0;
-    if (fromSurface && roots.count == 2) first = std::abs(roots.t[0]) <= std::abs(roots.t[1]) ? 1 : 0;
+    if (fromSurface && roots.count == 2)
+        first = std::abs(roots.t[0]) <= std::abs(roots.t[1]) ? 1 : 0;
     for (int i = 0; i < roots.count; ++i)
         if (!fromSurface || (roots.count == 2 && i == first))
             add(ToRenderDistance(local, ray, roots.t[i]), 0.0f, 0.0f);
@@ -195,8 +206,8 @@ Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, flo
     return glm::normalize(x.toRender.TransformNormal(n) * x.orientation);
 }
 
-bool IntersectComplex(const RenderScene& scene, int index, const Ray& ray, double tMin,
-                      double tMax, int source, Hit* hit) {
+bool IntersectComplex(const RenderScene& scene, int index, const Ray& ray, double tMin, double tMax,
+                      int source, Hit* hit) {
     const Prim& prim = scene.prims[index];
     if (prim.kind != PrimKind::Group) {
         for (const Crossing& c : PrimCrossings(scene, index, ray, tMin, index == source))

@@ -23,15 +23,15 @@ Bounds3 PrimBounds(const RenderScene& scene, int prim);
 // classified entering or leaving by the sign of its normal against the ray (as the reference
 // classifies CSG hits, open surfaces included). When the ray starts on this primitive
 // (`fromSurface`), its own start point is not a crossing.
-std::vector<Crossing> PrimCrossings(const RenderScene& scene, int prim, const Ray& ray,
-                                    double tMin, bool fromSurface);
+std::vector<Crossing> PrimCrossings(const RenderScene& scene, int prim, const Ray& ray, double tMin,
+                                    bool fromSurface);
 
 // The primitive's own unit normal at p (before any CSG flip or facing the ray).
 Vec3 PrimNormal(const RenderScene& scene, int prim, const Vec3& p, float u, float v);
 
 // The nearest hit in (tMin, tMax) on a complex primitive (a transformed quadric or a group).
 // `source` is the primitive the ray leaves from (-1 for none).
-bool IntersectComplex(const RenderScene& scene, int prim, const Ray& ray, double tMin,
-                      double tMax, int source, Hit* hit);
+bool IntersectComplex(const RenderScene& scene, int prim, const Ray& ray, double tMin, double tMax,
+                      int source, Hit* hit);
 
 }  // namespace sfft

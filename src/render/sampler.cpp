@@ -19,7 +19,7 @@ struct Pixel {
 };
 
 class PixelSampler {
-public:
+  public:
     PixelSampler(const Tracer& tracer, const CameraModel& camera, const RenderOptions& options)
         : tracer_(tracer), camera_(camera), options_(options) {
         divisions_ = 1 << options.samplingLevels;
@@ -73,7 +73,7 @@ public:
         return pixel;
     }
 
-private:
+  private:
     static constexpr int kMaxInterior = 7;  // 2^3 - 1
     struct Cache {
         Sample sample[kMaxInterior][kMaxInterior];
@@ -200,7 +200,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
             for (int y = r.begin(); y < r.end(); ++y)
                 for (int i = 0; i <= w; ++i) {
                     const int x = (y % 2 == 0) ? i : w - i;
-                    corners[static_cast<size_t>(y) * pitch + x] = sampler.At(x, y, 1.0, nullptr, 0, local);
+                    corners[static_cast<size_t>(y) * pitch + x] =
+                        sampler.At(x, y, 1.0, nullptr, 0, local);
                 }
             report(r.end() - r.begin());
         },
@@ -212,26 +213,32 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
     if (options.wantRaw) result.raw = result.image;
     if (options.wantMask) result.mask.resize(static_cast<size_t>(w) * h);
-    tbb::parallel_for(tbb::blocked_range<int>(1, h + 1, 4), [&](const tbb::blocked_range<int>& r) {
-        EmbreeScene::PrepareThread();
-        ThreadContext& local = contexts.local();
-        tracer.StartRun(local);
-        for (int y = r.begin(); y < r.end(); ++y) {
-            const Sample* above = &corners[static_cast<size_t>(y - 1) * pitch];
-            const Sample* below = &corners[static_cast<size_t>(y) * pitch];
-            for (int x = 1; x <= w; ++x) {
-                const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x], local);
-                const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
-                for (int c = 0; c < 3; ++c) {
-                    result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
-                    // The raw image holds each pixel's bottom-right corner, as the reference's.
-                    if (options.wantRaw) result.raw.pixels[index * 3 + c] = static_cast<float>(below[x].color[c]);
+    tbb::parallel_for(
+        tbb::blocked_range<int>(1, h + 1, 4),
+        [&](const tbb::blocked_range<int>& r) {
+            EmbreeScene::PrepareThread();
+            ThreadContext& local = contexts.local();
+            tracer.StartRun(local);
+            for (int y = r.begin(); y < r.end(); ++y) {
+                const Sample* above = &corners[static_cast<size_t>(y - 1) * pitch];
+                const Sample* below = &corners[static_cast<size_t>(y) * pitch];
+                for (int x = 1; x <= w; ++x) {
+                    const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1],
+                                                    below[x], local);
+                    const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
+                    for (int c = 0; c < 3; ++c) {
+                        result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
+                        // The raw image holds each pixel's bottom-right corner, as the reference's.
+                        if (options.wantRaw)
+                            result.raw.pixels[index * 3 + c] =
+                                static_cast<float>(below[x].color[c]);
+                    }
+                    if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
                 }
-                if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
             }
-        }
-        report(r.end() - r.begin());
-    }, tbb::simple_partitioner());
+            report(r.end() - r.begin());
+        },
+        tbb::simple_partitioner());
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
     return result;
 }

@@ -17,7 +17,7 @@ struct Image {
 
 struct RenderResult {
     Image image;
-    Image raw;               // with options.wantRaw: the corner samples, unfiltered
+    Image raw;                // with options.wantRaw: the corner samples, unfiltered
     std::vector<float> mask;  // with options.wantMask: per pixel, the share of samples that missed
     RayStats stats;
 };

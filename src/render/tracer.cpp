@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-
 namespace sfft {
 
 namespace {
@@ -11,7 +10,9 @@ constexpr double kRoundoff = 1e-12;
 constexpr double kSpecularPeak = 0.1;
 constexpr int kShadowCacheLevels = 12;  // the reference caches occluders for depths 0..11
 
-bool Big(const Rgb& c, double v) { return c.r > v || c.g > v || c.b > v; }
+bool Big(const Rgb& c, double v) {
+    return c.r > v || c.g > v || c.b > v;
+}
 
 // Strauss's geometric attenuation and Fresnel curves of x = 2 theta / pi.
 double Geometric(double x) {
@@ -76,7 +77,7 @@ struct Tracer::Query {
 
 struct Tracer::SurfacePoint {
     Vec3 p;
-    Vec3 normal;    // unit, as the primitive defines it (not yet faced to the ray)
+    Vec3 normal;           // unit, as the primitive defines it (not yet faced to the ray)
     Vec3 geometricNormal;  // for mesh primitives: the face normal, for ray offsets
     int prim;
     int depth;  // of the ray that found it
@@ -119,7 +120,8 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     sp.depth = q.depth;
     sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
     const Prim& prim = scene_.prims[hit.prim];
-    sp.normal = hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
+    sp.normal =
+        hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
     if (hit.flip) sp.normal = -sp.normal;
     sp.geometricNormal = Vec3(0.0);
     if (prim.kind == PrimKind::Polygon) {
@@ -127,8 +129,8 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     } else if (prim.kind == PrimKind::Triangle) {
         const auto& idx = scene_.triangleMesh.indices[prim.index];
         const auto& vx = scene_.triangleMesh.vertices;
-        sp.geometricNormal = glm::normalize(glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]),
-                                                       Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
+        sp.geometricNormal = glm::normalize(
+            glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]), Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
         if (prim.surface < 0) {
             // Every surface parameter interpolated from the three vertices' surfaces.
             const SmoothTriangle& tri = scene_.smoothTriangles[prim.index];
@@ -244,14 +246,16 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     if (s.emitter) return s.color * -glm::dot(d, n);
 
     const bool strauss = options_.model == ShadingModel::Strauss;
-    Rgb ks = s.specular;             // raw specular; total internal reflection adds Kt
+    Rgb ks = s.specular;  // raw specular; total internal reflection adds Kt
     const Rgb kd = s.diffuse * s.color;
     Rgb phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
     // Strauss's geometric term at the view angle, from the normal before it faced the ray.
     double geometricIncidence = 0.0;
     if (strauss) {
         const double c = 0.5 * k;
-        geometricIncidence = c > 1.0 - kRoundoff ? 1.0 : c < kRoundoff ? 0.0 : Geometric(std::acos(c) / M_PI * 2.0);
+        geometricIncidence = c > 1.0 - kRoundoff ? 1.0
+                             : c < kRoundoff     ? 0.0
+                                                 : Geometric(std::acos(c) / M_PI * 2.0);
     }
     Rgb color(0.0);
     const bool canRecurse = q.depth < lastShadeLevel_;
@@ -265,8 +269,8 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
         c.trace.source = sp.prim;
         c.trace.sourceSkipped = SkipsSource(sp.prim, inside);
         if (sp.geometricNormal != Vec3(0.0))
-            c.trace.offsetNormal = glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal
-                                                                            : -sp.geometricNormal;
+            c.trace.offsetNormal =
+                glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
         c.depth = q.depth + 1;
         c.level = level;
         c.inside = inside;
@@ -311,15 +315,17 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     if (Big(ks, kRoundoff) && canRecurse) {
         const Rgb level = q.level * ks;
         if (Big(level, options_.shadingThreshold)) {
-            const Rgb weight = strauss ? StraussSpecular(ks, s, glm::dot(n, reflected), geometricIncidence)
-                                       : phongSpecular;
+            const Rgb weight =
+                strauss ? StraussSpecular(ks, s, glm::dot(n, reflected), geometricIncidence)
+                        : phongSpecular;
             color += child(reflected, level, q.inside, &RayStats::reflected) * weight;
         }
     }
     const bool distributed = q.depth < options_.ambientLevels && options_.ambientRays > 0;
     // Both models weight distributed specular light by the Phong specular colour.
-    color += distributed ? DistributedAmbient(q, sp, reflected, facingNormal, ks, phongSpecular, rng, tc)
-                         : scene_.ambient * kd;
+    color += distributed
+                 ? DistributedAmbient(q, sp, reflected, facingNormal, ks, phongSpecular, rng, tc)
+                 : scene_.ambient * kd;
 
     const Rgb kdLit = kd * s.diffuseFactor;
     const bool hasDiffuse = Big(s.diffuse, kRoundoff);
@@ -332,7 +338,8 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
         toLight /= distance;
         double diffuse = glm::dot(n, toLight);
         // z1: a perturbed normal may not turn the light to the other side.
-        if (guardNormal && (glm::dot(facingNormal, toLight) < 0.0) == (diffuse > 0.0)) diffuse = -diffuse;
+        if (guardNormal && (glm::dot(facingNormal, toLight) < 0.0) == (diffuse > 0.0))
+            diffuse = -diffuse;
         const bool opposite = diffuse < 0.0;
         if (opposite && throughRefraction) diffuse = -diffuse;
         double intensity = -1.0;
@@ -340,7 +347,8 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
             if (light.type != LightType::Spot) return 1.0;
             const double cosAngle = std::min(1.0 - kRoundoff, std::cos(light.angle * M_PI / 180.0));
             const double kk = glm::dot(-light.direction, toLight);
-            return kk > cosAngle ? std::pow((kk - cosAngle) / (1.0 - cosAngle), 1.0 / light.factor) : 0.0;
+            return kk > cosAngle ? std::pow((kk - cosAngle) / (1.0 - cosAngle), 1.0 / light.factor)
+                                 : 0.0;
         };
         if (diffuse > kRoundoff && hasDiffuse) {
             intensity = spot();
@@ -396,8 +404,8 @@ Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, doub
     shadow.source = sp.prim;
     shadow.sourceSkipped = SkipsSource(sp.prim, false);
     if (sp.geometricNormal != Vec3(0.0))
-        shadow.offsetNormal = glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal
-                                                                       : -sp.geometricNormal;
+        shadow.offsetNormal =
+            glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
     ++tc.stats.shadow;
     if (options_.shadows == ShadowMode::Opaque)
         return embree_.Occluded(shadow) ? Rgb(0.0) : attenuated;
@@ -422,7 +430,8 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
         return Evaluate(probe, hit).surface.transparent;
     };
     const bool cached = !tc.shadowCache.empty() && sp.depth < kShadowCacheLevels;
-    int* cache = cached ? &tc.shadowCache[static_cast<size_t>(l) * kShadowCacheLevels + sp.depth] : nullptr;
+    int* cache =
+        cached ? &tc.shadowCache[static_cast<size_t>(l) * kShadowCacheLevels + sp.depth] : nullptr;
     if (cache && *cache >= 0) {
         const int occluder = *cache;
         Hit hit;
@@ -466,14 +475,16 @@ Vec3 AboutAxis(const Vec3& axis, double cosine, double azimuth) {
     const Vec3 u = glm::normalize(glm::cross(axis, helper));
     const Vec3 v = glm::cross(u, axis);
     const double sine = std::sqrt(1.0 - cosine * cosine);
-    return glm::normalize(u * (std::cos(azimuth) * sine) + v * (std::sin(azimuth) * sine) + axis * cosine);
+    return glm::normalize(u * (std::cos(azimuth) * sine) + v * (std::sin(azimuth) * sine) +
+                          axis * cosine);
 }
 
 // How many of the n rays go into the Phong lobe, as the reference splits them.
 int SpecularRays(int n, double s, double phong) {
     constexpr double half = 0.5;
     if (s < half) return static_cast<int>(std::lround(n * s));
-    return static_cast<int>(std::lround(n / (1.0 + phong) * (s + phong / (1.0 - half) * (half - half * s))));
+    return static_cast<int>(
+        std::lround(n / (1.0 + phong) * (s + phong / (1.0 - half) * (half - half * s))));
 }
 
 }  // namespace
@@ -497,8 +508,10 @@ Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec
     AmbientCache& cache = tc.ambientCache;
     const bool cached = q.depth == 0 && options_.ambientCacheThreshold > kRoundoff;
     const double similar = 1.0 - options_.ambientCacheThreshold;
-    const int repetitions = std::max(8, static_cast<int>(options_.ambientCacheThreshold * options_.width));
-    if (cached && cache.repetitions <= repetitions && glm::dot(facingNormal, cache.normal) > similar &&
+    const int repetitions =
+        std::max(8, static_cast<int>(options_.ambientCacheThreshold * options_.width));
+    if (cached && cache.repetitions <= repetitions &&
+        glm::dot(facingNormal, cache.normal) > similar &&
         glm::dot(reflected, cache.reflected) > similar) {
         ++cache.repetitions;
         return cache.diffuse * diffuse * kd + cache.specular * specular * specularWeight;
@@ -537,7 +550,8 @@ Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec
         });
         color += diffuseLight * diffuse * kd;
     }
-    if (Big(ks, kRoundoff) && Big(q.level * ks, kRoundoff) && specularRays > 0 && s.phong > kRoundoff) {
+    if (Big(ks, kRoundoff) && Big(q.level * ks, kRoundoff) && specularRays > 0 &&
+        s.phong > kRoundoff) {
         specularLight = gather(specularRays, q.level * ks, [&]() {
             Vec3 dir;
             do {
@@ -609,8 +623,8 @@ Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, 
             const double k2 = 1.0 / s2;
             for (int j = 0; j <= s2; ++j) {
                 const double v = j * k2 + (rng.Uniform() - 0.5) * k2 - 0.5;
-                sum += PointBrightness(l, sp, glm::normalize(along + v * light.vector2), distance,
-                                       tc);
+                sum +=
+                    PointBrightness(l, sp, glm::normalize(along + v * light.vector2), distance, tc);
             }
         }
         sum /= s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0);

@@ -52,7 +52,7 @@ struct Sample {
 };
 
 class Tracer {
-public:
+  public:
     // `textures` may be null for a scene without textures.
     Tracer(const RenderScene& scene, const EmbreeScene& embree, const TextureSet* textures,
            const RenderOptions& options, const CameraModel& camera);
@@ -66,7 +66,7 @@ public:
     Sample TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
                          ThreadContext& tc) const;
 
-private:
+  private:
     struct Query;
     struct SurfacePoint;
 
@@ -74,13 +74,15 @@ private:
     Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
     bool IntersectPrim(int prim, const Ray& ray, double tMax, Hit* hit) const;
-    Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight,
-                        double distance, Rng& rng, ThreadContext& tc) const;
+    Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
+                        Rng& rng, ThreadContext& tc) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
                         ThreadContext& tc) const;
     Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
                           ThreadContext& tc) const;
-    double Attenuation(double distance) const { return gazeDistance_ / (gazeDistance_ + 0.25 * distance); }
+    double Attenuation(double distance) const {
+        return gazeDistance_ / (gazeDistance_ + 0.25 * distance);
+    }
     bool SkipsSource(int prim, bool childInside) const;
     Rgb DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec3& reflected,
                            const Vec3& facingNormal, const Rgb& ks, const Rgb& specularWeight,

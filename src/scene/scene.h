@@ -26,8 +26,9 @@ enum class LightType { Point = 1, Spot = 2, Extended = 3, Planar = 4 };
 struct Light {
     LightType type = LightType::Point;
     Vec3 position{0.0};
-    Rgb brightness{1.0};                          // absolute values
-    std::array<bool, 3> attenuated{true, true, true};  // false where the file gave a negative channel
+    Rgb brightness{1.0};  // absolute values
+    std::array<bool, 3> attenuated{true, true,
+                                   true};  // false where the file gave a negative channel
     // Spot (type 2): the direction it shines along, cone half-angle and fall-off factor.
     Vec3 direction{0.0, 0.0, 1.0};
     double angle = 180.0, factor = 1.0;
@@ -52,8 +53,17 @@ struct Surface {
     FileLoc loc;
 };
 
-enum class ObjectKind { Sphere = 1, Box = 2, Patch = 3, Cone = 4, Polygon = 5, Triangle = 6,
-                        Text = 7, Csg = 66, List = 67 };
+enum class ObjectKind {
+    Sphere = 1,
+    Box = 2,
+    Patch = 3,
+    Cone = 4,
+    Polygon = 5,
+    Triangle = 6,
+    Text = 7,
+    Csg = 66,
+    List = 67
+};
 
 const char* ObjectKindName(ObjectKind kind);
 
@@ -148,8 +158,27 @@ struct ColorMap {
 };
 
 enum class TextureType {
-    Null = 0, Checker, Blotch, Bump, Marble, Fbm, FbmBump, Wood, Round, Bozo, Ripples, Waves,
-    Spotted, Dents, Agate, Wrinkles, Granite, Gradient, ImageMap, Gloss, Bump3
+    Null = 0,
+    Checker,
+    Blotch,
+    Bump,
+    Marble,
+    Fbm,
+    FbmBump,
+    Wood,
+    Round,
+    Bozo,
+    Ripples,
+    Waves,
+    Spotted,
+    Dents,
+    Agate,
+    Wrinkles,
+    Granite,
+    Gradient,
+    ImageMap,
+    Gloss,
+    Bump3
 };
 
 const char* TextureTypeName(TextureType type);
@@ -161,8 +190,8 @@ struct Texture {
     std::vector<double> params;  // the type's numbers in file order
     int surface = -1;            // checker, blotch: 0-based surface index
     std::optional<ColorMap> colorMap;
-    std::string imageFile;       // image map
-    bool inlineRecord = false;   // record 64 in the objects section
+    std::string imageFile;      // image map
+    bool inlineRecord = false;  // record 64 in the objects section
     FileLoc loc;
 };
 

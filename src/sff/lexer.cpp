@@ -30,7 +30,9 @@ static std::string NormaliseLineEnds(std::string text) {
 SffLexer::SffLexer(std::string fileName, std::string text, Warnings* warnings)
     : name_(std::move(fileName)), text_(NormaliseLineEnds(std::move(text))), warnings_(warnings) {}
 
-void SffLexer::Fail(const std::string& message) const { throw InputError(Loc(), message); }
+void SffLexer::Fail(const std::string& message) const {
+    throw InputError(Loc(), message);
+}
 
 void SffLexer::FailAt(int line, const std::string& message) const {
     throw InputError(FileLoc{name_, line}, message);
@@ -64,7 +66,8 @@ static std::string Excerpt(const std::string& text, size_t pos) {
 int SffLexer::LastLine() const {
     size_t end = text_.size();
     while (end > 0 && std::isspace(static_cast<unsigned char>(text_[end - 1]))) --end;
-    return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + static_cast<long>(end), '\n'));
+    return 1 + static_cast<int>(
+                   std::count(text_.begin(), text_.begin() + static_cast<long>(end), '\n'));
 }
 
 double SffLexer::Number(const std::string& what, double lo, double hi) {
@@ -73,7 +76,8 @@ double SffLexer::Number(const std::string& what, double lo, double hi) {
     const char* start = text_.c_str() + pos_;
     char* end = nullptr;
     const double value = std::strtod(start, &end);
-    if (end == start) Fail("bad " + what + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
+    if (end == start)
+        Fail("bad " + what + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
     const std::string written(start, static_cast<size_t>(end - start));
     pos_ += static_cast<size_t>(end - start);
     if (!std::isfinite(value)) Fail("bad " + what + ": '" + written + "' is not a finite number");

@@ -9,7 +9,7 @@
 namespace sfft {
 
 class SffLexer {
-public:
+  public:
     // `text` is the whole file; CRLF line ends are read as LF.
     SffLexer(std::string fileName, std::string text, Warnings* warnings);
 
@@ -47,7 +47,7 @@ public:
     // Fails at the file's last line that holds anything: for files that end too early.
     [[noreturn]] void FailAtEnd(const std::string& message) const { FailAt(LastLine(), message); }
 
-private:
+  private:
     void SkipWhitespace();
     bool AtEof() const { return pos_ >= text_.size(); }
 

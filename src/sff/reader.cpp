@@ -23,14 +23,14 @@ constexpr double kScaleMax = 2147483647.0;  // MAXINT
 constexpr double kUnbounded = 1e300;
 
 class SffReader {
-public:
+  public:
     SffReader(SffLexer& lexer, std::string baseDir, const ReaderOptions& options,
               Warnings* warnings)
         : lex_(lexer), baseDir_(std::move(baseDir)), options_(options), warnings_(warnings) {}
 
     Scene Read();
 
-private:
+  private:
     void ReadView();
     void ReadLight();
     void ReadSurface();
@@ -54,8 +54,8 @@ private:
                                      const Vec3& origin, const Vec3& scale);
     ColorMap ReadColorMap(const std::string& name);
 
-    Vec3 ReadVec3(SffLexer& lex, const std::string& what, double lo, double hi,
-                  const char* x = "X", const char* y = "Y", const char* z = "Z");
+    Vec3 ReadVec3(SffLexer& lex, const std::string& what, double lo, double hi, const char* x = "X",
+                  const char* y = "Y", const char* z = "Z");
     Mat4 ReadMatrix(SffLexer& lex, bool* allZero);
     int SurfaceIndex(SffLexer& lex, const std::string& what, bool allowZero);
     int ObjectRef(const std::string& what, bool zeroIsLatest);
@@ -131,8 +131,7 @@ void SffReader::ReadView() {
     lex_.Advance();
 
     const Vec3 gaze = cam.look - cam.eye;
-    if (glm::length(gaze) < kRoundoff)
-        throw InputError(cam.loc, "EYE POINT equal to LOOK POINT");
+    if (glm::length(gaze) < kRoundoff) throw InputError(cam.loc, "EYE POINT equal to LOOK POINT");
     if (glm::length(cam.up) < kRoundoff) throw InputError(upLoc, "no UP VECTOR (it is zero)");
     const double cosine = std::fabs(glm::dot(glm::normalize(gaze), glm::normalize(cam.up)));
     if (cosine > std::cos(5.0 * M_PI / 180.0))
@@ -164,7 +163,8 @@ void SffReader::ReadLight() {
             break;
         case LightType::Spot: {
             const Vec3 dir = ReadVec3(lex_, "LIGHT VECTOR", -kCoordMax, kCoordMax);
-            if (glm::length(dir) <= kRoundoff) lex_.Fail("no LIGHT Vector: the spot direction is zero");
+            if (glm::length(dir) <= kRoundoff)
+                lex_.Fail("no LIGHT Vector: the spot direction is zero");
             light.direction = glm::normalize(dir);
             light.angle = lex_.Number("LIGHT ILLUMINATION Angle", 0.0, 180.0);
             light.factor = lex_.Number("LIGHT LIGHTING Factor", 1.0, 300.0);
@@ -191,7 +191,8 @@ void SffReader::ReadSurface() {
     Surface s;
     s.loc = lex_.Loc();
     s.type = lex_.Integer("SURFACE ID", 1, 255);
-    if (s.type > 2) lex_.Fail("invalid SURFACE ID " + std::to_string(s.type) + " (types are 1 and 2)");
+    if (s.type > 2)
+        lex_.Fail("invalid SURFACE ID " + std::to_string(s.type) + " (types are 1 and 2)");
     auto number = [&](const std::string& what, double lo, double hi) {
         const double v = lex_.Number(what, lo, hi);
         s.written.push_back(v);
@@ -308,7 +309,7 @@ void SffReader::ReadTextureSection() {
             throw InputError(objectsEnd, "t2 asks for a Textures section, but the file ends here");
         return;
     }
-    lex_.Advance();  // textures header
+    lex_.Advance();                                                         // textures header
     if (mode == TextureMode::Auto && !lex_.LineStartsWithNumber()) return;  // e.g. "End"
     while (!lex_.AtListEnd()) ReadTexture(false);
 }
@@ -415,9 +416,9 @@ std::vector<Vec3> SffReader::ReadVertexPool(SffLexer& data, const char* kind, in
         data.Advance();
     }
     if (static_cast<int>(vertices.size()) < needed)
-        data.Fail(std::string("not enough OBJECT (") + kind + ") VERTEX Coordinates: " +
-                  std::to_string(vertices.size()) + " given, the indices use " +
-                  std::to_string(needed));
+        data.Fail(std::string("not enough OBJECT (") + kind +
+                  ") VERTEX Coordinates: " + std::to_string(vertices.size()) +
+                  " given, the indices use " + std::to_string(needed));
     return vertices;
 }
 
@@ -516,7 +517,8 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
             const std::string name = data.Token("TEXT " + word + " file name");
             cmd.text = Resolve(name);
             if (cmd.text.empty())
-                data.Fail("unable to open " + word + " (" + name + "): no such file beside the "
+                data.Fail("unable to open " + word + " (" + name +
+                          "): no such file beside the "
                           "scene or in the working directory");
         } else if (word == "AT") {
             cmd.kind = TextCommand::Kind::At;
@@ -565,8 +567,7 @@ void SffReader::ReadTransformation() {
     const Mat4 m = ReadMatrix(lex_, &allZero);
     lex_.Advance();
     if (allZero) return;  // the reference ignores an all-zero matrix
-    if (!m.Inverse())
-        throw InputError(loc, "TRANSFORMATION Matrix not invertible (singular)");
+    if (!m.Inverse()) throw InputError(loc, "TRANSFORMATION Matrix not invertible (singular)");
     Object& object = scene_.objects[target];
     object.transform = object.transform ? m * *object.transform : m;
     object.transformLocs.push_back(loc);
@@ -650,8 +651,9 @@ void SffReader::ReadTexture(bool inlineRecord) {
     const Mat4 m = ReadMatrix(lex_, &allZero);
     if (!allZero) {
         if (!m.Inverse())
-            lex_.Fail("TEXTURE Matrix not invertible (singular): the record may have one number "
-                      "too many or too few before or inside its 16 matrix numbers");
+            lex_.Fail(
+                "TEXTURE Matrix not invertible (singular): the record may have one number "
+                "too many or too few before or inside its 16 matrix numbers");
         t.matrix = m;
     }
     auto params = [&](std::initializer_list<TextureParam> list) {
@@ -682,19 +684,25 @@ void SffReader::ReadTexture(bool inlineRecord) {
             colorMap();
             break;
         case TextureType::Fbm:
-            params({{"FBM OFFSET", 0.0, 1.0}, {"FBM SCALE", 0.0, big}, {"FBM OMEGA", 0.0, 1.0},
-                    {"FBM LAMBDA", 0.0, big}, {"FBM THRESHOLD", 0.0, 1.0},
+            params({{"FBM OFFSET", 0.0, 1.0},
+                    {"FBM SCALE", 0.0, big},
+                    {"FBM OMEGA", 0.0, 1.0},
+                    {"FBM LAMBDA", 0.0, big},
+                    {"FBM THRESHOLD", 0.0, 1.0},
                     {"FBM OCTAVES", 0.0, big}});
             colorMap();
             break;
         case TextureType::FbmBump:
-            params({{"FBM BUMP OFFSET", 0.0, 1.0}, {"FBM BUMP SCALE", 0.0, big},
-                    {"FBM BUMP OMEGA", 0.0, 1.0}, {"FBM BUMP LAMBDA", 0.0, big},
+            params({{"FBM BUMP OFFSET", 0.0, 1.0},
+                    {"FBM BUMP SCALE", 0.0, big},
+                    {"FBM BUMP OMEGA", 0.0, 1.0},
+                    {"FBM BUMP LAMBDA", 0.0, big},
                     {"FBM BUMP OCTAVES", 0.0, big}});
             break;
         case TextureType::Wood:
             params({{"WOOD COLOR Red", -1.0, 1.0}});
-            if (t.params[0] >= 0.0) params({{"WOOD COLOR Green", 0.0, 1.0}, {"WOOD COLOR Blue", 0.0, 1.0}});
+            if (t.params[0] >= 0.0)
+                params({{"WOOD COLOR Green", 0.0, 1.0}, {"WOOD COLOR Blue", 0.0, 1.0}});
             break;
         case TextureType::Round:
             params({{"ROUND SCALE", 0.0, 1.0}});
@@ -704,11 +712,13 @@ void SffReader::ReadTexture(bool inlineRecord) {
             colorMap();
             break;
         case TextureType::Ripples:
-            params({{"RIPPLES FREQUENCY", 0.0, big}, {"RIPPLES PHASE", 0.0, big},
+            params({{"RIPPLES FREQUENCY", 0.0, big},
+                    {"RIPPLES PHASE", 0.0, big},
                     {"RIPPLES SCALE", 0.0, big}});
             break;
         case TextureType::Waves:
-            params({{"WAVES FREQUENCY", 0.0, big}, {"WAVES PHASE", 0.0, big},
+            params({{"WAVES FREQUENCY", 0.0, big},
+                    {"WAVES PHASE", 0.0, big},
                     {"WAVES SCALE", 0.0, big}});
             break;
         case TextureType::Dents:
@@ -718,8 +728,10 @@ void SffReader::ReadTexture(bool inlineRecord) {
             params({{"WRINKLES SCALE", 0.0, big}});
             break;
         case TextureType::Gradient:
-            params({{"GRADIENT TURBULENCE", 0.0, big}, {"GRADIENT DIRECTION X", -big, big},
-                    {"GRADIENT DIRECTION Y", -big, big}, {"GRADIENT DIRECTION Z", -big, big}});
+            params({{"GRADIENT TURBULENCE", 0.0, big},
+                    {"GRADIENT DIRECTION X", -big, big},
+                    {"GRADIENT DIRECTION Y", -big, big},
+                    {"GRADIENT DIRECTION Z", -big, big}});
             if (glm::length(Vec3(t.params[1], t.params[2], t.params[3])) < kRoundoff)
                 lex_.Fail("no GRADIENT DIRECTION: the direction is zero");
             colorMap();
@@ -727,9 +739,11 @@ void SffReader::ReadTexture(bool inlineRecord) {
         case TextureType::ImageMap: {
             params({{"IMAGE MAP TURBULENCE", 0.0, big}, {"IMAGE MAP Mode", 0.0, big}});
             const int u = lex_.Integer("IMAGE MAP U Axis", -big, big);
-            if (u < 1 || u > 3) lex_.Fail("bad IMAGE MAP U Axis " + std::to_string(u) + " (1 = X, 2 = Y, 3 = Z)");
+            if (u < 1 || u > 3)
+                lex_.Fail("bad IMAGE MAP U Axis " + std::to_string(u) + " (1 = X, 2 = Y, 3 = Z)");
             const int v = lex_.Integer("IMAGE MAP V Axis", -big, big);
-            if (v < 1 || v > 3) lex_.Fail("bad IMAGE MAP V Axis " + std::to_string(v) + " (1 = X, 2 = Y, 3 = Z)");
+            if (v < 1 || v > 3)
+                lex_.Fail("bad IMAGE MAP V Axis " + std::to_string(v) + " (1 = X, 2 = Y, 3 = Z)");
             if (u == v) lex_.Fail("same IMAGE MAP U and V Axis");
             t.params.push_back(u);
             t.params.push_back(v);
@@ -762,8 +776,10 @@ ColorMap SffReader::ReadColorMap(const std::string& name) {
     cm.file = path;
     for (int i = 0; i < 256; ++i) {
         if (map.AtEnd())
-            map.Fail("COLOR MAP has " + std::to_string(i) + " entries; it needs 256 lines of R G B");
-        cm.entries.push_back(ReadVec3(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") / 255.0);
+            map.Fail("COLOR MAP has " + std::to_string(i) +
+                     " entries; it needs 256 lines of R G B");
+        cm.entries.push_back(ReadVec3(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") /
+                             255.0);
         map.Advance();
     }
     return cm;
@@ -795,25 +811,33 @@ std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std
 
 const char* ObjectKindName(ObjectKind kind) {
     switch (kind) {
-        case ObjectKind::Sphere: return "SPHERE";
-        case ObjectKind::Box: return "BOX";
-        case ObjectKind::Patch: return "PATCH";
-        case ObjectKind::Cone: return "CONE";
-        case ObjectKind::Polygon: return "POLYGON";
-        case ObjectKind::Triangle: return "TRIANGLE";
-        case ObjectKind::Text: return "TEXT";
-        case ObjectKind::Csg: return "CSG";
-        case ObjectKind::List: return "LIST";
+        case ObjectKind::Sphere:
+            return "SPHERE";
+        case ObjectKind::Box:
+            return "BOX";
+        case ObjectKind::Patch:
+            return "PATCH";
+        case ObjectKind::Cone:
+            return "CONE";
+        case ObjectKind::Polygon:
+            return "POLYGON";
+        case ObjectKind::Triangle:
+            return "TRIANGLE";
+        case ObjectKind::Text:
+            return "TEXT";
+        case ObjectKind::Csg:
+            return "CSG";
+        case ObjectKind::List:
+            return "LIST";
     }
     return "?";
 }
 
 const char* TextureTypeName(TextureType type) {
-    static const char* names[] = {"null",    "checker", "blotch",   "bump",     "marble",
-                                  "fbm",     "fbmbump", "wood",     "round",    "bozo",
-                                  "ripples", "waves",   "spotted",  "dents",    "agate",
-                                  "wrinkles", "granite", "gradient", "imagemap", "gloss",
-                                  "bump3"};
+    static const char* names[] = {
+        "null",  "checker",  "blotch",  "bump",     "marble",   "fbm",     "fbmbump",
+        "wood",  "round",    "bozo",    "ripples",  "waves",    "spotted", "dents",
+        "agate", "wrinkles", "granite", "gradient", "imagemap", "gloss",   "bump3"};
     return names[static_cast<int>(type)];
 }
 
@@ -835,7 +859,8 @@ Scene ReadSffText(const std::string& name, std::string text, const std::string& 
 
 Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warnings* warnings) {
     if (path == "-") {
-        std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+        std::string text((std::istreambuf_iterator<char>(std::cin)),
+                         std::istreambuf_iterator<char>());
         return ReadSffText("<stdin>", std::move(text), "", options, warnings);
     }
     std::string text = ReadWholeFile(path, FileLoc{}, "scene");

@@ -14,7 +14,7 @@ namespace sfft {
 // wave sources), and the image maps, loaded and cached. Read-only while rendering, so one
 // TextureSet serves every thread.
 class TextureSet {
-public:
+  public:
     // Builds the noise tables only when a texture uses noise, and nothing at all for a scene
     // without textures. Throws InputError naming the texture's FileLoc when an image map cannot
     // be read or is smaller than 2x2, or when the matrix fails the reference's inversion.
@@ -34,7 +34,7 @@ public:
     // waves, dents, wrinkles, bump3): what the z1 guard applies to.
     bool ModifiesNormal(const std::vector<int>& chain) const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

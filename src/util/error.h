@@ -17,25 +17,25 @@ struct FileLoc {
 
 // A problem with the user's input (scene, data file, option). Carries its location when known.
 class InputError : public std::runtime_error {
-public:
+  public:
     InputError(const FileLoc& loc, const std::string& message);
     explicit InputError(const std::string& message);
 
     const FileLoc& Loc() const { return loc_; }
     const std::string& Message() const { return message_; }
 
-private:
+  private:
     FileLoc loc_;
     std::string message_;
 };
 
 // Collects warnings so the caller decides where they go (stderr, a test, nowhere).
 class Warnings {
-public:
+  public:
     void Add(const FileLoc& loc, const std::string& message);
     const std::vector<std::string>& All() const { return messages_; }
 
-private:
+  private:
     std::vector<std::string> messages_;
 };
 

@@ -3,10 +3,9 @@
 #pragma once
 
 #include <array>
-#include <optional>
-
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+#include <optional>
 
 namespace sfft {
 

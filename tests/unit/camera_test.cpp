@@ -1,8 +1,8 @@
+#include "render/camera.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "render/camera.h"
 
 namespace sfft {
 namespace {

@@ -1,11 +1,13 @@
-#include <gtest/gtest.h>
-
 #include "app/cli.h"
+
+#include <gtest/gtest.h>
 
 namespace sfft {
 namespace {
 
-CliOptions Parse(std::vector<std::string> args) { return ParseCommandLine(args); }
+CliOptions Parse(std::vector<std::string> args) {
+    return ParseCommandLine(args);
+}
 
 std::string ErrorOf(std::vector<std::string> args) {
     try {
@@ -17,7 +19,8 @@ std::string ErrorOf(std::vector<std::string> args) {
 }
 
 TEST(Cli, RtraceWordsAndItsDefaults) {
-    const CliOptions o = Parse({"w512", "p2", "m0", "l1", "s4", "S0.02", "A0.1", "scene.sff", "out.pic"});
+    const CliOptions o =
+        Parse({"w512", "p2", "m0", "l1", "s4", "S0.02", "A0.1", "scene.sff", "out.pic"});
     EXPECT_EQ(o.render.width, 512);
     EXPECT_EQ(o.render.height, 512);  // the other side copies the one given
     EXPECT_EQ(o.render.samplingLevels, 2);
@@ -33,8 +36,8 @@ TEST(Cli, RtraceWordsAndItsDefaults) {
 }
 
 TEST(Cli, LongOptionsAndTheirDefaults) {
-    const CliOptions o = Parse({"scene.sff", "-o", "out.png", "--size", "320x200", "--shading=phong",
-                                "--samples", "3", "--threads", "2"});
+    const CliOptions o = Parse({"scene.sff", "-o", "out.png", "--size", "320x200",
+                                "--shading=phong", "--samples", "3", "--threads", "2"});
     EXPECT_EQ(o.render.width, 320);
     EXPECT_EQ(o.render.height, 200);
     EXPECT_EQ(o.render.model, ShadingModel::Phong);
@@ -52,13 +55,15 @@ TEST(Cli, ReferenceRules) {
     EXPECT_EQ(movie.movie.eye, "eyes.txt");
     EXPECT_EQ(movie.movie.maxFrames, 7);
     EXPECT_TRUE(Parse({"--movie-eye", "e.txt", "s.sff", "-o", "f%03d.png"}).numberedFrames);
-    EXPECT_EQ(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).reader.textures, TextureMode::Section);
+    EXPECT_EQ(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).reader.textures,
+              TextureMode::Section);
     EXPECT_FALSE(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).build.rtraceCompatible);
     EXPECT_EQ(Parse({"s.sff", "-o", "o.png", "--patches", "tessellate=8"}).build.patchRate, 8);
 }
 
 TEST(Cli, Errors) {
-    EXPECT_EQ(ErrorOf({"w8", "s.sff", "o.pic"}), "option w8: 8 must be a whole number from 16 to 65535");
+    EXPECT_EQ(ErrorOf({"w8", "s.sff", "o.pic"}),
+              "option w8: 8 must be a whole number from 16 to 65535");
     EXPECT_EQ(ErrorOf({"q1", "s.sff", "o.pic"}), "unknown option word 'q1' (see --help)");
     EXPECT_EQ(ErrorOf({"s.sff"}), "expected a scene file and an output image (see --help)");
     EXPECT_EQ(ErrorOf({"--bogus", "s.sff", "o.pic"}), "unknown option '--bogus' (see --help)");

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "geometry/csg.h"
+
+#include <gtest/gtest.h>
 
 namespace sfft {
 namespace {
@@ -77,7 +77,8 @@ TEST(Csg, OpenSurfacesFollowTheReference) {
     EXPECT_EQ(Times(inside), (std::vector<double>{5}));
     EXPECT_EQ(inside[0].leaf, 1);
     // The cone crossed before the box is entered: the box's entry is not a boundary.
-    EXPECT_TRUE(CombineCsg(CsgOp::Intersection, std::vector<Crossing>{{3, true, 1, false}}, box).empty());
+    EXPECT_TRUE(
+        CombineCsg(CsgOp::Intersection, std::vector<Crossing>{{3, true, 1, false}}, box).empty());
 }
 
 }  // namespace

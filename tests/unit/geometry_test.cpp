@@ -90,13 +90,16 @@ double TriangulatedArea(const std::vector<Vec3>& outline) {
     EXPECT_TRUE(TriangulatePolygon(outline, PolygonNormal(outline), &tris));
     double area = 0.0;
     for (const auto& t : tris)
-        area += 0.5 * glm::length(glm::cross(outline[t[1]] - outline[t[0]], outline[t[2]] - outline[t[0]]));
+        area += 0.5 * glm::length(
+                          glm::cross(outline[t[1]] - outline[t[0]], outline[t[2]] - outline[t[0]]));
     return area;
 }
 
 TEST(Polygon, ConcaveOutlinesKeepTheirArea) {
     // An L shape (area 3) and a 5-point star.
-    EXPECT_NEAR(TriangulatedArea({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}}), 3.0, 1e-12);
+    EXPECT_NEAR(
+        TriangulatedArea({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}}), 3.0,
+        1e-12);
     std::vector<Vec3> star;
     for (int i = 0; i < 10; ++i) {
         const double a = i * M_PI / 5.0, r = (i % 2) ? 0.4 : 1.0;
@@ -128,7 +131,8 @@ TEST(Triangle, DegenerateAndHit) {
     EXPECT_TRUE(IsDegenerateTriangle({0, 0, 0}, {1, 1, 1}, {2, 2, 2}));
     EXPECT_TRUE(IsDegenerateTriangle({0, 0, 0}, {0, 0, 0}, {2, 2, 2}));
     TriangleHit h;
-    ASSERT_TRUE(IntersectTriangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {Vec3(0.25, 0.5, 1), Vec3(0, 0, -1)}, &h));
+    ASSERT_TRUE(IntersectTriangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0},
+                                  {Vec3(0.25, 0.5, 1), Vec3(0, 0, -1)}, &h));
     EXPECT_DOUBLE_EQ(h.t, 1.0);
     EXPECT_DOUBLE_EQ(h.u, 0.25);
     EXPECT_DOUBLE_EQ(h.v, 0.5);

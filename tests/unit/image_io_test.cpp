@@ -1,9 +1,9 @@
+#include "image/image_io.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include "image/image_io.h"
 
 namespace sfft {
 namespace {

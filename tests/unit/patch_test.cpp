@@ -1,3 +1,5 @@
+#include "geometry/patch.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,7 +16,6 @@
 #include <string>
 #include <vector>
 
-#include "geometry/patch.h"
 #include "geometry/patch_tessellation.h"
 
 namespace sfft {
@@ -22,7 +23,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double MaxAbs(const Vec3& a) { return std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)}); }
+double MaxAbs(const Vec3& a) {
+    return std::max({std::abs(a.x), std::abs(a.y), std::abs(a.z)});
+}
 
 // ---- Patches built here --------------------------------------------------------------------
 
@@ -100,14 +103,16 @@ std::vector<Row> ReadTable(const std::string& name) {
     return rows;
 }
 
-double Num(const Row& r, const std::string& key) { return std::stod(r.at(key)); }
+double Num(const Row& r, const std::string& key) {
+    return std::stod(r.at(key));
+}
 Vec3 Num3(const Row& r, const std::string& x, const std::string& y, const std::string& z) {
     return {Num(r, x), Num(r, y), Num(r, z)};
 }
 
 // The three patches of patch_points.tsv with their grid and ray tables.
 class PatchTables : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         grid_ = ReadTable("patch.tsv");
         rays_ = ReadTable("patch_rays.tsv");

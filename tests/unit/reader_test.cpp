@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "sff/reader.h"
+
+#include <gtest/gtest.h>
 
 namespace sfft {
 namespace {
@@ -54,22 +54,25 @@ TEST(Reader, RecordsWrapOverLinesAndTrailingTextIsIgnored) {
 }
 
 TEST(Reader, CommentLinesAfterRecords) {
-    const Scene s = Read("Lights\n1 0 10 10 1 1 1\n# a comment\n\nSurfaces\n"
-                         "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
+    const Scene s = Read(
+        "Lights\n1 0 10 10 1 1 1\n# a comment\n\nSurfaces\n"
+        "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
     EXPECT_EQ(s.lights.size(), 1u);
 }
 
 TEST(Reader, CrlfAndBlankLinesWithSpaces) {
-    const Scene s = Read("Lights\r\n1 0 10 10 1 1 1\r\n   \r\nSurfaces\r\n"
-                         "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\r\n \t\r\nObjects\r\n1 1 1 0 0 0 2\r\n");
+    const Scene s = Read(
+        "Lights\r\n1 0 10 10 1 1 1\r\n   \r\nSurfaces\r\n"
+        "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\r\n \t\r\nObjects\r\n1 1 1 0 0 0 2\r\n");
     EXPECT_EQ(s.objects.size(), 1u);
 }
 
 TEST(Reader, MissingEmptyLineBeforeHeaderWarns) {
     Warnings w;
-    const Scene s = Read("Lights\n1 0 10 10 1 1 1\nSurfaces\n"
-                         "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\nObjects\n1 1 1 0 0 0 2\n",
-                         TextureMode::Auto, &w);
+    const Scene s = Read(
+        "Lights\n1 0 10 10 1 1 1\nSurfaces\n"
+        "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\nObjects\n1 1 1 0 0 0 2\n",
+        TextureMode::Auto, &w);
     EXPECT_EQ(s.surfaces.size(), 1u);
     ASSERT_EQ(w.All().size(), 2u);
     EXPECT_NE(w.All()[0].find("t.sff:11: warning: 'Surfaces'"), std::string::npos) << w.All()[0];
@@ -93,8 +96,9 @@ TEST(Reader, LightTypes) {
 }
 
 TEST(Reader, SurfaceFlagsAndClamps) {
-    const Scene s = Read("Lights\n\nSurfaces\n1 -1 -0.5 0.2 0.5 0.5 0.5 0.99 0.99 0.99 20 0.5 "
-                         "0.99 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
+    const Scene s = Read(
+        "Lights\n\nSurfaces\n1 -1 -0.5 0.2 0.5 0.5 0.5 0.99 0.99 0.99 20 0.5 "
+        "0.99 0 0\n\nObjects\n1 1 1 0 0 0 2\n");
     const Surface& f = s.surfaces[0];
     EXPECT_TRUE(f.emitter);
     EXPECT_TRUE(f.noshadow);
@@ -153,8 +157,8 @@ TEST(Reader, TexturesSectionAutoDetectedAndEndLineIgnored) {
     EXPECT_EQ(with.objects[0].textures, std::vector<int>{0});
     const Scene logoLike = Read(objects + "End\nAuthor / 1990\n");
     EXPECT_TRUE(logoLike.textures.empty());
-    const Scene none = Read(objects + "Textures\n1 1 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n",
-                            TextureMode::None);
+    const Scene none =
+        Read(objects + "Textures\n1 1 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n", TextureMode::None);
     EXPECT_TRUE(none.textures.empty());
 }
 
@@ -163,21 +167,26 @@ TEST(Reader, ErrorsNameFileLineAndField) {
               "t.sff:12: SURFACE SPECULARITY PHONG factor 301 is above 300");
     EXPECT_EQ(ErrorOf("Lights\n1 0 0 x 1 1 1\n"),
               "t.sff:10: bad LIGHT Z: expected a number, found 'x'");
-    EXPECT_EQ(ErrorOf("Lights\n1 0 0 nan 1 1 1\n"), "t.sff:10: bad LIGHT Z: 'nan' is not a finite number");
-    EXPECT_EQ(ErrorOf("Lights\n9 0 0 0 1 1 1\n"), "t.sff:10: invalid LIGHT ID 9 (types are 1 to 4)");
+    EXPECT_EQ(ErrorOf("Lights\n1 0 0 nan 1 1 1\n"),
+              "t.sff:10: bad LIGHT Z: 'nan' is not a finite number");
+    EXPECT_EQ(ErrorOf("Lights\n9 0 0 0 1 1 1\n"),
+              "t.sff:10: invalid LIGHT ID 9 (types are 1 to 4)");
     EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n1 2 1 0 0 0 1\n"),
               "t.sff:16: OBJECT (SPHERE) SURFACE ID 2 is above 1");
-    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n"), "t.sff:16: no OBJECTS: the Objects section is empty");
+    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n"),
+              "t.sff:16: no OBJECTS: the Objects section is empty");
     EXPECT_EQ(ErrorOf("Lights\n\nSurfaces\n1 1 0 0 0.5 0.5"),
               "t.sff:12: unexpected end of file: expected SURFACE DIFFUSION Blue");
     EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n4 1 1 0 0 0 1 0 1 0 2\n"),
               "t.sff:16: bad OBJECT (CONE) APEX Radius: 2 is larger than the base radius 1");
-    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) +
-                      "Objects\n5 1 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n0 0 0\n1 0 0\n1 1 0\n\n"),
-              "t.sff:22: not enough OBJECT (POLYGON) VERTEX Coordinates: 3 given, the indices use 4");
-    EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n5 1 1 0 0 0 1 1 1 nofile.dat\n"),
-              "t.sff:16: unable to open POLYGON (nofile.dat): no such file beside the scene or in the "
-              "working directory");
+    EXPECT_EQ(
+        ErrorOf(std::string(kLightsAndSurfaces) +
+                "Objects\n5 1 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n0 0 0\n1 0 0\n1 1 0\n\n"),
+        "t.sff:22: not enough OBJECT (POLYGON) VERTEX Coordinates: 3 given, the indices use 4");
+    EXPECT_EQ(
+        ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n5 1 1 0 0 0 1 1 1 nofile.dat\n"),
+        "t.sff:16: unable to open POLYGON (nofile.dat): no such file beside the scene or in the "
+        "working directory");
     EXPECT_EQ(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n66 0 0 0 0\n1 1 1 0 0 0 1\n"),
               "t.sff:16: incomplete CSG OBJECT(S): this CSG tree has no end");
 }

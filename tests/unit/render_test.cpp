@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <tbb/global_control.h>
 
 #include <cmath>
@@ -19,18 +18,27 @@ std::string TestScene(double offset, const char* extraObject = "") {
         s << x + offset << " " << y + offset << " " << z + offset;
     };
     s << "test\n";
-    p(0, 4, 12); s << "\n";
-    p(0, 0, 0); s << "\n0 1 0\n25 25\nColors\n0.2 0.3 0.4\n0.1 0.1 0.1\nLights\n1 ";
-    p(5, 10, 5); s << " 1 1 1\n1 ";
-    p(-6, 8, 2); s << " -0.5 0.5 0.5\n\nSurfaces\n"
+    p(0, 4, 12);
+    s << "\n";
+    p(0, 0, 0);
+    s << "\n0 1 0\n25 25\nColors\n0.2 0.3 0.4\n0.1 0.1 0.1\nLights\n1 ";
+    p(5, 10, 5);
+    s << " 1 1 1\n1 ";
+    p(-6, 8, 2);
+    s << " -0.5 0.5 0.5\n\nSurfaces\n"
          "1 0.9 0.3 0.2 0.8 0.8 0.8 0.3 0.3 0.3 40 0.2 0 0 0\n"
          "2 0.8 0.8 0.8 0.3 0.3 0.3 0 0 0 0 0 0\n"
          "1 0.9 0.9 0.9 0.1 0.1 0.1 0.2 0.2 0.2 100 0 0.7 0.7 0.7\n\nObjects\n1 1 1 ";
-    p(0, 1, 0); s << " 1\n4 1 1 ";
-    p(2.5, 0, 0); s << " 0.7 ";
-    p(2.5, 2, 0); s << " 0.4\n2 3 1.5 ";
-    p(-2.5, 1, 1); s << " 0.8 0.8 0.8\n5 2 1 ";
-    p(0, 0, 0); s << " 1 1 1 -\n4 1 2 3 4\n\n-6 0 -6\n6 0 -6\n6 0 6\n-6 0 6\n\n" << extraObject;
+    p(0, 1, 0);
+    s << " 1\n4 1 1 ";
+    p(2.5, 0, 0);
+    s << " 0.7 ";
+    p(2.5, 2, 0);
+    s << " 0.4\n2 3 1.5 ";
+    p(-2.5, 1, 1);
+    s << " 0.8 0.8 0.8\n5 2 1 ";
+    p(0, 0, 0);
+    s << " 1 1 1 -\n4 1 2 3 4\n\n-6 0 -6\n6 0 -6\n6 0 6\n-6 0 6\n\n" << extraObject;
     return s.str();
 }
 
@@ -102,8 +110,8 @@ int PixelsOver(const Image& a, const Image& b, float limit) {
 // A box minus a box that shares three of its faces is the remaining box, with no speckles
 // where the faces coincide.
 TEST(Render, CsgCoincidentFacesRenderClean) {
-    const Image csg = RenderObjects(
-        "66 0 0 0 1\n2 1 1 0 1 0 1 1 1\n66 1\n2 1 1 0.5 1 0 0.5 1 1\n66 2\n");
+    const Image csg =
+        RenderObjects("66 0 0 0 1\n2 1 1 0 1 0 1 1 1\n66 1\n2 1 1 0.5 1 0 0.5 1 1\n66 2\n");
     const Image box = RenderObjects("2 1 1 -0.5 1 0 0.5 1 1\n");
     EXPECT_LE(PixelsOver(csg, box, 0.02), 3);
 }
@@ -115,12 +123,14 @@ TEST(Render, TransformedSphereMatchesThePlacedOne) {
     EXPECT_LE(PixelsOver(moved, placed, 0.02), 3);
 }
 
-// The reference never hits a polygon parallel to the z axis at exactly 45 degrees to x and y (its inside test projects
-// it onto a line); --compat=rtrace reproduces that, the default shows the polygon.
+// The reference never hits a polygon parallel to the z axis at exactly 45 degrees to x and y (its
+// inside test projects it onto a line); --compat=rtrace reproduces that, the default shows the
+// polygon.
 TEST(Render, DiagonalVerticalPolygonHiddenOnlyInRtraceCompatibility) {
     const std::string wall = "5 1 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n1 -1 0\n1 -1 2\n-1 1 2\n-1 1 0\n\n";
     Warnings warnings;
-    const Scene scene = ReadSffText("test.sff", TestScene(0.0, wall.c_str()), "", ReaderOptions{}, &warnings);
+    const Scene scene =
+        ReadSffText("test.sff", TestScene(0.0, wall.c_str()), "", ReaderOptions{}, &warnings);
     BuildOptions options;
     const size_t shown = BuildRenderScene(scene, options, &warnings).polygonNormals.size();
     options.rtraceCompatible = true;

@@ -1,3 +1,5 @@
+#include "geometry/text3d.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include <sstream>
 
 #include "geometry/box.h"
-#include "geometry/text3d.h"
 
 namespace sfft {
 namespace {
