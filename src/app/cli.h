@@ -21,6 +21,7 @@ struct CliOptions {
     std::string output;                 // "-" = stdout
     std::string maskOutput, rawOutput;  // rtrace B and R
     MovieFiles movie;
+    enum class SceneFormat { Auto, Sff, Nff } format = SceneFormat::Auto;
     // With a movie, each frame to its own file: the output name with %d (printf style).
     bool numberedFrames = false;
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension

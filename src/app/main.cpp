@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <iterator>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -18,6 +20,7 @@
 #include "render/render_scene.h"
 #include "render/sampler.h"
 #include "render/tracer.h"
+#include "nff/nff_reader.h"
 #include "sff/reader.h"
 #include "texture/texture.h"
 
@@ -66,6 +69,28 @@ class ProgressBar {
     std::mutex mutex_;
 };
 
+// Reads the scene in its language: by --format, else by the file's extension, else by its
+// content.
+sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
+    using namespace sfft;
+    using Format = CliOptions::SceneFormat;
+    Format format = cli.format;
+    const std::string ext = std::filesystem::path(cli.scene).extension().string();
+    if (format == Format::Auto && (ext == ".nff" || ext == ".NFF")) format = Format::Nff;
+    if (format == Format::Auto && (ext == ".sff" || ext == ".SFF")) format = Format::Sff;
+    if (format != Format::Auto || cli.scene != "-") {
+        if (format == Format::Auto) {
+            const std::string text = ReadWholeFile(cli.scene, FileLoc{}, "scene");
+            format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
+        }
+        return format == Format::Nff ? ReadNffFile(cli.scene, warnings)
+                                     : ReadSffFile(cli.scene, cli.reader, warnings);
+    }
+    std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+    if (LooksLikeNff(text)) return ReadNffText("<stdin>", std::move(text), warnings);
+    return ReadSffText("<stdin>", std::move(text), "", cli.reader, warnings);
+}
+
 int Run(const sfft::CliOptions& cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
@@ -84,7 +109,7 @@ int Run(const sfft::CliOptions& cli) {
     Clock::time_point tRead;
     {
         PrintWarnings print{warnings, cli.quiet};
-        scene = ReadSffFile(cli.scene, cli.reader, &warnings);
+        scene = ReadScene(cli, &warnings);
         tRead = Clock::now();
         BuildOptions build = cli.build;
         if (build.patchChordError < 0.0)  // --patches auto: a quarter of a pixel at the focus

@@ -34,6 +34,14 @@ add_test(NAME ref.mask_and_raw
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>)
 set_tests_properties(ref.mask_and_raw PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
+# NFF read directly: the SPD's .nff beside each .sff gives the .sff's reference picture (but
+# lattice and sombrero, whose NFF lacks what their SFF holds).
+add_test(NAME ref.spd_nff
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
+          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/MANIFEST.tsv
+          --only "^spd(1|2|def)_" --skip "lattice|sombrero" --scene-ext .nff)
+set_tests_properties(ref.spd_nff PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
 add_test(NAME cli.movie
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/movie_check.py
           --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)

@@ -9,6 +9,7 @@ ap.add_argument('--bin', required=True)
 ap.add_argument('--manifest', required=True, help='relative to --shared')
 ap.add_argument('--only', required=True)
 ap.add_argument('--skip', default='^$')
+ap.add_argument('--scene-ext', help='render the scene with this extension instead (e.g. .nff)')
 a = ap.parse_args()
 tool = os.path.join(a.shared, 'tools', 'refcheck.py')
 manifest = os.path.join(a.shared, a.manifest)
@@ -16,4 +17,5 @@ if not (os.path.isfile(tool) and os.path.isfile(manifest)):
     print(f'SKIPPED: reference pictures not found ({manifest}); put the shared folder beside the checkout')
     sys.exit(77)
 sys.exit(subprocess.call([sys.executable, tool, '--bin', a.bin, '--manifest', manifest,
-                          '--only', a.only, '--skip', a.skip]))
+                          '--only', a.only, '--skip', a.skip] +
+                         (['--scene-ext', a.scene_ext] if a.scene_ext else [])))
