@@ -249,6 +249,10 @@ struct Parser {
             r.guardPerturbedNormals = true;
             return;
         }
+        if (name == "--to-sff") {
+            o.toSff = value();
+            return;
+        }
         if (name == "-o" || name == "--output") {
             o.output = value();
             return;
@@ -446,13 +450,14 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     if (o.showHelp || o.showVersion) return o;
     // As with rtrace, the last words are the scene and the image; every earlier one is an
     // option word.
-    const size_t files = o.output.empty() ? 2 : 1;
+    const size_t files = o.output.empty() && o.toSff.empty() ? 2 : 1;
     if (positional.size() < files)
         Bad(o.output.empty() ? "expected a scene file and an output image (see --help)"
                              : "expected a scene file (see --help)");
     for (size_t i = 0; i + files < positional.size(); ++i) p.RtraceWord(positional[i]);
     o.scene = positional[positional.size() - files];
     if (files == 2) o.output = positional.back();
+    if (!o.toSff.empty() && !o.output.empty()) Bad("--to-sff writes a scene, not an image: give no output image");
     if (p.widthSet != p.heightSet) {
         if (p.widthSet)
             o.render.height = o.render.width;
@@ -480,6 +485,7 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
 
 std::string UsageText() {
     return R"(usage: sfftrace [options] SCENE IMAGE
+       sfftrace [options] SCENE --to-sff OUT.sff
        sfftrace [options] SCENE -o IMAGE
        sfftrace [rtrace option words] SCENE IMAGE      (drop-in for rtrace)
 
@@ -524,6 +530,8 @@ Options (rtrace word in brackets):
                              direction under the surface [z1]
   --seed N                   seed for jitter and area-light samples
   --threads N                worker threads (default: all cores)
+  --to-sff FILE              write the scene (SFF or NFF) as SFF that rtrace reads (with t1
+                             when it has textures; the title line names the words it needs)
   --stats                    print rays by kind, Mrays/s, time per phase, peak memory
   -q, --quiet                no progress bar, no warnings
   -h, --help, --version

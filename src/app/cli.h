@@ -21,6 +21,7 @@ struct CliOptions {
     std::string output;                 // "-" = stdout
     std::string maskOutput, rawOutput;  // rtrace B and R
     MovieFiles movie;
+    std::string toSff;  // --to-sff: write the scene as SFF instead of rendering
     enum class SceneFormat { Auto, Sff, Nff } format = SceneFormat::Auto;
     // With a movie, each frame to its own file: the output name with %d (printf style).
     bool numberedFrames = false;

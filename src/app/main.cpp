@@ -22,6 +22,7 @@
 #include "render/tracer.h"
 #include "nff/nff_reader.h"
 #include "sff/reader.h"
+#include "sff/writer.h"
 #include "texture/texture.h"
 
 #ifndef SFFTRACE_VERSION
@@ -111,6 +112,10 @@ int Run(const sfft::CliOptions& cli) {
         PrintWarnings print{warnings, cli.quiet};
         scene = ReadScene(cli, &warnings);
         tRead = Clock::now();
+        if (!cli.toSff.empty()) {
+            WriteSffFile(scene, cli.toSff);
+            return 0;
+        }
         BuildOptions build = cli.build;
         if (build.patchChordError < 0.0)  // --patches auto: a quarter of a pixel at the focus
             build.patchChordError = 0.25 * CameraModel(scene.camera, cli.render.width,

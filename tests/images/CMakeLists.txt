@@ -42,6 +42,13 @@ add_test(NAME ref.spd_nff
           --only "^spd(1|2|def)_" --skip "lattice|sombrero" --scene-ext .nff)
 set_tests_properties(ref.spd_nff PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 
+add_test(NAME cli.to_sff
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/convert_check.py --bin $<TARGET_FILE:sfftrace>
+          ${PROJECT_SOURCE_DIR}/scenes/still_life.sff ${PROJECT_SOURCE_DIR}/scenes/patch_dome.sff
+          ${PROJECT_SOURCE_DIR}/scenes/logo.sff ${SHARED_DIR}/spd/1/balls.nff
+          ${SHARED_DIR}/spd/1/gears.nff ${SHARED_DIR}/scenes/demo.sff
+          ${SHARED_DIR}/scenes/scn_csgdemo.sff)
+
 add_test(NAME cli.movie
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/movie_check.py
           --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)

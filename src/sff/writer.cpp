@@ -1,0 +1,629 @@
+#include "sff/writer.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <type_traits>
+
+#include "sff/lexer.h"
+#include "sff/reader.h"
+
+namespace sfft {
+
+namespace {
+
+// Textures go out as records 64 right after their object (rtrace t1), not as a Textures
+// section (t2): rtrace resolves a section's object numbers through a table filled while the
+// objects are read, which goes stale when it joins a CSG subtree's members under inserted
+// union nodes or moves a list's members into the list, so a section texture on such a member
+// lands on another object. A record 64 is applied before anything moves. sfftrace reads
+// records 64 by default, so the file renders the same in both; under t2 rtrace would only skip
+// them. Transformations are placed right after their object for the same reason.
+//
+// rtrace's default capacities are 256 surfaces, 16 lights and 25000 objects (primitives,
+// glyphs and CSG nodes, counted as it creates them); larger scenes need its +S, +L and +O
+// words. The title line names the t1, +S and +L words a file needs; the object count depends
+// on the fonts, so +O is left to the user.
+
+constexpr double kCoordMax = 100000.0;  // the reference's X_MAX: points, vectors, matrices
+constexpr double kSizeMax = kCoordMax * 0.5;
+constexpr double kRoundoff = 1e-12;
+constexpr double kScaleMax = 2147483647.0;
+constexpr double kRefractionMax = 300.0;
+constexpr size_t kNameMax = 254;     // rtrace reads file names into char[255]
+constexpr size_t kTextNameMax = 98;  // and text3d font and encoding names into char[100]
+constexpr double kSurfaceTolerance = 1e-9;
+const char* const kAxes[] = {"X", "Y", "Z"};
+const char* const kChannels[] = {"Red", "Green", "Blue"};
+
+struct Range {
+    double lo, hi;
+};
+
+// The numbers of each texture type between its matrix and any file name (sff.md §13), with
+// the reference's ranges.
+std::vector<Range> TextureRanges(const Texture& t) {
+    const Range unit{0.0, 1.0}, positive{0.0, kCoordMax}, any{-kCoordMax, kCoordMax};
+    switch (t.type) {
+        case TextureType::Blotch:
+        case TextureType::Round:
+            return {unit};
+        case TextureType::Bump:
+        case TextureType::Bozo:
+        case TextureType::Dents:
+        case TextureType::Wrinkles:
+        case TextureType::Gloss:
+            return {positive};
+        case TextureType::Fbm:
+            return {unit, positive, unit, positive, unit, positive};
+        case TextureType::FbmBump:
+            return {unit, positive, unit, positive, positive};
+        case TextureType::Wood:  // a negative red stands for the default colour
+            if (!t.params.empty() && t.params[0] < 0.0) return {{-1.0, 1.0}};
+            return {unit, unit, unit};
+        case TextureType::Ripples:
+        case TextureType::Waves:
+            return {positive, positive, positive};
+        case TextureType::Gradient:
+            return {positive, any, any, any};
+        case TextureType::ImageMap:
+            return {positive, positive, {1.0, 3.0}, {1.0, 3.0}};
+        case TextureType::Bump3:
+            return {positive, positive};
+        default:
+            return {};
+    }
+}
+
+bool TakesColorMap(TextureType type) {
+    switch (type) {
+        case TextureType::Marble:
+        case TextureType::Fbm:
+        case TextureType::Bozo:
+        case TextureType::Spotted:
+        case TextureType::Agate:
+        case TextureType::Granite:
+        case TextureType::Gradient:
+            return true;
+        default:
+            return false;
+    }
+}
+
+int CommandNumbers(TextCommand::Kind kind) {
+    switch (kind) {
+        case TextCommand::Kind::Spacing:
+            return 1;
+        case TextCommand::Kind::Orientation:
+            return 9;
+        case TextCommand::Kind::Scale:
+        case TextCommand::Kind::At:
+            return 3;
+        default:
+            return 0;
+    }
+}
+
+const char* CommandWord(TextCommand::Kind kind) {
+    static const char* words[] = {"SPACING", "ORIENTATION", "SCALE", "FONT", "ENCODING", "AT"};
+    return words[static_cast<int>(kind)];
+}
+
+// Block vertices are written with origin 0 and scale 1, so that rtrace's value * scale +
+// origin gives back exactly the coordinates sfftrace holds. An axis whose coordinates exceed
+// the reference's range is scaled by a power of two instead, which is just as exact.
+Vec3 ExactScale(const std::vector<Vec3>& points) {
+    Vec3 scale(1.0);
+    for (int axis = 0; axis < 3; ++axis) {
+        double largest = 0.0;
+        for (const Vec3& p : points) largest = std::max(largest, std::fabs(p[axis]));
+        while (scale[axis] < kScaleMax && largest / scale[axis] > kCoordMax) scale[axis] *= 2.0;
+    }
+    return scale;
+}
+
+bool Near(const Rgb& a, const Rgb& b) {
+    for (int c = 0; c < 3; ++c)
+        if (std::fabs(a[c] - b[c]) > kSurfaceTolerance * std::max(1.0, std::fabs(a[c])))
+            return false;
+    return true;
+}
+
+// The reader defines what a surface record means, so a record derived for a surface without
+// `written` is read back by it and must give the surface it stands for.
+bool SameDerivedFields(const Surface& a, const Surface& b) {
+    return a.emitter == b.emitter && a.noshadow == b.noshadow && Near(a.color, b.color) &&
+           Near(a.diffuse, b.diffuse) && Near(a.specular, b.specular) &&
+           Near(a.transparent, b.transparent) && Near(a.metalness, b.metalness) &&
+           Near(a.diffuseFactor, b.diffuseFactor) && Near(Rgb(a.phong), Rgb(b.phong));
+}
+
+Surface ReadBackSurface(const std::string& record) {
+    const std::string text =
+        "derived surface\n0 0 1\n0 0 0\n0 1 0\n30 30\nColors\n0 0 0\n0 0 0\nLights\n\n"
+        "Surfaces\n" +
+        record + "\n\nObjects\n1 1 1 0 0 0 1\n";
+    Warnings ignored;
+    return ReadSffText("derived surface", text, "", ReaderOptions{}, &ignored).surfaces.at(0);
+}
+
+class SffWriter {
+  public:
+    SffWriter(const Scene& scene, std::ostream& out) : scene_(scene), out_(out) {}
+
+    void Write();
+
+  private:
+    std::string Title() const;
+    void WriteView();
+    void WriteLight(int index);
+    void WriteSurface(int index);
+    std::vector<double> DerivedType1(const Surface& s);
+    void WriteObject(int index);
+    void WriteGroup(const Object& object);
+    void WriteBlocks(const Object& object);
+    template <typename IndexList>
+    void WriteIndexedBlock(const Object& object, const std::vector<Vec3>& pool,
+                           std::vector<IndexList> lists, bool compact);
+    void WriteTriangles(const Object& object, const TriangleBlock& block);
+    void WriteText(const Object& object, const TextShape& text);
+    void BeginPrimitive(const Object& object, bool perVertexSurfaces = false);
+    void FinishObject(const Object& object);
+    void WriteTexture(int index, int objectNumber);
+    void WriteMatrix(const Mat4& m);
+
+    // Building a record: every number is checked against the reference's range as it is added.
+    void About(const FileLoc& loc, std::string what) {
+        loc_ = loc;
+        what_ = std::move(what);
+    }
+    void Word(const std::string& word) {
+        if (!line_.empty()) line_ += ' ';
+        line_ += word;
+    }
+    void Int(long value) { Word(std::to_string(value)); }
+    void Num(double value, double lo, double hi, const std::string& field);
+    void Vec(const Vec3& v, double lo, double hi, const std::string& field,
+             const char* const* parts = kAxes);
+    void SurfaceRef(int surface, bool zeroAllowed, const std::string& field);
+    void FileName(const std::string& path, size_t limit, const std::string& field);
+    void EndLine() {
+        out_ << line_ << '\n';
+        line_.clear();
+    }
+    void EmptyLine() { out_ << '\n'; }
+    [[noreturn]] void Fail(const std::string& message) const {
+        throw InputError(loc_, "cannot write " + what_ + " as SFF: " + message);
+    }
+
+    const Scene& scene_;
+    std::ostream& out_;
+    std::string line_;
+    FileLoc loc_;
+    std::string what_;  // what errors name, e.g. "OBJECT 3 (SPHERE)"
+    int written_ = 0;   // scene objects written: the number of the latest one
+    bool insideList_ = false;
+};
+
+void SffWriter::Num(double value, double lo, double hi, const std::string& field) {
+    if (!(value >= lo && value <= hi))
+        Fail(field + " " + FormatNumber(value) + " is outside the reference's range " +
+             FormatNumber(lo) + ".." + FormatNumber(hi));
+    Word(FormatNumber(value));
+}
+
+void SffWriter::Vec(const Vec3& v, double lo, double hi, const std::string& field,
+                    const char* const* parts) {
+    for (int c = 0; c < 3; ++c) Num(v[c], lo, hi, field + " " + parts[c]);
+}
+
+void SffWriter::SurfaceRef(int surface, bool zeroAllowed, const std::string& field) {
+    Num(surface + 1, zeroAllowed ? 0.0 : 1.0, static_cast<double>(scene_.surfaces.size()), field);
+}
+
+void SffWriter::FileName(const std::string& path, size_t limit, const std::string& field) {
+    std::error_code ec;
+    const std::string name = std::filesystem::absolute(path, ec).lexically_normal().string();
+    if (ec) Fail(field + " '" + path + "': " + ec.message());
+    if (name.size() > limit)
+        Fail(field + " '" + name + "' is longer than rtrace's limit of " + std::to_string(limit) +
+             " characters");
+    if (std::any_of(name.begin(), name.end(), [](unsigned char c) { return std::isspace(c); }))
+        Fail(field + " '" + name + "' contains white space, which ends a file name in SFF");
+    Word(name);
+}
+
+std::string SffWriter::Title() const {
+    std::string needs;
+    if (!scene_.textures.empty()) needs += " t1";
+    if (scene_.surfaces.size() > 256) needs += " +S" + std::to_string(scene_.surfaces.size());
+    if (scene_.lights.size() > 16) needs += " +L" + std::to_string(scene_.lights.size());
+    return "SFF written by sfftrace" + (needs.empty() ? "" : "; rtrace needs" + needs);
+}
+
+void SffWriter::Write() {
+    if (scene_.surfaces.empty()) throw InputError("cannot write the scene as SFF: no surfaces");
+    if (scene_.roots.empty()) throw InputError("cannot write the scene as SFF: no objects");
+    out_ << Title() << '\n';
+    WriteView();
+    out_ << "Lights\n";
+    for (size_t i = 0; i < scene_.lights.size(); ++i) WriteLight(static_cast<int>(i));
+    EmptyLine();
+    out_ << "Surfaces\n";
+    for (size_t i = 0; i < scene_.surfaces.size(); ++i) WriteSurface(static_cast<int>(i));
+    EmptyLine();
+    out_ << "Objects\n";
+    for (int root : scene_.roots) WriteObject(root);
+    EmptyLine();
+}
+
+void SffWriter::WriteView() {
+    const Camera& cam = scene_.camera;
+    About(cam.loc, "the VIEW");
+    const char* fields[] = {"EYE POINT", "LOOK POINT", "UP VECTOR"};
+    const Vec3* points[] = {&cam.eye, &cam.look, &cam.up};
+    for (int i = 0; i < 3; ++i) {
+        Vec(*points[i], -kCoordMax, kCoordMax, fields[i]);
+        EndLine();
+    }
+    Num(cam.halfAngleX, 0.5, 89.5, "HORIZONTAL VIEW Angle");
+    Num(cam.halfAngleY, 0.5, 89.5, "VERTICAL VIEW Angle");
+    EndLine();
+    out_ << "Colors\n";
+    About(FileLoc{}, "the COLORS");
+    Vec(scene_.background, 0.0, 1.0, "BACK COLOR", kChannels);
+    EndLine();
+    Vec(scene_.ambient, 0.0, 1.0, "LIGHT AMBIENT", kChannels);
+    EndLine();
+}
+
+void SffWriter::WriteLight(int index) {
+    const Light& light = scene_.lights[index];
+    About(light.loc, "LIGHT " + std::to_string(index + 1));
+    Int(static_cast<int>(light.type));
+    Vec(light.position, -kCoordMax, kCoordMax, "POSITION");
+    for (int c = 0; c < 3; ++c)  // a negative channel is not attenuated
+        Num(light.attenuated[c] ? light.brightness[c] : -light.brightness[c], -300.0, 300.0,
+            std::string("BRIGHTNESS ") + kChannels[c]);
+    switch (light.type) {
+        case LightType::Point:
+            break;
+        case LightType::Spot:
+            Vec(light.direction, -kCoordMax, kCoordMax, "VECTOR");
+            Num(light.angle, 0.0, 180.0, "ILLUMINATION Angle");
+            Num(light.factor, 1.0, 300.0, "LIGHTING Factor");
+            break;
+        case LightType::Extended:
+            Num(light.radius, 0.0, kCoordMax, "Radius");
+            Num(light.samples, 1.0, 256.0, "Samples");
+            break;
+        case LightType::Planar:
+            Vec(light.vector1, -kCoordMax, kCoordMax, "VECTOR1");
+            Vec(light.vector2, -kCoordMax, kCoordMax, "VECTOR2");
+            Num(light.samples1, 1.0, 256.0, "VECTOR1 Samples");
+            Num(light.samples2, 0.0, 256.0, "VECTOR2 Samples");
+            break;
+    }
+    EndLine();
+}
+
+std::vector<double> SffWriter::DerivedType1(const Surface& s) {
+    std::vector<double> numbers = {s.emitter ? -s.color.r : s.color.r,
+                                   s.noshadow ? -s.color.g : s.color.g, s.color.b};
+    for (const Rgb* rgb : {&s.diffuse, &s.specular})
+        numbers.insert(numbers.end(), {rgb->r, rgb->g, rgb->b});
+    numbers.insert(numbers.end(),
+                   {s.phong, s.metalness.r, s.transparent.r, s.transparent.g, s.transparent.b});
+    std::string record = "1";
+    for (double v : numbers) record += " " + FormatNumber(v);
+    try {
+        if (SameDerivedFields(ReadBackSurface(record), s)) return numbers;
+    } catch (const InputError& e) {
+        Fail("its type-1 form (" + record + ") is not valid: " + e.Message());
+    }
+    Fail("no type-1 record gives it (per-channel metalness, or its derived fields disagree)");
+}
+
+void SffWriter::WriteSurface(int index) {
+    const Surface& s = scene_.surfaces[index];
+    About(s.loc, "SURFACE " + std::to_string(index + 1));
+    const int type = s.written.empty() ? 1 : s.type;
+    if (type != 1 && type != 2) Fail("invalid SURFACE ID " + std::to_string(type));
+    const std::vector<double> numbers = s.written.empty() ? DerivedType1(s) : s.written;
+    const size_t count = type == 1 ? 14 : 12;
+    if (numbers.size() != count)
+        Fail("a type-" + std::to_string(type) + " record has " + std::to_string(count) +
+             " numbers after its type, not " + std::to_string(numbers.size()));
+    Int(type);
+    for (size_t i = 0; i < count; ++i)  // negative red or green set the emitter, noshadow flags
+        Num(numbers[i], i < 2 ? -1.0 : 0.0, type == 1 && i == 9 ? 300.0 : 1.0,
+            "number " + std::to_string(i + 1));
+    EndLine();
+}
+
+void SffWriter::WriteObject(int index) {
+    const Object& object = scene_.objects.at(index);
+    About(object.loc,
+          "OBJECT " + std::to_string(index + 1) + " (" + ObjectKindName(object.kind) + ")");
+    switch (object.kind) {
+        case ObjectKind::Sphere: {
+            const auto& s = std::get<SphereShape>(object.shape);
+            BeginPrimitive(object);
+            Vec(s.center, -kCoordMax, kCoordMax, "CENTER");
+            Num(s.radius, kRoundoff, kSizeMax, "Radius");
+            break;
+        }
+        case ObjectKind::Box: {
+            const auto& b = std::get<BoxShape>(object.shape);
+            BeginPrimitive(object);
+            Vec(b.center, -kCoordMax, kCoordMax, "CENTER");
+            Vec(b.halfSize, kRoundoff, kSizeMax, "SIZE");
+            break;
+        }
+        case ObjectKind::Cone: {
+            const auto& c = std::get<ConeShape>(object.shape);
+            if (c.apexRadius > c.baseRadius) Fail("its APEX Radius is larger than its BASE one");
+            BeginPrimitive(object);
+            Vec(c.base, -kCoordMax, kCoordMax, "BASE");
+            Num(c.baseRadius, kRoundoff, kSizeMax, "BASE Radius");
+            Vec(c.apex, -kCoordMax, kCoordMax, "APEX");
+            Num(c.apexRadius, kRoundoff, kSizeMax, "APEX Radius");
+            break;
+        }
+        case ObjectKind::Polygon:
+        case ObjectKind::Patch:
+        case ObjectKind::Triangle:
+            return WriteBlocks(object);
+        case ObjectKind::Text:
+            return WriteText(object, std::get<TextShape>(object.shape));
+        case ObjectKind::Csg:
+        case ObjectKind::List:
+            return WriteGroup(object);
+    }
+    EndLine();
+    FinishObject(object);
+}
+
+void SffWriter::BeginPrimitive(const Object& object, bool perVertexSurfaces) {
+    Int(static_cast<int>(object.kind));
+    SurfaceRef(perVertexSurfaces ? -1 : object.surface, perVertexSurfaces, "SURFACE ID");
+    Num(object.refraction, 1.0, kRefractionMax, "REFRACTION factor");
+}
+
+// Surface index 0 and a refraction below 1 make a group's members keep their own.
+void SffWriter::WriteGroup(const Object& object) {
+    const bool csg = object.kind == ObjectKind::Csg;
+    std::vector<std::vector<int>> parts;
+    if (csg) {
+        const auto& shape = std::get<CsgShape>(object.shape);
+        if (shape.left.empty() || shape.right.empty()) Fail("one of its subtrees is empty");
+        parts = {shape.left, shape.right};
+    } else {
+        if (insideList_) Fail("lists cannot be nested");
+        parts = {std::get<ListShape>(object.shape).members};
+        if (parts[0].size() < 2) Fail("a list needs at least 2 objects");
+    }
+    const char* id = csg ? "66" : "67";
+    Word(id);
+    Int(0);
+    SurfaceRef(object.surface, true, "SURFACE ID");
+    Num(object.refraction, 0.0, kRefractionMax, "REFRACTION factor");
+    if (csg) Int(static_cast<int>(std::get<CsgShape>(object.shape).op));
+    EndLine();
+    FinishObject(object);
+    const bool outer = insideList_;
+    insideList_ = outer || !csg;
+    for (size_t part = 0; part < parts.size(); ++part) {
+        for (int member : parts[part]) WriteObject(member);
+        out_ << id << ' ' << part + 1 << '\n';  // CSG: 66 1 between the subtrees, 66 2 after
+    }
+    insideList_ = outer;
+}
+
+// rtrace aborts (double free) on a transformation of a block that makes several primitives
+// (sff.md §19.1), so such a block is written as one transformed block per primitive.
+void SffWriter::WriteBlocks(const Object& object) {
+    if (const auto* b = std::get_if<PolygonBlock>(&object.shape)) {
+        if (!object.transform || b->polygons.size() == 1)
+            return WriteIndexedBlock(object, b->vertices, b->polygons, false);
+        for (const auto& polygon : b->polygons)
+            WriteIndexedBlock(object, b->vertices, std::vector<std::vector<int>>{polygon}, true);
+    } else if (const auto* b = std::get_if<PatchBlock>(&object.shape)) {
+        if (!object.transform || b->patches.size() == 1)
+            return WriteIndexedBlock(object, b->vertices, b->patches, false);
+        for (const auto& patch : b->patches)
+            WriteIndexedBlock(object, b->vertices, std::vector<std::array<int, 12>>{patch}, true);
+    } else {
+        const auto& block = std::get<TriangleBlock>(object.shape);
+        if (!object.transform || block.triangles.size() == 1) return WriteTriangles(object, block);
+        for (const TriangleRecord& t : block.triangles)
+            WriteTriangles(object, TriangleBlock{block.perVertexSurfaces, {t}});
+    }
+}
+
+// Index lines, an empty line, vertex lines, an empty line. rtrace reads exactly as many vertex
+// lines as the highest index names; with `compact`, only the vertices the lists use are kept.
+template <typename IndexList>
+void SffWriter::WriteIndexedBlock(const Object& object, const std::vector<Vec3>& pool,
+                                  std::vector<IndexList> lists, bool compact) {
+    std::vector<int> renumbered(pool.size(), -1);
+    std::vector<Vec3> vertices;
+    int highest = 0;
+    for (IndexList& list : lists)
+        for (int& index : list) {
+            if (index < 0 || index >= static_cast<int>(pool.size()))
+                Fail("a VERTEX ID is outside its block's " + std::to_string(pool.size()) +
+                     " vertices");
+            if (compact) {
+                if (renumbered[index] < 0) {
+                    renumbered[index] = static_cast<int>(vertices.size());
+                    vertices.push_back(pool[index]);
+                }
+                index = renumbered[index];
+            }
+            highest = std::max(highest, index + 1);
+        }
+    if (!compact) vertices.assign(pool.begin(), pool.begin() + highest);
+    const Vec3 scale = ExactScale(vertices);
+    BeginPrimitive(object);
+    Vec(Vec3(0.0), -kCoordMax, kCoordMax, "ORIGIN");
+    Vec(scale, 0.0, kScaleMax, "SCALE");
+    Word("-");
+    EndLine();
+    for (const IndexList& list : lists) {
+        if constexpr (std::is_same_v<IndexList, std::vector<int>>) {
+            if (list.size() < 3) Fail("a polygon has fewer than 3 vertices");
+            Int(static_cast<long>(list.size()));
+        }
+        for (int index : list) Int(index + 1);
+        EndLine();
+    }
+    EmptyLine();
+    for (const Vec3& v : vertices) {
+        Vec(v / scale, -kCoordMax, kCoordMax, "VERTEX");
+        EndLine();
+    }
+    EmptyLine();
+    FinishObject(object);
+}
+
+void SffWriter::WriteTriangles(const Object& object, const TriangleBlock& block) {
+    std::vector<Vec3> points;
+    for (const TriangleRecord& t : block.triangles)
+        points.insert(points.end(), t.position.begin(), t.position.end());
+    const Vec3 scale = ExactScale(points);
+    BeginPrimitive(object, block.perVertexSurfaces);
+    Vec(Vec3(0.0), -kCoordMax, kCoordMax, "ORIGIN");
+    Vec(scale, 0.0, kScaleMax, "SCALE");
+    Word("-");
+    EndLine();
+    for (const TriangleRecord& t : block.triangles) {
+        for (int i = 0; i < 3; ++i) {
+            Vec(t.position[i] / scale, -kCoordMax, kCoordMax, "VERTEX Coord");
+            if (glm::length(t.normal[i]) < kRoundoff) Fail("a VERTEX Normal is zero");
+            Vec(t.normal[i], -kCoordMax, kCoordMax, "VERTEX Normal");
+        }
+        if (block.perVertexSurfaces)
+            for (int i = 0; i < 3; ++i) SurfaceRef(t.surface[i], false, "VERTEX SURFACE ID");
+        EndLine();
+    }
+    EmptyLine();
+    FinishObject(object);
+}
+
+// rtrace reads an AT string up to its first closing quote, and ends an inline command list at
+// the first empty line after a command.
+void SffWriter::WriteText(const Object& object, const TextShape& text) {
+    if (text.commands.empty()) Fail("a text object without commands cannot be written inline");
+    BeginPrimitive(object);
+    Word("-");
+    EndLine();
+    for (const TextCommand& cmd : text.commands) {
+        const int count = CommandNumbers(cmd.kind);
+        if (static_cast<int>(cmd.numbers.size()) != count)
+            Fail(std::string("a ") + CommandWord(cmd.kind) + " command takes " +
+                 std::to_string(count) + " numbers");
+        Word(CommandWord(cmd.kind));
+        for (double v : cmd.numbers) Num(v, -kCoordMax, kCoordMax, CommandWord(cmd.kind));
+        if (cmd.kind == TextCommand::Kind::Font || cmd.kind == TextCommand::Kind::Encoding)
+            FileName(cmd.text, kTextNameMax, CommandWord(cmd.kind));
+        if (cmd.kind == TextCommand::Kind::At) {
+            if (cmd.text.find_first_of("\"\n") != std::string::npos)
+                Fail("its AT string holds a quote or a line end");
+            Word('"' + cmd.text + '"');
+        }
+        EndLine();
+    }
+    EmptyLine();
+    FinishObject(object);
+}
+
+void SffWriter::WriteMatrix(const Mat4& m) {
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            Num(m.m[r][c], -kCoordMax, kCoordMax,
+                std::string("TRANSFORM ") + "XYZW"[c] + std::to_string(r));
+}
+
+// The composed transformation as one record 65, then the textures as records 64, in the
+// order they apply.
+void SffWriter::FinishObject(const Object& object) {
+    const int number = ++written_;
+    if (object.transform) {
+        Word("65");
+        Int(number);
+        WriteMatrix(*object.transform);
+        EndLine();
+    }
+    const FileLoc loc = loc_;
+    const std::string what = what_;
+    for (int texture : object.textures) WriteTexture(texture, number);
+    About(loc, what);  // a split block's next piece
+}
+
+void SffWriter::WriteTexture(int index, int objectNumber) {
+    const Texture& t = scene_.textures.at(index);
+    About(t.loc, "TEXTURE " + std::to_string(index + 1) + " (" + TextureTypeName(t.type) + ")");
+    Word("64");
+    Int(static_cast<int>(t.type));
+    Int(objectNumber);
+    WriteMatrix(t.matrix.value_or(Mat4{}));  // all zeros: no matrix
+    const std::vector<Range> ranges = TextureRanges(t);
+    if (t.params.size() != ranges.size())
+        Fail("it has " + std::to_string(t.params.size()) + " numbers after its matrix, not " +
+             std::to_string(ranges.size()));
+    for (size_t i = 0; i < ranges.size(); ++i)
+        Num(t.params[i], ranges[i].lo, ranges[i].hi, "number " + std::to_string(i + 1));
+    if (t.type == TextureType::Checker || t.type == TextureType::Blotch)
+        SurfaceRef(t.surface, false, "SURFACE ID");
+    if (TakesColorMap(t.type)) {
+        if (t.colorMap)
+            FileName(t.colorMap->file, kNameMax, "COLOR MAP");
+        else
+            Word("-");
+    }
+    if (t.type == TextureType::ImageMap) FileName(t.imageFile, kNameMax, "IMAGE MAP");
+    EndLine();
+}
+
+}  // namespace
+
+void WriteSff(const Scene& scene, std::ostream& out) {
+    SffWriter(scene, out).Write();
+}
+
+void WriteSffFile(const Scene& scene, const std::string& path) {
+    std::ostringstream text;
+    WriteSff(scene, text);  // every check passes before anything is written
+    if (path == "-") {
+        std::cout << text.str() << std::flush;
+        if (!std::cout) throw InputError("cannot write the scene to standard output");
+        return;
+    }
+    const std::string temp = path + "." + std::to_string(::getpid()) + ".tmp";
+    std::ofstream file(temp, std::ios::binary | std::ios::trunc);
+    file << text.str();
+    file.close();
+    const int error = errno;
+    std::error_code ec;
+    if (!file) {
+        std::filesystem::remove(temp, ec);
+        throw InputError("cannot write " + path + ": " + std::strerror(error));
+    }
+    std::filesystem::rename(temp, path, ec);
+    if (ec) {
+        const std::string reason = ec.message();
+        std::filesystem::remove(temp, ec);
+        throw InputError("cannot write " + path + ": " + reason);
+    }
+}
+
+}  // namespace sfft
