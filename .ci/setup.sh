@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One-step set-up on Debian 12.
 #   .ci/setup.sh demo   install what is missing, build, render scenes/logo.sff to out/logo.png
-#   .ci/setup.sh test   install what is missing, build, run the whole CTest suite
+#   .ci/setup.sh test   install what is missing, build, run the whole CTest suite, then again
+#                       under ASan and UBSan
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-demo}"
@@ -30,7 +31,15 @@ case "$mode" in
     echo "wrote out/logo.png"
     ;;
   test)
-    cd build && ctest --output-on-failure --parallel "$(nproc)"
+    (cd build && ctest --output-on-failure --parallel "$(nproc)")
+    # The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (the reference
+    # picture comparisons aside: they only repeat the renders above, slowly).
+    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DSFFTRACE_BUILD_BENCHMARKS=OFF \
+      -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
+      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
+    cmake --build build-asan --parallel "$(nproc)"
+    (cd build-asan && ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
     ;;
   *)
     echo "usage: .ci/setup.sh demo|test" >&2
