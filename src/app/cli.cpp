@@ -489,8 +489,8 @@ std::string UsageText() {
        sfftrace [options] SCENE -o IMAGE
        sfftrace [rtrace option words] SCENE IMAGE      (drop-in for rtrace)
 
-SCENE is an SFF or NFF file (by extension, else by content; --format sff|nff forces it), or
-- for standard input. IMAGE is written by its extension:
+SCENE is an SFF, SCN or NFF file (by extension, else by content; --format sff|scn|nff
+forces it), or - for standard input. IMAGE is written by its extension:
 .pic and .ppm in the reference's formats, .png .tif .exr (linear float) and the other
 formats of OpenImageIO; - writes PIC (or PPM with O1) to standard output.
 

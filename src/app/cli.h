@@ -22,7 +22,7 @@ struct CliOptions {
     std::string maskOutput, rawOutput;  // rtrace B and R
     MovieFiles movie;
     std::string toSff;  // --to-sff: write the scene as SFF instead of rendering
-    enum class SceneFormat { Auto, Sff, Nff } format = SceneFormat::Auto;
+    enum class SceneFormat { Auto, Sff, Scn, Nff } format = SceneFormat::Auto;
     // With a movie, each frame to its own file: the output name with %d (printf style).
     bool numberedFrames = false;
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension

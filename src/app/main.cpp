@@ -21,6 +21,7 @@
 #include "render/sampler.h"
 #include "render/tracer.h"
 #include "nff/nff_reader.h"
+#include "scn/scn_reader.h"
 #include "sff/reader.h"
 #include "sff/writer.h"
 #include "texture/texture.h"
@@ -79,15 +80,20 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     const std::string ext = std::filesystem::path(cli.scene).extension().string();
     if (format == Format::Auto && (ext == ".nff" || ext == ".NFF")) format = Format::Nff;
     if (format == Format::Auto && (ext == ".sff" || ext == ".SFF")) format = Format::Sff;
-    if (format != Format::Auto || cli.scene != "-") {
+    if (format == Format::Auto && (ext == ".scn" || ext == ".SCN")) format = Format::Scn;
+    if (cli.scene != "-") {
         if (format == Format::Auto) {
             const std::string text = ReadWholeFile(cli.scene, FileLoc{}, "scene");
             format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
         }
-        return format == Format::Nff ? ReadNffFile(cli.scene, warnings)
-                                     : ReadSffFile(cli.scene, cli.reader, warnings);
+        switch (format) {
+            case Format::Nff: return ReadNffFile(cli.scene, warnings);
+            case Format::Scn: return ReadScnFile(cli.scene, warnings);
+            default: return ReadSffFile(cli.scene, cli.reader, warnings);
+        }
     }
     std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+    if (format == Format::Scn) return ReadScnText("<stdin>", std::move(text), "", warnings);
     if (LooksLikeNff(text)) return ReadNffText("<stdin>", std::move(text), warnings);
     return ReadSffText("<stdin>", std::move(text), "", cli.reader, warnings);
 }

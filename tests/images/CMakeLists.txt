@@ -42,6 +42,21 @@ add_test(NAME ref.spd_nff
           --only "^spd(1|2|def)_" --skip "lattice|sombrero" --scene-ext .nff)
 set_tests_properties(ref.spd_nff PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 
+# SCN read directly: each .scn of the SCN manifest gives its reference picture. Not listed
+# yet: scn_expr (needs the C preprocessor), scn_texlocal (its scn2sff .sff differs as much:
+# a renderer issue, see the issue notes); scn_arealights (area lights) is compared
+# statistically.
+add_test(NAME ref.scn
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
+          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/scn/MANIFEST.tsv
+          --only "." --skip "^scn_(expr|texlocal|arealights)" --scene-column scn)
+set_tests_properties(ref.scn PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+add_test(NAME ref.scn_stochastic
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
+          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
+          --manifest reference/scn/MANIFEST.tsv --only "^scn_arealights")
+set_tests_properties(ref.scn_stochastic PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 add_test(NAME cli.to_sff
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/convert_check.py --bin $<TARGET_FILE:sfftrace>
           ${PROJECT_SOURCE_DIR}/scenes/still_life.sff ${PROJECT_SOURCE_DIR}/scenes/patch_dome.sff

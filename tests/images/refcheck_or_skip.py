@@ -10,6 +10,7 @@ ap.add_argument('--manifest', required=True, help='relative to --shared')
 ap.add_argument('--only', required=True)
 ap.add_argument('--skip', default='^$')
 ap.add_argument('--scene-ext', help='render the scene with this extension instead (e.g. .nff)')
+ap.add_argument('--scene-column', help='manifest column naming the scene to render (e.g. scn)')
 a = ap.parse_args()
 tool = os.path.join(a.shared, 'tools', 'refcheck.py')
 manifest = os.path.join(a.shared, a.manifest)
@@ -18,4 +19,5 @@ if not (os.path.isfile(tool) and os.path.isfile(manifest)):
     sys.exit(77)
 sys.exit(subprocess.call([sys.executable, tool, '--bin', a.bin, '--manifest', manifest,
                           '--only', a.only, '--skip', a.skip] +
-                         (['--scene-ext', a.scene_ext] if a.scene_ext else [])))
+                         (['--scene-ext', a.scene_ext] if a.scene_ext else []) +
+                         (['--scene-column', a.scene_column] if a.scene_column else [])))
