@@ -33,10 +33,11 @@ case "$mode" in
   test)
     (cd build && ctest --output-on-failure --parallel "$(nproc)")
     # The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (the reference
-    # picture comparisons aside: they only repeat the renders above, slowly).
+    # picture comparisons aside: they only repeat the renders above, slowly). GCC 12's
+    # -Wmaybe-uninitialized misfires inside libstdc++'s <regex> under the sanitizers.
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DSFFTRACE_BUILD_BENCHMARKS=OFF \
-      -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
+      -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -Wno-maybe-uninitialized" \
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
     cmake --build build-asan --parallel "$(nproc)"
     (cd build-asan && ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
