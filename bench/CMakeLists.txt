@@ -1,0 +1,7 @@
+# Google Benchmark targets. The scripts beside them (run_bench.py, gen_scene.py) need no build.
+find_package(benchmark REQUIRED)
+
+add_executable(raw_rays raw_rays.cpp)
+target_link_libraries(raw_rays PRIVATE sfftrace_core benchmark::benchmark)
+target_compile_definitions(raw_rays PRIVATE
+  SFFTRACE_BENCH_DEFAULT_SCENE="${PROJECT_SOURCE_DIR}/scenes/logo.sff")

@@ -1,0 +1,485 @@
+#!/usr/bin/env python3
+"""Time sfftrace against the reference rtrace and POV-Ray, scene by scene, in one run.
+
+    bench/run_bench.py --rtrace /work/ref/bin/rtrace --povray /usr/bin/povray
+
+For every scene and size it runs, interleaved and --repeat times: sfftrace with one thread
+and with --threads threads, rtrace (when --rtrace is given) and POV-Ray with one and with
+--threads threads (when --povray is given and the scene has a .pov beside it).  Each run's
+wall time is taken with time.perf_counter around the child process, its peak memory and CPU
+time from the child's own rusage (os.wait4).  sfftrace's --stats, rtrace's statistics and
+POV-Ray's render statistics give the rays by kind and the time per phase.  The reported
+value of every quantity is the median over the repeats.  sfftrace's picture is compared
+with rtrace's with OpenImageIO's idiff.
+
+The Markdown tables go to standard output (and --markdown), everything measured to --json.
+"""
+
+import argparse
+import datetime
+import json
+import math
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+DEFAULT_SCENES = sorted((REPO.parent / "shared" / "spd" / "default").glob("*.sff"))
+# A pixel counts as different when a channel is off by more than 2 of 255 levels.
+DIFF_THRESHOLD = 2.5 / 255.0
+# The reference's default limits on objects, lights, surfaces and CSG levels.
+RTRACE_LIMITS = {"O": 25000, "L": 16, "S": 256, "C": 256}
+
+
+def busy_cpu_seconds():
+    """CPU seconds the whole machine has spent busy since boot (/proc/stat)."""
+    fields = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    user, nice, system, _idle, _iowait, irq, softirq, steal = fields[:8]
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+def wait_for_quiet(max_other_cores, timeout_s=300.0):
+    """Waits until other work keeps less than max_other_cores busy over a second."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        before = busy_cpu_seconds()
+        time.sleep(1.0)
+        if busy_cpu_seconds() - before < max_other_cores:
+            return
+
+
+def run_timed(command, cwd, log_path):
+    """Runs command with stdout and stderr into log_path; returns its measurements.
+
+    `other_cores` is how many cores other work on the machine kept busy meanwhile, on
+    average: the machine's busy time less the child's CPU time, over the wall time.
+    """
+    with open(log_path, "wb") as log:
+        busy = busy_cpu_seconds()
+        start = time.perf_counter()
+        child = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(child.pid, 0)
+        wall = time.perf_counter() - start
+        busy = busy_cpu_seconds() - busy
+    child.returncode = os.waitstatus_to_exitcode(status)
+    cpu = usage.ru_utime + usage.ru_stime
+    return {
+        "rc": child.returncode,
+        "wall_s": wall,
+        "user_s": usage.ru_utime,
+        "sys_s": usage.ru_stime,
+        "peak_mib": usage.ru_maxrss / 1024.0,
+        "other_cores": max(0.0, busy - cpu) / wall,
+        "log": Path(log_path).read_text(errors="replace"),
+    }
+
+
+def number(pattern, text, default=None):
+    match = re.search(pattern, text, re.MULTILINE)
+    return float(match.group(1)) if match else default
+
+
+def parse_sfftrace(log):
+    rays = {kind: number(rf"^{kind} rays\s+(\d+)", log)
+            for kind in ("eye", "shadow", "reflected", "refracted")}
+    return {
+        "rays": rays,
+        "mrays_s": number(r"^total rays\s+\d+ \(([\d.]+) Mrays/s\)", log),
+        "read_s": number(r"^time read\s+([\d.]+)", log),
+        "build_s": number(r"^time build\s+([\d.]+)", log),
+        "render_s": number(r"^time render\s+([\d.]+)", log),
+        "write_s": number(r"^time write\s+([\d.]+)", log),
+    }
+
+
+def parse_rtrace(log):
+    """rtrace's statistics; its times are CPU seconds, in steps of 0.01 s."""
+    rays = {kind: number(rf"^Total {kind} rays:\s+(\d+)", log, 0.0)
+            for kind in ("eye", "shadow", "reflected", "refracted")}
+    render = number(r"tracing - ([\d.]+) second", log)
+    return {
+        "rays": rays,
+        "mrays_s": sum(rays.values()) / render / 1e6 if render else None,
+        "read_s": number(r"reading - ([\d.]+) second", log),
+        "build_s": number(r"enclosing - ([\d.]+) second", log),
+        "render_s": render,
+    }
+
+
+def parse_povray(log):
+    """POV-Ray's statistics: 'Rays' are eye, reflected and refracted rays together."""
+    def seconds(phase):
+        return number(rf"{phase} Time:.*\(([\d.]+) seconds\)", log)
+
+    rays = {
+        "eye": number(r"^Pixels:\s+(\d+)", log),
+        "shadow": number(r"^Shadow Ray Tests:\s+(\d+)", log, 0.0),
+        "reflected": number(r"^Reflected Rays:\s+(\d+)", log, 0.0),
+        "refracted": number(r"^Refracted Rays:\s+(\d+)", log, 0.0),
+    }
+    render = seconds("Trace")
+    total = number(r"^Rays:\s+(\d+)", log, 0.0) + rays["shadow"]
+    return {
+        "rays": rays,
+        "mrays_s": total / render / 1e6 if render else None,
+        "read_s": seconds("Parse"),
+        "build_s": seconds("Bounding"),
+        "render_s": render,
+    }
+
+
+def rtrace_limit_words(scene):
+    """The +O/+S/+L/+C words rtrace needs for this scene.
+
+    A title line holding such words (as scn2sff and gen_scene.py write) is taken as it is;
+    otherwise the surfaces are counted and +S is raised to the next power of ten when the
+    reference's 256 is too few.
+    """
+    with open(scene, encoding="latin-1") as f:
+        title = f.readline()
+        hints = re.findall(r"\+([OLSC])(\d+)", title)
+        if hints:
+            return [f"+{key}{value}" for key, value in hints
+                    if int(value) > RTRACE_LIMITS[key]]
+        lines = [line.rstrip("\n") for line in f]
+    # View (4 lines), Colors header and 2 lines, Lights header, lights up to an empty line,
+    # the Surfaces header, then the surfaces up to an empty line.
+    position = 8
+    while position < len(lines) and lines[position]:
+        position += 1
+    surfaces = 0
+    for line in lines[position + 2:]:
+        if not line:
+            break
+        surfaces += not line.startswith("#")
+    if surfaces <= RTRACE_LIMITS["S"]:
+        return []
+    return [f"+S{10 ** math.ceil(math.log10(surfaces))}"]
+
+
+def renderers(args, scene, size, out_dir, stem):
+    """(name, command, cwd, output image or None, parser) for every renderer to run."""
+    cwd = scene.parent
+    out = out_dir / stem
+    jobs = []
+    thread_counts = dict.fromkeys((1, args.threads))
+    for threads in thread_counts:
+        jobs.append((f"sfftrace-{threads}t",
+                     [args.sfftrace, "--stats", "-q", "--threads", str(threads),
+                      "--size", f"{size}x{size}", str(scene), f"{out}_sfftrace{threads}.pic"],
+                     cwd, Path(f"{out}_sfftrace{threads}.pic"), parse_sfftrace))
+    if args.rtrace:
+        jobs.append(("rtrace",
+                     [args.rtrace, f"w{size}", f"h{size}", *rtrace_limit_words(scene),
+                      str(scene), f"{out}_rtrace.pic"],
+                     cwd, Path(f"{out}_rtrace.pic"), parse_rtrace))
+    pov = scene.with_suffix(".pov")
+    if args.povray and pov.exists():
+        for threads in thread_counts:
+            jobs.append((f"povray-{threads}t",
+                         [args.povray, f"+I{pov.name}", f"+O{out}_povray{threads}.png",
+                          f"+W{size}", f"+H{size}", "-D", "+FN", "-A", f"+WT{threads}"],
+                         cwd, None, parse_povray))
+    return jobs
+
+
+def kernel_rates(raw_rays, scene, size):
+    """Mrays/s of bench/raw_rays on this scene: {"eye-1t": ..., "eye+shadow-2t": ...}."""
+    env = dict(os.environ, SFFTRACE_BENCH_SCENE=str(scene), SFFTRACE_BENCH_SIZE=str(size))
+    result = subprocess.run([raw_rays, "--benchmark_format=json"], env=env,
+                            capture_output=True, text=True, check=True)
+    rates = {}
+    for bench in json.loads(result.stdout)["benchmarks"]:
+        match = re.match(r"BM_(\w+)/threads:(\d+)", bench["name"])
+        kind = {"EyeRays": "eye", "EyeAndShadowRays": "eye+shadow"}[match.group(1)]
+        rates[f"{kind}-{match.group(2)}t"] = bench["rays"] / 1e6
+    return rates
+
+
+def pic_to_ppm(pic, ppm):
+    """rtrace's PIC (uint16 LE width and height, then RGB bytes, top row first) as P6."""
+    data = pic.read_bytes()
+    width = int.from_bytes(data[0:2], "little")
+    height = int.from_bytes(data[2:4], "little")
+    ppm.write_bytes(b"P6\n%d %d\n255\n" % (width, height) + data[4:])
+
+
+def image_error(test_pic, ref_pic):
+    """RMSE and max error in 8-bit levels and the share of pixels over 2 levels, by idiff."""
+    test_ppm, ref_ppm = test_pic.with_suffix(".ppm"), ref_pic.with_suffix(".ppm")
+    pic_to_ppm(test_pic, test_ppm)
+    pic_to_ppm(ref_pic, ref_ppm)
+    report = subprocess.run(
+        ["idiff", "-v", "-a", "-warn", f"{DIFF_THRESHOLD:.6f}", "-fail", "1",
+         str(test_ppm), str(ref_ppm)],
+        capture_output=True, text=True, check=False).stdout
+    return {
+        "rmse_levels": number(r"RMS error = ([\d.eE+-]+)", report, 0.0) * 255.0,
+        "max_levels": number(r"Max error\s+= ([\d.eE+-]+)", report, 0.0) * 255.0,
+        "over_2_levels_pct": number(r"\d+ pixels \(([\d.eE+-]+)%\) over 0\.0098", report, 0.0),
+    }
+
+
+def median_run(runs):
+    """The median of every measured quantity over the repeats of one renderer."""
+    ok = [r for r in runs if r["rc"] == 0]
+    if not ok:
+        return {"failed": True, "rc": runs[0]["rc"], "log_tail": runs[0]["log"][-400:]}
+
+    def med(values):
+        values = [v for v in values if v is not None]
+        return statistics.median(values) if values else None
+
+    stats = [r["stats"] for r in ok]
+    summary = {key: med([r[key] for r in ok])
+               for key in ("wall_s", "user_s", "sys_s", "peak_mib", "other_cores")}
+    summary["walls_s"] = [r["wall_s"] for r in ok]
+    summary["cpu_pct"] = 100.0 * (summary["user_s"] + summary["sys_s"]) / summary["wall_s"]
+    for key in ("mrays_s", "read_s", "build_s", "render_s"):
+        summary[key] = med([s.get(key) for s in stats])
+    summary["rays"] = stats[0]["rays"]
+    return summary
+
+
+def geometric_mean(values):
+    values = [v for v in values if v]
+    return math.exp(sum(map(math.log, values)) / len(values)) if values else None
+
+
+def machine_info():
+    cpu = re.search(r"^model name\s*:\s*(.*)$", Path("/proc/cpuinfo").read_text(), re.M)
+    mem = number(r"^MemTotal:\s+(\d+)", Path("/proc/meminfo").read_text())
+    git = subprocess.run(["git", "-C", str(REPO), "describe", "--always", "--dirty"],
+                         capture_output=True, text=True, check=False).stdout.strip()
+    return {"cpu": cpu.group(1) if cpu else "?", "cpus": os.cpu_count(),
+            "memory_gib": round(mem / 2**20, 1) if mem else None, "git": git,
+            "date": datetime.datetime.now().isoformat(timespec="seconds")}
+
+
+def bench_scene(args, scene, size, out_dir):
+    label = f"{scene.parent.name}/{scene.stem}"
+    stem = f"{scene.parent.name}_{scene.stem}_{size}"
+    jobs = renderers(args, scene, size, out_dir, stem)
+    load_before = os.getloadavg()[0]
+    runs = {name: [] for name, *_ in jobs}
+    for repeat in range(args.repeat):
+        for name, command, cwd, _, parser in jobs:
+            if args.max_other_load is not None:
+                wait_for_quiet(args.max_other_load)
+            result = run_timed(command, cwd, out_dir / f"{stem}_{name}_{repeat}.log")
+            result["stats"] = parser(result["log"]) if result["rc"] == 0 else {}
+            runs[name].append(result)
+            if result["rc"] != 0:
+                print(f"warning: {label} {name} exited with {result['rc']}", file=sys.stderr)
+    entry = {"scene": label, "size": size, "load_before": load_before,
+             "load_after": os.getloadavg()[0],
+             "commands": {name: [str(c) for c in command] for name, command, *_ in jobs},
+             "results": {name: median_run(r) for name, r in runs.items()}}
+    images = {name: image for name, _, _, image, _ in jobs if image}
+    results = entry["results"]
+    many = f"sfftrace-{args.threads}t"
+    if "rtrace" in images and not results["rtrace"].get("failed") \
+            and not results[many].get("failed"):
+        entry["error_vs_rtrace"] = image_error(images[many], images["rtrace"])
+    if args.raw_rays:
+        if args.max_other_load is not None:
+            wait_for_quiet(args.max_other_load)
+        entry["kernel_mrays_s"] = kernel_rates(args.raw_rays, scene, size)
+    if not results["sfftrace-1t"].get("failed") and not results[many].get("failed"):
+        entry["threads_identical"] = \
+            images["sfftrace-1t"].read_bytes() == images[many].read_bytes()
+    return entry
+
+
+def fmt(value, digits=2):
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
+def rays_text(rays):
+    return " / ".join(f"{rays[k] / 1e6:.2f}" if rays.get(k) is not None else "?"
+                      for k in ("eye", "shadow", "reflected", "refracted"))
+
+
+def ratio(numerator, denominator):
+    if numerator is None or not denominator:
+        return None
+    return numerator / denominator
+
+
+def speedups_vs_rtrace(report):
+    """Geometric means over the scenes of rtrace's wall time over sfftrace's."""
+    names = dict.fromkeys(("sfftrace-1t", f"sfftrace-{report['threads']}t"))
+    walls = {n: [] for n in names}
+    for e in report["scenes"]:
+        r = e["results"]
+        for n in names:
+            walls[n].append(ratio(r.get("rtrace", {}).get("wall_s"), r[n].get("wall_s")))
+    return {n: geometric_mean(v) for n, v in walls.items()}
+
+
+def renderer_names(report):
+    threads = report["threads"]
+    names = dict.fromkeys(("sfftrace-1t", f"sfftrace-{threads}t", "rtrace", "povray-1t",
+                           f"povray-{threads}t"))
+    return [n for n in names if any(n in e["results"] for e in report["scenes"])]
+
+
+def wall_table(report):
+    """Wall times side by side, the speed-ups and how busy other work kept the machine."""
+    present = renderer_names(report)
+    many = f"sfftrace-{report['threads']}t"
+    lines = ["## Wall time (s, median)", "",
+             "| scene | size | " + " | ".join(present) + " | rtrace / sfftrace-1t | "
+             f"rtrace / {many} | 1t / {report['threads']}t | other load |",
+             "|---|---" + "|---" * len(present) + "|---|---|---|---|"]
+    for e in report["scenes"]:
+        r = e["results"]
+        wall = {n: r[n].get("wall_s") if n in r else None for n in present}
+        others = max(s.get("other_cores", 0.0) for s in r.values())
+        lines.append(f"| {e['scene']} | {e['size']} | "
+                     + " | ".join(fmt(wall[n]) for n in present)
+                     + f" | {fmt(ratio(wall.get('rtrace'), wall['sfftrace-1t']))}"
+                     f" | {fmt(ratio(wall.get('rtrace'), wall[many]))}"
+                     f" | {fmt(ratio(wall['sfftrace-1t'], wall[many]))} | {others:.2f} |")
+    g = report["geomean_speedup_vs_rtrace"]
+    if g.get(many):
+        lines += ["", f"Geometric mean of rtrace / sfftrace wall time: {fmt(g['sfftrace-1t'])} "
+                  f"(1 thread), {fmt(g[many])} ({report['threads']} threads).",
+                  "", "Other load: the most cores other work kept busy during one renderer's "
+                  "runs (median over the repeats)."]
+    return lines
+
+
+def renderer_table(report):
+    lines = ["", "## Per renderer (medians; rays in millions: eye / shadow / reflected / "
+             "refracted; rtrace counts object tests on shadow paths as shadow rays, POV-Ray "
+             "counts pixels as eye rays; rtrace's times are CPU seconds)", "",
+             "| scene | size | renderer | wall s | render s | read+build s | rays | Mrays/s "
+             "| peak MiB | CPU % | other load |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in report["scenes"]:
+        for name in renderer_names(report):
+            s = e["results"].get(name)
+            head = f"| {e['scene']} | {e['size']} | {name} |"
+            if s is None:
+                continue
+            if s.get("failed"):
+                lines.append(f"{head} failed (rc {s['rc']}) | | | | | | | |")
+                continue
+            setup = None if s["read_s"] is None else s["read_s"] + (s["build_s"] or 0.0)
+            lines.append(f"{head} {fmt(s['wall_s'])} | {fmt(s['render_s'])} | "
+                         f"{fmt(setup, 3)} | {rays_text(s['rays'])} | {fmt(s['mrays_s'])} | "
+                         f"{fmt(s['peak_mib'], 1)} | {fmt(s['cpu_pct'], 0)} | "
+                         f"{s['other_cores']:.2f} |")
+    return lines
+
+
+def error_table(report):
+    threads = report["threads"]
+    lines = ["", f"## Image error of sfftrace-{threads}t against rtrace (8-bit levels)", "",
+             f"| scene | size | RMSE | max | pixels > 2 levels | 1t == {threads}t |",
+             "|---|---|---|---|---|---|"]
+    for e in report["scenes"]:
+        err = e.get("error_vs_rtrace")
+        if err:
+            same = {True: "yes", False: "**no**"}.get(e.get("threads_identical"), "–")
+            lines.append(f"| {e['scene']} | {e['size']} | {err['rmse_levels']:.2f} | "
+                         f"{err['max_levels']:.0f} | {err['over_2_levels_pct']:.3f} % | "
+                         f"{same} |")
+    return lines
+
+
+def markdown(report):
+    lines = wall_table(report) + renderer_table(report)
+    if any("error_vs_rtrace" in e for e in report["scenes"]):
+        lines += error_table(report)
+    if any("kernel_mrays_s" in e for e in report["scenes"]):
+        lines += kernel_table(report)
+    return "\n".join(lines) + "\n"
+
+
+def kernel_table(report):
+    """The render's Mrays/s against bench/raw_rays' eye + shadow ray rate, per thread count."""
+    counts = list(dict.fromkeys((1, report["threads"])))
+    lines = ["", "## Kernel limit: bench/raw_rays (eye rays, and eye rays plus one shadow ray "
+             "per hit) against the render's Mrays/s", "",
+             "| scene | size | " + " | ".join(
+                 f"eye {t}t | eye+shadow {t}t | render {t}t | render / kernel {t}t"
+                 for t in counts) + " |",
+             "|---|---" + "|---|---|---|---" * len(counts) + "|"]
+    for e in report["scenes"]:
+        kernel = e.get("kernel_mrays_s")
+        if not kernel:
+            continue
+        cells = []
+        for t in counts:
+            render = e["results"][f"sfftrace-{t}t"].get("mrays_s")
+            limit = kernel.get(f"eye+shadow-{t}t")
+            cells += [fmt(kernel.get(f"eye-{t}t")), fmt(limit), fmt(render),
+                      fmt(ratio(render, limit))]
+        lines.append(f"| {e['scene']} | {e['size']} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("scenes", nargs="*", type=Path, default=DEFAULT_SCENES,
+                        help="SFF scenes (default: ../shared/spd/default/*.sff); POV-Ray "
+                             "renders the .pov beside each")
+    parser.add_argument("--sfftrace", default=str(REPO / "build" / "sfftrace"))
+    parser.add_argument("--rtrace", help="the reference rtrace binary (not run when absent)")
+    parser.add_argument("--povray", help="the POV-Ray binary (not run when absent)")
+    parser.add_argument("--size", type=int, nargs="+", default=[1024],
+                        help="image side(s) in pixels (default 1024)")
+    parser.add_argument("--raw-rays", help="the bench/raw_rays binary: also measure the "
+                        "kernel limit (not run when absent)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per renderer (median)")
+    parser.add_argument("--threads", type=int, default=os.cpu_count(),
+                        help="threads of the multi-threaded runs (default: all cores)")
+    parser.add_argument("--max-other-load", type=float, metavar="CORES",
+                        help="before each run, wait (up to 5 min) until other work keeps "
+                             "fewer than CORES cores busy")
+    parser.add_argument("--out-dir", type=Path,
+                        default=Path(tempfile.gettempdir()) / "sfftrace-bench",
+                        help="images and logs")
+    parser.add_argument("--json", type=Path, help="results file (default OUT_DIR/results.json)")
+    parser.add_argument("--markdown", type=Path, help="also write the tables here")
+    args = parser.parse_args()
+    if not args.scenes:
+        parser.error("no scenes given and none found under ../shared/spd/default")
+    for tool in ("sfftrace", "rtrace", "povray", "raw_rays"):
+        path = getattr(args, tool)
+        if path:
+            found = shutil.which(path)
+            if not found:
+                parser.error(f"{tool} not found: {path}")
+            setattr(args, tool, str(Path(found).resolve()))
+    args.out_dir = args.out_dir.resolve()
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    if args.rtrace and not shutil.which("idiff"):
+        parser.error("idiff (OpenImageIO tools) is needed to compare images")
+
+    report = {"machine": machine_info(), "repeat": args.repeat, "threads": args.threads,
+              "scenes": []}
+    for size in args.size:
+        for scene in args.scenes:
+            print(f"{scene} {size}x{size} ...", file=sys.stderr, flush=True)
+            report["scenes"].append(bench_scene(args, scene.resolve(), size, args.out_dir))
+    report["geomean_speedup_vs_rtrace"] = speedups_vs_rtrace(report)
+    tables = markdown(report)
+    print(tables)
+    if args.markdown:
+        args.markdown.write_text(tables)
+    json_path = args.json or args.out_dir / "results.json"
+    json_path.write_text(json.dumps(report, indent=1) + "\n")
+    print(f"results: {json_path}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
