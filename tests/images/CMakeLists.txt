@@ -43,9 +43,9 @@ add_test(NAME ref.spd_nff
 set_tests_properties(ref.spd_nff PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 
 # SCN read directly: each .scn of the SCN manifest gives its reference picture. Not listed
-# yet: scn_expr (needs the C preprocessor), scn_texlocal (its scn2sff .sff differs as much:
-# a renderer issue, see the issue notes); scn_arealights (area lights) is compared
-# statistically.
+# yet: scn_expr (needs the C preprocessor), scn_texlocal (a face exactly on a checker cell
+# boundary, where rtrace's rounding speckles; its .sff differs as much); scn_arealights (area
+# lights) is compared statistically.
 add_test(NAME ref.scn
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/scn/MANIFEST.tsv
