@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Time sfftrace against the reference rtrace and POV-Ray, scene by scene, in one run.
 
-    bench/run_bench.py --rtrace /work/ref/bin/rtrace --povray /usr/bin/povray
+    bench/run_bench.py --rtrace /work/ref/bin/rtrace --povray /usr/bin/povray \
+        --raw-rays build/bench/raw_rays --max-other-load 0.3
 
 For every scene and size it runs, interleaved and --repeat times: sfftrace with one thread
 and with --threads threads, rtrace (when --rtrace is given) and POV-Ray with one and with
@@ -67,6 +68,7 @@ def run_timed(command, cwd, log_path):
         _, status, usage = os.wait4(child.pid, 0)
         wall = time.perf_counter() - start
         busy = busy_cpu_seconds() - busy
+    # os.wait4 reaped the child; tell the Popen object so.
     child.returncode = os.waitstatus_to_exitcode(status)
     cpu = usage.ru_utime + usage.ru_stime
     return {
@@ -222,7 +224,8 @@ def image_error(test_pic, ref_pic):
     return {
         "rmse_levels": number(r"RMS error = ([\d.eE+-]+)", report, 0.0) * 255.0,
         "max_levels": number(r"Max error\s+= ([\d.eE+-]+)", report, 0.0) * 255.0,
-        "over_2_levels_pct": number(r"\d+ pixels \(([\d.eE+-]+)%\) over 0\.0098", report, 0.0),
+        # The first "over" line is the -warn threshold's.
+        "over_2_levels_pct": number(r"pixels \(([\d.eE+-]+)%\) over", report, 0.0),
     }
 
 
@@ -252,13 +255,18 @@ def geometric_mean(values):
     return math.exp(sum(map(math.log, values)) / len(values)) if values else None
 
 
-def machine_info():
+def machine_info(sfftrace):
     cpu = re.search(r"^model name\s*:\s*(.*)$", Path("/proc/cpuinfo").read_text(), re.M)
     mem = number(r"^MemTotal:\s+(\d+)", Path("/proc/meminfo").read_text())
     git = subprocess.run(["git", "-C", str(REPO), "describe", "--always", "--dirty"],
                          capture_output=True, text=True, check=False).stdout.strip()
+    version = subprocess.run([sfftrace, "--version"], capture_output=True, text=True,
+                             check=False).stdout.strip()
+    built = datetime.datetime.fromtimestamp(os.path.getmtime(sfftrace))
     return {"cpu": cpu.group(1) if cpu else "?", "cpus": os.cpu_count(),
-            "memory_gib": round(mem / 2**20, 1) if mem else None, "git": git,
+            "memory_gib": round(mem / 2**20, 1) if mem else None, "harness_git": git,
+            "sfftrace": sfftrace, "sfftrace_version": version,
+            "sfftrace_built": built.isoformat(timespec="seconds"),
             "date": datetime.datetime.now().isoformat(timespec="seconds")}
 
 
@@ -366,9 +374,9 @@ def renderer_table(report):
     for e in report["scenes"]:
         for name in renderer_names(report):
             s = e["results"].get(name)
-            head = f"| {e['scene']} | {e['size']} | {name} |"
             if s is None:
                 continue
+            head = f"| {e['scene']} | {e['size']} | {name} |"
             if s.get("failed"):
                 lines.append(f"{head} failed (rc {s['rc']}) | | | | | | | |")
                 continue
@@ -395,15 +403,6 @@ def error_table(report):
     return lines
 
 
-def markdown(report):
-    lines = wall_table(report) + renderer_table(report)
-    if any("error_vs_rtrace" in e for e in report["scenes"]):
-        lines += error_table(report)
-    if any("kernel_mrays_s" in e for e in report["scenes"]):
-        lines += kernel_table(report)
-    return "\n".join(lines) + "\n"
-
-
 def kernel_table(report):
     """The render's Mrays/s against bench/raw_rays' eye + shadow ray rate, per thread count."""
     counts = list(dict.fromkeys((1, report["threads"])))
@@ -427,19 +426,30 @@ def kernel_table(report):
     return lines
 
 
+def markdown(report):
+    lines = wall_table(report) + renderer_table(report)
+    if any("error_vs_rtrace" in e for e in report["scenes"]):
+        lines += error_table(report)
+    if any("kernel_mrays_s" in e for e in report["scenes"]):
+        lines += kernel_table(report)
+    return "\n".join(lines) + "\n"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("scenes", nargs="*", type=Path, default=DEFAULT_SCENES,
                         help="SFF scenes (default: ../shared/spd/default/*.sff); POV-Ray "
                              "renders the .pov beside each")
-    parser.add_argument("--sfftrace", default=str(REPO / "build" / "sfftrace"))
+    parser.add_argument("--sfftrace", default=str(REPO / "build" / "sfftrace"),
+                        help="the sfftrace binary (default: build/sfftrace)")
     parser.add_argument("--rtrace", help="the reference rtrace binary (not run when absent)")
     parser.add_argument("--povray", help="the POV-Ray binary (not run when absent)")
     parser.add_argument("--size", type=int, nargs="+", default=[1024],
                         help="image side(s) in pixels (default 1024)")
     parser.add_argument("--raw-rays", help="the bench/raw_rays binary: also measure the "
                         "kernel limit (not run when absent)")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per renderer (median)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="runs per renderer; the median is reported (default 3)")
     parser.add_argument("--threads", type=int, default=os.cpu_count(),
                         help="threads of the multi-threaded runs (default: all cores)")
     parser.add_argument("--max-other-load", type=float, metavar="CORES",
@@ -465,8 +475,8 @@ def main():
     if args.rtrace and not shutil.which("idiff"):
         parser.error("idiff (OpenImageIO tools) is needed to compare images")
 
-    report = {"machine": machine_info(), "repeat": args.repeat, "threads": args.threads,
-              "scenes": []}
+    report = {"machine": machine_info(args.sfftrace), "repeat": args.repeat,
+              "threads": args.threads, "scenes": []}
     for size in args.size:
         for scene in args.scenes:
             print(f"{scene} {size}x{size} ...", file=sys.stderr, flush=True)
