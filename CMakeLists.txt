@@ -25,21 +25,42 @@ foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
   endif()
 endforeach()
 find_package(OpenSubdiv 3.5 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 # Keep double-precision results independent of the compiler's FMA contraction choices.
 add_compile_options(-ffp-contract=off)
 
+# OpenImageIO lives in a module loaded on first use (src/image/oiio_module.h says why). It is
+# built beside the sfftrace executable, where the loader looks first; other executables that
+# link the core (tests, benchmarks) find it through their build RPATH.
+add_library(sfftrace_oiio MODULE src/image/oiio_module.cpp)
+target_include_directories(sfftrace_oiio PRIVATE src)
+target_link_libraries(sfftrace_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(sfftrace_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden)
+
 # Every module's sources; main.cpp is the executable's alone.
 file(GLOB SFFTRACE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
-list(REMOVE_ITEM SFFTRACE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+list(REMOVE_ITEM SFFTRACE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/image/oiio_module.cpp)
 add_library(sfftrace_core STATIC ${SFFTRACE_CORE_SOURCES})
 target_include_directories(sfftrace_core PUBLIC src)
-target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenImageIO::OpenImageIO OpenSubdiv::osdCPU)
+target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenSubdiv::osdCPU ZLIB::ZLIB
+                      ${CMAKE_DL_LIBS})
 target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
+add_dependencies(sfftrace_core sfftrace_oiio)
+
+# For an executable outside the top build directory that links the core.
+function(sfftrace_find_oiio_module target)
+  set_property(TARGET ${target} APPEND PROPERTY BUILD_RPATH "$<TARGET_FILE_DIR:sfftrace_oiio>")
+endfunction()
 
 add_executable(sfftrace src/app/main.cpp)
 target_link_libraries(sfftrace PRIVATE sfftrace_core)
+
+include(GNUInstallDirs)
+install(TARGETS sfftrace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sfftrace_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sfftrace)
 
 option(SFFTRACE_BUILD_BENCHMARKS "Build the Google Benchmark targets in bench/" ON)
 if(SFFTRACE_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")

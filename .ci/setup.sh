@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
 packages=(cmake ninja-build g++ pkg-config python3 libembree-dev libopenimageio-dev
-          openimageio-tools libglm-dev libosd-dev libtbb-dev libgtest-dev libbenchmark-dev)
+          openimageio-tools libglm-dev libosd-dev libtbb-dev zlib1g-dev libgtest-dev libbenchmark-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,6 +1,7 @@
 #include "image/image_io.h"
 
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "image/oiio_module.h"
 #include "util/error.h"
 
 namespace sfft {
@@ -42,29 +44,97 @@ std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
     return out;
 }
 
+// The OpenImageIO module, loaded on first use: from beside the executable, from the install
+// layout's lib/sfftrace, or through the dynamic linker's search path.
+const SfftOiioApi& Oiio() {
+    static const SfftOiioApi* api = [] {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        const fs::path exeDir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+        std::string reasons;
+        for (const fs::path& candidate : {exeDir / kSfftOiioModuleName,
+                                          exeDir / ".." / "lib" / "sfftrace" / kSfftOiioModuleName,
+                                          fs::path(kSfftOiioModuleName)}) {
+            if (candidate.has_parent_path() && !fs::exists(candidate, ec)) continue;
+            void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+            if (!handle) {
+                reasons += std::string("; ") + dlerror();
+                continue;
+            }
+            using Entry = const SfftOiioApi* (*)();
+            const auto entry = reinterpret_cast<Entry>(dlsym(handle, "sfftrace_oiio_api"));
+            const SfftOiioApi* found = entry ? entry() : nullptr;
+            if (found && found->version == kSfftOiioApiVersion) return found;
+            reasons += "; " + candidate.string() + " is not this build's module";
+        }
+        throw InputError(std::string("this image format needs the OpenImageIO module ") +
+                         kSfftOiioModuleName + ", which did not load" + reasons);
+    }();
+    return *api;
+}
+
 void WriteWithOiio(const std::string& path, const Image& image, int channels = 3) {
-    auto output = OIIO::ImageOutput::create(path);
-    if (!output)
-        throw InputError("cannot write " + path + ": no image writer for this file extension (" +
-                         OIIO::geterror() + ")");
     // Floating-point formats keep linear, unclamped values; integer ones get the reference's
     // 8-bit bytes (the reference writes no gamma).
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     const bool floatFormat = ext == ".exr" || ext == ".hdr";
-    OIIO::ImageSpec spec(image.width, image.height, channels,
-                         floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-    if (!output->open(path, spec))
-        throw InputError("cannot write " + path + ": " + output->geterror());
-    bool ok;
-    if (floatFormat) {
-        ok = output->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-    } else {
-        std::vector<unsigned char> bytes(image.pixels.size());
+    std::vector<unsigned char> bytes;
+    if (!floatFormat) {
+        bytes.resize(image.pixels.size());
         std::transform(image.pixels.begin(), image.pixels.end(), bytes.begin(), QuantizeByte);
-        ok = output->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
-    if (!ok || !output->close())
-        throw InputError("cannot write " + path + ": " + output->geterror());
+    char error[512] = "";
+    const void* pixels = floatFormat ? static_cast<const void*>(image.pixels.data()) : bytes.data();
+    if (Oiio().write(path.c_str(), image.width, image.height, channels, floatFormat, pixels, error,
+                     sizeof error) != 0)
+        throw InputError("cannot write " + path + ": " + error);
+}
+
+// A PNG of 8-bit gray (channels 1) or RGB (3) values quantised as the reference does, written
+// here rather than through OpenImageIO so the common output format costs no module load.
+std::string PngBytes(const Image& image, int channels) {
+    const size_t rowBytes = static_cast<size_t>(image.width) * channels;
+    // Every row starts with its filter type; 1 (Sub) predicts from the pixel to the left.
+    std::string filtered(static_cast<size_t>(image.height) * (rowBytes + 1), '\0');
+    for (int y = 0; y < image.height; ++y) {
+        char* row = &filtered[y * (rowBytes + 1)];
+        row[0] = 1;
+        const float* in = &image.pixels[y * rowBytes];
+        unsigned char previous[3] = {0, 0, 0};
+        for (size_t i = 0; i < rowBytes; ++i) {
+            const unsigned char value = QuantizeByte(in[i]);
+            row[i + 1] = static_cast<char>(value - previous[i % channels]);
+            previous[i % channels] = value;
+        }
+    }
+    uLongf packedSize = compressBound(filtered.size());
+    std::string packed(packedSize, '\0');
+    if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packedSize,
+                  reinterpret_cast<const Bytef*>(filtered.data()), filtered.size(), 6) != Z_OK)
+        throw InputError("cannot compress the PNG image");
+    packed.resize(packedSize);
+
+    std::string out("\x89PNG\r\n\x1a\n", 8);
+    auto chunk = [&out](const char* type, const std::string& data) {
+        auto be32 = [&out](uint32_t v) {
+            for (int shift = 24; shift >= 0; shift -= 8)
+                out.push_back(static_cast<char>(v >> shift));
+        };
+        be32(static_cast<uint32_t>(data.size()));
+        const size_t start = out.size();
+        out.append(type, 4).append(data);
+        be32(static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(&out[start]),
+                                         static_cast<uInt>(out.size() - start))));
+    };
+    std::string header;
+    for (uint32_t v : {static_cast<uint32_t>(image.width), static_cast<uint32_t>(image.height)})
+        for (int shift = 24; shift >= 0; shift -= 8)
+            header.push_back(static_cast<char>(v >> shift));
+    header += {8, static_cast<char>(channels == 1 ? 0 : 2), 0, 0, 0};  // depth, colour type
+    chunk("IHDR", header);
+    chunk("IDAT", packed);
+    chunk("IEND", "");
+    return out;
 }
 
 void WriteBytes(const std::string& path, const std::string& bytes) {
@@ -102,6 +172,7 @@ ImageFormat FormatForPath(const std::string& path, ImageFormat fallback) {
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     if (ext == ".pic") return ImageFormat::Pic;
     if (ext == ".ppm" || ext == ".pnm") return ImageFormat::Ppm;
+    if (ext == ".png") return ImageFormat::Png;
     if (ext.empty()) return fallback;
     return ImageFormat::Oiio;
 }
@@ -114,7 +185,7 @@ unsigned char QuantizeByte(float v) {
 
 void WriteImage(const std::string& path, const Image& image, ImageFormat format) {
     if (path == "-") {
-        if (format == ImageFormat::Oiio) format = ImageFormat::Pic;
+        if (format == ImageFormat::Oiio || format == ImageFormat::Png) format = ImageFormat::Pic;
         const std::string bytes = PicOrPpmBytes(image, format);
         std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
         std::cout.flush();
@@ -124,6 +195,8 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
     WriteAtomically(path, [&](const std::string& temp) {
         if (format == ImageFormat::Oiio)
             WriteWithOiio(temp, image);
+        else if (format == ImageFormat::Png)
+            WriteBytes(temp, PngBytes(image, 3));
         else
             WriteBytes(temp, PicOrPpmBytes(image, format));
     });
@@ -137,7 +210,7 @@ std::string MaskBytes(int width, int height, const std::vector<float>& mask) {
 
 FrameWriter::FrameWriter(const std::string& path, ImageFormat format)
     : path_(path), format_(format) {
-    if (format_ == ImageFormat::Oiio)
+    if (format_ == ImageFormat::Oiio || format_ == ImageFormat::Png)
         throw InputError("cannot write several frames to " + path +
                          ": use .pic or .ppm, or a numbered name such as frame%03d.png");
     if (path_ == "-") return;
@@ -191,11 +264,12 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     const bool reference = ext.empty() || ext == ".pic" || ext == ".msk";
     WriteAtomically(path, [&](const std::string& temp) {
-        if (!reference) {
+        if (reference)
+            WriteBytes(temp, MaskBytes(width, height, mask));
+        else if (ext == ".png")
+            WriteBytes(temp, PngBytes(Image{width, height, mask}, 1));
+        else
             WriteWithOiio(temp, Image{width, height, mask}, 1);
-            return;
-        }
-        WriteBytes(temp, MaskBytes(width, height, mask));
     });
 }
 
@@ -220,19 +294,31 @@ Image ReadPic(const std::string& path) {
 
 Image ReadImage(const std::string& path) {
     if (FormatForPath(path, ImageFormat::Oiio) == ImageFormat::Pic) return ReadPic(path);
-    auto input = OIIO::ImageInput::open(path);
-    if (!input) throw InputError("unable to open IMAGE (" + path + "): " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = input->spec();
+    struct Buffer {
+        std::vector<float> all;
+        int width = 0, height = 0, channels = 0;
+    } buffer;
+    const auto allocate = [](void* context, int width, int height, int channels) -> float* {
+        auto& b = *static_cast<Buffer*>(context);
+        if (width <= 0 || height <= 0 || channels <= 0 ||
+            static_cast<double>(width) * height * channels > 1e9)
+            return nullptr;
+        b.width = width, b.height = height, b.channels = channels;
+        b.all.resize(static_cast<size_t>(width) * height * channels);
+        return b.all.data();
+    };
+    char error[512] = "";
+    if (Oiio().read(path.c_str(), &buffer, allocate, error, sizeof error) != 0)
+        throw InputError("cannot read IMAGE (" + path + "): " + error);
     Image image;
-    image.width = spec.width;
-    image.height = spec.height;
-    std::vector<float> all(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
-    if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-        throw InputError("cannot read IMAGE (" + path + "): " + input->geterror());
-    image.pixels.resize(static_cast<size_t>(spec.width) * spec.height * 3);
-    for (size_t p = 0; p < static_cast<size_t>(spec.width) * spec.height; ++p)
+    image.width = buffer.width;
+    image.height = buffer.height;
+    const size_t count = static_cast<size_t>(image.width) * image.height;
+    image.pixels.resize(count * 3);
+    for (size_t p = 0; p < count; ++p)
         for (int c = 0; c < 3; ++c)
-            image.pixels[p * 3 + c] = all[p * spec.nchannels + std::min(c, spec.nchannels - 1)];
+            image.pixels[p * 3 + c] =
+                buffer.all[p * buffer.channels + std::min(c, buffer.channels - 1)];
     return image;
 }
 

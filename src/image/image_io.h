@@ -1,4 +1,5 @@
-// All image file I/O: the reference's PIC and PPM formats, and everything OpenImageIO writes.
+// All image file I/O: the reference's PIC and PPM formats, PNG, and everything OpenImageIO
+// reads and writes (through the module of oiio_module.h, loaded on first use).
 #pragma once
 
 #include <cstdio>
@@ -9,10 +10,11 @@
 
 namespace sfft {
 
-enum class ImageFormat { Pic, Ppm, Oiio };
+enum class ImageFormat { Pic, Ppm, Png, Oiio };
 
-// The format for a file name: .pic and .ppm/.pnm are the reference's byte layouts; any other
-// extension goes through OpenImageIO; `fallback` applies to "-" and names without extension.
+// The format for a file name: .pic and .ppm/.pnm are the reference's byte layouts, .png is
+// written here; any other extension goes through OpenImageIO; `fallback` applies to "-" and names
+// without extension.
 ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
 
 // The reference's 8-bit quantisation: round(clamp(256 v, 0, 255)).

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -43,7 +44,8 @@ TEST(ImageIo, PicRoundTripAndLayout) {
 TEST(ImageIo, PpmHeaderAndFormats) {
     EXPECT_EQ(FormatForPath("a.PIC", ImageFormat::Ppm), ImageFormat::Pic);
     EXPECT_EQ(FormatForPath("a.ppm", ImageFormat::Pic), ImageFormat::Ppm);
-    EXPECT_EQ(FormatForPath("a.png", ImageFormat::Pic), ImageFormat::Oiio);
+    EXPECT_EQ(FormatForPath("a.png", ImageFormat::Pic), ImageFormat::Png);
+    EXPECT_EQ(FormatForPath("a.tif", ImageFormat::Pic), ImageFormat::Oiio);
     EXPECT_EQ(FormatForPath("-", ImageFormat::Ppm), ImageFormat::Ppm);
     Image img{16, 16, std::vector<float>(16 * 16 * 3, 0.5f)};
     const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.ppm").string();
@@ -64,10 +66,32 @@ TEST(ImageIo, ExrKeepsUnclampedFloats) {
     std::filesystem::remove(path);
 }
 
+// The PNG written here reads back through OpenImageIO to the reference's quantised bytes.
+TEST(ImageIo, PngRoundTripsThroughOpenImageIo) {
+    Image img{37, 5, {}};
+    for (int i = 0; i < 37 * 5 * 3; ++i) img.pixels.push_back(static_cast<float>(i % 97) / 96.0f);
+    img.pixels[7] = std::nanf("");
+    const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.png").string();
+    WriteImage(path, img, FormatForPath(path, ImageFormat::Pic));
+    const Image back = ReadImage(path);
+    ASSERT_EQ(back.width, 37);
+    ASSERT_EQ(back.height, 5);
+    for (size_t i = 0; i < img.pixels.size(); ++i)
+        ASSERT_EQ(QuantizeByte(back.pixels[i] * 255.0f / 256.0f), QuantizeByte(img.pixels[i]))
+            << "sample " << i;
+
+    WriteMask(path, 37, 5, std::vector<float>(37 * 5, 0.5f));
+    const Image mask = ReadImage(path);
+    EXPECT_NEAR(mask.pixels[3 * 40 + 2], 128.0f / 255.0f, 1e-6);
+    std::filesystem::remove(path);
+}
+
 TEST(ImageIo, FailedWriteLeavesNoFile) {
     Image img{16, 16, std::vector<float>(16 * 16 * 3, 0.5f)};
-    EXPECT_THROW(WriteImage("/nonexistent-dir/x.png", img, ImageFormat::Oiio), InputError);
-    EXPECT_FALSE(std::filesystem::exists("/nonexistent-dir/x.png"));
+    for (const char* path : {"/nonexistent-dir/x.png", "/nonexistent-dir/x.tif"}) {
+        EXPECT_THROW(WriteImage(path, img, FormatForPath(path, ImageFormat::Pic)), InputError);
+        EXPECT_FALSE(std::filesystem::exists(path));
+    }
 }
 
 }  // namespace
