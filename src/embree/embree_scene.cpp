@@ -14,15 +14,20 @@ namespace sfft {
 
 namespace {
 
-// An intersect context that carries the double-precision query, so user geometry can solve
-// with the exact ray and knows which primitive the ray leaves from.
+// What a complex primitive that computes its normal with the hit (text) recorded for the
+// nearest such hit of one ray.
+struct NormalRecord {
+    int prim = -1;
+    Vec3 normal{0.0};
+};
+
+// An intersect context that carries the double-precision queries (indexed by the Embree ray's
+// id), so user geometry solves with the exact ray and knows which primitive it leaves from.
 struct QueryContext {
     RTCIntersectContext base;
-    const TraceRay* query;
-    // The normal of the last (so the nearest) hit a complex primitive recorded, for the
-    // primitives that compute it with the hit (text).
-    int normalPrim = -1;
-    Vec3 normal{0.0};
+    const TraceRay* queries;
+    NormalRecord* normals;
+    int* occluder;  // where occlusion queries record the user-geometry primitive that occluded
 };
 
 // A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
@@ -87,28 +92,9 @@ glm::vec3 OffsetOrigin(const glm::vec3& p, const glm::vec3& n) {
     return out;
 }
 
-// One ray of a callback: the exact query for single rays, the float lane otherwise.
-struct Lane {
-    Ray ray;
-    double tMin;
-    int source;
-    bool skipSource;
-};
-
-Lane ReadLane(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
-    if (n == 1 && ctx->query) {
-        const TraceRay& q = *ctx->query;
-        return {q.ray, q.tMin, q.source, q.sourceSkipped};
-    }
-    Lane lane;
-    lane.ray.org =
-        Vec3(RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i));
-    lane.ray.dir = glm::normalize(
-        Vec3(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)));
-    lane.tMin = RTCRayN_tnear(rays, n, i);
-    lane.source = -1;
-    lane.skipSource = false;
-    return lane;
+// The exact query behind lane i of a callback.
+const TraceRay& QueryOf(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
+    return ctx->queries[RTCRayN_id(rays, n, i)];
 }
 
 void SetBounds(const Bounds3& b, RTCBounds* out) {
@@ -134,7 +120,7 @@ inline double TieTolerance(double t) {
     return 2e-6 * std::fabs(t);
 }
 
-void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const Lane& lane,
+void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const TraceRay& lane,
                    const Hit& hit) {
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
     RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, args->N);
@@ -162,9 +148,9 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        const Lane lane = ReadLane(ctx, rays, args->N, i);
+        const TraceRay& lane = QueryOf(ctx, rays, args->N, i);
         const bool fromSurface = lane.source == prim;
-        if (fromSurface && lane.skipSource) continue;
+        if (fromSurface && lane.sourceSkipped) continue;
         const double tfar = RTCRayN_tfar(rays, args->N, i);
         double t;
         if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar + TieTolerance(tfar), fromSurface,
@@ -181,34 +167,33 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
     const int prim = data->prims[args->primID];
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        const Lane lane = ReadLane(ctx, args->ray, args->N, i);
+        const TraceRay& lane = QueryOf(ctx, args->ray, args->N, i);
         const bool fromSurface = lane.source == prim;
-        if (fromSurface && lane.skipSource) continue;
+        if (fromSurface && lane.sourceSkipped) continue;
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
         double t;
-        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, fromSurface, &t))
+        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, fromSurface, &t)) {
             tfar = -std::numeric_limits<float>::infinity();
+            if (ctx->occluder) *ctx->occluder = prim;
+        }
     }
 }
 
 void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
-    auto* ctx = reinterpret_cast<QueryContext*>(args->context);
+    const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
     const int prim = data->prims[args->primID];
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        const Lane lane = ReadLane(ctx, rays, args->N, i);
-        if (lane.source == prim && lane.skipSource) continue;
+        const TraceRay& lane = QueryOf(ctx, rays, args->N, i);
+        if (lane.source == prim && lane.sourceSkipped) continue;
         const double tfar = RTCRayN_tfar(rays, args->N, i);
         Hit hit;
         if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
                              lane.source, &hit)) {
             RecordUserHit(args, i, lane, hit);
-            if (args->N == 1) {
-                ctx->normalPrim = hit.prim;
-                ctx->normal = hit.normal;
-            }
+            ctx->normals[RTCRayN_id(rays, args->N, i)] = {hit.prim, hit.normal};
         }
     }
 }
@@ -219,12 +204,14 @@ void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
     const int prim = data->prims[args->primID];
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        const Lane lane = ReadLane(ctx, args->ray, args->N, i);
-        if (lane.source == prim && lane.skipSource) continue;
+        const TraceRay& lane = QueryOf(ctx, args->ray, args->N, i);
+        if (lane.source == prim && lane.sourceSkipped) continue;
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
         Hit hit;
-        if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar, lane.source, &hit))
+        if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar, lane.source, &hit)) {
             tfar = -std::numeric_limits<float>::infinity();
+            if (ctx->occluder) *ctx->occluder = prim;
+        }
     }
 }
 
@@ -324,6 +311,39 @@ struct EmbreeScene::Impl {
         Attach(geom, data);
     }
 
+    // Embree's answer for query q as a Hit. Returns false when there is none, and sets `again`
+    // when the ray found the mesh primitive it leaves from and must go on past it.
+    bool Resolve(const TraceRay& q, const RTCRayHit& rh, const NormalRecord& normal, Hit* hit,
+                 bool* again) const {
+        *again = false;
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+        const MeshData* mesh = meshOf[rh.hit.geomID];
+        if (!mesh) {  // user geometry: the exact hit (see RecordUserHit)
+            std::uint32_t prim;
+            std::memcpy(&prim, &rh.hit.v, sizeof prim);
+            *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
+            hit->top = Top(rh.hit.geomID, rh.hit.primID, hit->prim);
+            if (normal.prim == hit->prim) hit->normal = normal.normal;
+            return true;
+        }
+        const std::uint32_t triangle = mesh->triangle[rh.hit.primID];
+        *hit = {0.0, mesh->mesh->prim[triangle], rh.hit.u, rh.hit.v, false};
+        hit->top = hit->prim;
+        if (hit->prim == q.source && q.sourceSkipped) {
+            *again = true;
+            return false;
+        }
+        // Embree measured from the float (and possibly offset) origin; re-solve the plane of the
+        // triangle from the exact origin.
+        const auto& idx = mesh->mesh->indices[triangle];
+        const auto& vx = mesh->mesh->vertices;
+        const Vec3 v0(vx[idx[0]]), v1(vx[idx[1]]), v2(vx[idx[2]]);
+        const Vec3 n = glm::cross(v1 - v0, v2 - v0);
+        const double denom = glm::dot(q.ray.dir, n);
+        hit->t = denom != 0.0 ? glm::dot(v0 - q.ray.org, n) / denom : rh.ray.tfar;
+        return true;
+    }
+
     unsigned Attach(RTCGeometry geom, const MeshData* mesh) {
         rtcCommitGeometry(geom);
         const unsigned id = rtcAttachGeometry(scene, geom);
@@ -367,7 +387,7 @@ void EmbreeScene::PrepareThread() {
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
-static void FillRay(const TraceRay& q, RTCRay* r) {
+static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
     glm::vec3 org(q.ray.org);
     if (q.offsetNormal != Vec3(0.0)) org = OffsetOrigin(org, glm::vec3(q.offsetNormal));
     r->org_x = org.x;
@@ -380,60 +400,64 @@ static void FillRay(const TraceRay& q, RTCRay* r) {
     r->tfar = q.tMax >= 3e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(q.tMax);
     r->time = 0.0f;
     r->mask = 0xFFFFFFFFu;
-    r->id = 0;
+    r->id = id;
     r->flags = 0;
 }
 
 bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
-    QueryContext ctx;
+    NormalRecord normal;
+    QueryContext ctx{{}, &q, &normal, nullptr};
     rtcInitIntersectContext(&ctx.base);
-    ctx.query = &q;
     RTCRayHit rh;
-    FillRay(q, &rh.ray);
+    FillRay(q, 0, &rh.ray);
     // A ray leaving a flat primitive must not find it again; the origin offset makes that
     // rare, and this loop makes it impossible.
     for (int attempt = 0; attempt < 4; ++attempt) {
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(impl_->scene, &ctx.base, &rh);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-        const MeshData* mesh = impl_->meshOf[rh.hit.geomID];
-        if (!mesh) {  // user geometry: the exact hit (see RecordUserHit)
-            std::uint32_t prim;
-            std::memcpy(&prim, &rh.hit.v, sizeof prim);
-            *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
-            hit->top = impl_->Top(rh.hit.geomID, rh.hit.primID, hit->prim);
-            if (ctx.normalPrim == hit->prim) hit->normal = ctx.normal;
-            return true;
-        }
-        const std::uint32_t triangle = mesh->triangle[rh.hit.primID];
-        *hit = {0.0, mesh->mesh->prim[triangle], rh.hit.u, rh.hit.v, false};
-        hit->top = hit->prim;
-        if (hit->prim == q.source && q.sourceSkipped) {
-            rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
-            rh.ray.tfar = q.tMax >= 3e38 ? std::numeric_limits<float>::infinity()
-                                         : static_cast<float>(q.tMax);
-            continue;
-        }
-        // Embree measured from the float (and possibly offset) origin; re-solve the plane of
-        // the triangle from the exact origin.
-        const auto& idx = mesh->mesh->indices[triangle];
-        const auto& vx = mesh->mesh->vertices;
-        const Vec3 v0(vx[idx[0]]), v1(vx[idx[1]]), v2(vx[idx[2]]);
-        const Vec3 n = glm::cross(v1 - v0, v2 - v0);
-        const double denom = glm::dot(q.ray.dir, n);
-        hit->t = denom != 0.0 ? glm::dot(v0 - q.ray.org, n) / denom : rh.ray.tfar;
-        return true;
+        bool again;
+        if (impl_->Resolve(q, rh, normal, hit, &again)) return true;
+        if (!again) return false;
+        rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
+        rh.ray.tfar =
+            q.tMax >= 3e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(q.tMax);
     }
     return false;
 }
 
-bool EmbreeScene::Occluded(const TraceRay& q) const {
-    QueryContext ctx;
+void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hits,
+                                    bool* found) const {
+    constexpr int kStream = 64;
+    RTCRayHit rays[kStream];
+    NormalRecord normals[kStream];
+    for (int start = 0; start < count; start += kStream) {
+        const int n = std::min(kStream, count - start);
+        QueryContext ctx{{}, queries + start, normals, nullptr};
+        rtcInitIntersectContext(&ctx.base);
+        ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        for (int i = 0; i < n; ++i) {
+            FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i].ray);
+            rays[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rays[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            normals[i] = NormalRecord();
+        }
+        rtcIntersect1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRayHit));
+        for (int i = 0; i < n; ++i) {
+            bool again;
+            Hit& hit = hits[start + i];
+            found[start + i] =
+                impl_->Resolve(queries[start + i], rays[i], normals[i], &hit, &again);
+            if (again) found[start + i] = Intersect(queries[start + i], &hit);
+        }
+    }
+}
+
+bool EmbreeScene::Occluded(const TraceRay& q, int* occluder) const {
+    QueryContext ctx{{}, &q, nullptr, occluder};
     rtcInitIntersectContext(&ctx.base);
-    ctx.query = &q;
     RTCRay ray;
-    FillRay(q, &ray);
+    FillRay(q, 0, &ray);
     rtcOccluded1(impl_->scene, &ctx.base, &ray);
     return ray.tfar < 0.0f;
 }

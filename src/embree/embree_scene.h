@@ -32,7 +32,12 @@ class EmbreeScene {
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
     bool Intersect(const TraceRay& ray, Hit* hit) const;
-    bool Occluded(const TraceRay& ray) const;
+    // Intersects `count` coherent rays (neighbouring eye rays) as Embree streams, which
+    // traverse together: the same hits as Intersect on each, found faster.
+    void IntersectCoherent(const TraceRay* rays, int count, Hit* hits, bool* found) const;
+    // Whether anything lies on the ray; a quadric or complex primitive found in the way is
+    // stored in `occluder` (meshes leave it unchanged).
+    bool Occluded(const TraceRay& ray, int* occluder = nullptr) const;
 
     // Sets the flush-to-zero and denormals-are-zero modes Embree wants; call in every thread.
     static void PrepareThread();

@@ -181,6 +181,19 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
     return out;
 }
 
+bool PrimBlocks(const RenderScene& scene, int index, const Ray& ray, double tMin, double tMax,
+                int source) {
+    const Prim& prim = scene.prims[index];
+    const bool quadric =
+        prim.kind == PrimKind::Sphere || prim.kind == PrimKind::Box || prim.kind == PrimKind::Cone;
+    if (quadric && prim.transform < 0) {
+        double t;
+        return NearestRoot(QuadricRoots(scene, prim, ray), tMin, tMax, index == source, &t);
+    }
+    Hit hit;
+    return IntersectComplex(scene, index, ray, tMin, tMax, source, &hit);
+}
+
 Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, float v) {
     const Prim& prim = scene.prims[index];
     switch (prim.kind) {

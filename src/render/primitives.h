@@ -26,6 +26,12 @@ Bounds3 PrimBounds(const RenderScene& scene, int prim);
 std::vector<Crossing> PrimCrossings(const RenderScene& scene, int prim, const Ray& ray, double tMin,
                                     bool fromSurface);
 
+// Whether the primitive crosses the ray within (tMin, tMax), as the occlusion test of its user
+// geometry decides (`source`: the primitive the ray leaves from); plain quadrics allocate
+// nothing.
+bool PrimBlocks(const RenderScene& scene, int prim, const Ray& ray, double tMin, double tMax,
+                int source);
+
 // The primitive's own unit normal at p (before any CSG flip or facing the ray).
 Vec3 PrimNormal(const RenderScene& scene, int prim, const Vec3& p, float u, float v);
 

@@ -4,6 +4,7 @@
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -27,20 +28,60 @@ class PixelSampler {
         contrast_ = options.aliasThreshold < 0.0;
     }
 
-    // A sample at image-plane position (x, y) in corner units; its random numbers come from
-    // its position on the finest sampling lattice, so shared positions give shared results.
-    Sample At(double x, double y, double delta, const int* ids, int idCount,
-              ThreadContext& tc) const {
+    // The eye ray of image-plane position (x, y) in corner units, and the random numbers
+    // that go on to shade it: they come from its position on the finest sampling lattice, so
+    // shared positions give shared results.
+    struct EyeRay {
+        Ray ray;
+        Rng rng{0};
+    };
+    EyeRay RayAt(double x, double y, double delta) const {
         const auto lx = static_cast<std::uint64_t>(std::llround(x * divisions_ * 2));
         const auto ly = static_cast<std::uint64_t>(std::llround(y * divisions_ * 2));
-        Rng rng(options_.seed, lx, ly, 0);
+        EyeRay eye;
+        eye.rng = Rng(options_.seed, lx, ly, 0);
         if (options_.jitter) {
-            x += (rng.Uniform() - 0.5) * delta;
-            y += (rng.Uniform() - 0.5) * delta;
+            x += (eye.rng.Uniform() - 0.5) * delta;
+            y += (eye.rng.Uniform() - 0.5) * delta;
         }
-        const Ray ray = camera_.RayThrough(x, y, rng);
-        if (ids) return tracer_.TraceEyeAmong(ray, ids, idCount, rng, tc);
-        return tracer_.TraceEye(ray, rng, tc);
+        eye.ray = camera_.RayThrough(x, y, eye.rng);
+        return eye;
+    }
+
+    // The sample at (x, y) (see RayAt), traced against all objects or only the listed ones.
+    Sample At(double x, double y, double delta, const int* ids, int idCount,
+              ThreadContext& tc) const {
+        EyeRay eye = RayAt(x, y, delta);
+        if (ids) return tracer_.TraceEyeAmong(eye.ray, ids, idCount, eye.rng, tc);
+        return tracer_.TraceEye(eye.ray, eye.rng, tc);
+    }
+
+    // The corner samples of image rows [y0, y1), walked serpentine as the reference walks the
+    // image. Consecutive rays are coherent: each chunk of them is intersected together, then
+    // shaded in order.
+    void CornerRows(int y0, int y1, Sample* corners, ThreadContext& tc) const {
+        constexpr int kChunk = 64;
+        EyeRay eyes[kChunk];
+        Ray rays[kChunk];
+        Hit hits[kChunk];
+        bool found[kChunk];
+        size_t where[kChunk];
+        const int w = options_.width, pitch = w + 1;
+        const int count = (y1 - y0) * pitch;
+        for (int start = 0; start < count; start += kChunk) {
+            const int n = std::min(kChunk, count - start);
+            for (int k = 0; k < n; ++k) {
+                const int y = y0 + (start + k) / pitch, i = (start + k) % pitch;
+                const int x = (y % 2 == 0) ? i : w - i;
+                eyes[k] = RayAt(x, y, 1.0);
+                rays[k] = eyes[k].ray;
+                where[k] = static_cast<size_t>(y) * pitch + x;
+            }
+            tracer_.FindEyeHits(rays, n, hits, found);
+            for (int k = 0; k < n; ++k)
+                corners[where[k]] =
+                    tracer_.ShadeEye(rays[k], found[k] ? &hits[k] : nullptr, eyes[k].rng, tc);
+        }
     }
 
     // A pixel from its four corner samples: its colour and the share of its samples that
@@ -189,20 +230,14 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     };
 
     // Fixed runs of rows (the simple partitioner splits the same way for any thread count),
-    // each walked serpentine as the reference walks the image, so what carries from sample to
-    // sample (its shadow cache) depends on the image alone.
+    // so what carries from sample to sample (the shadow cache) depends on the image alone.
     tbb::parallel_for(
         tbb::blocked_range<int>(0, h + 1, 4),
         [&](const tbb::blocked_range<int>& r) {
             EmbreeScene::PrepareThread();
             ThreadContext& local = contexts.local();
             tracer.StartRun(local);
-            for (int y = r.begin(); y < r.end(); ++y)
-                for (int i = 0; i <= w; ++i) {
-                    const int x = (y % 2 == 0) ? i : w - i;
-                    corners[static_cast<size_t>(y) * pitch + x] =
-                        sampler.At(x, y, 1.0, nullptr, 0, local);
-                }
+            sampler.CornerRows(r.begin(), r.end(), corners.data(), local);
             report(r.end() - r.begin());
         },
         tbb::simple_partitioner());

@@ -1,5 +1,6 @@
 #include "render/tracer.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sfft {
@@ -170,6 +171,28 @@ Sample Tracer::TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const {
     Sample s;
     if (!Trace(q, rng, tc, &s.color, &s.prim)) s.color = scene_.background;
     return s;
+}
+
+void Tracer::FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) const {
+    constexpr int kBatch = 64;
+    TraceRay queries[kBatch];
+    for (int start = 0; start < count; start += kBatch) {
+        const int n = std::min(kBatch, count - start);
+        for (int i = 0; i < n; ++i) {
+            queries[i].ray = rays[start + i];
+            queries[i].tMin = threshold_;
+        }
+        embree_.IntersectCoherent(queries, n, hits + start, found + start);
+    }
+}
+
+Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const {
+    ++tc.stats.eye;
+    if (!hit) return {scene_.background, -1};
+    Query q;
+    q.trace.ray = ray;
+    q.trace.tMin = threshold_;
+    return {ShadeHit(q, *hit, rng, tc) * Attenuation(hit->t), hit->top};
 }
 
 bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) const {
@@ -408,9 +431,25 @@ Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, doub
             glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
     ++tc.stats.shadow;
     if (options_.shadows == ShadowMode::Opaque)
-        return embree_.Occluded(shadow) ? Rgb(0.0) : attenuated;
+        return Blocked(l, sp.depth, shadow, tc) ? Rgb(0.0) : attenuated;
 
     return TranslucentShadow(l, sp, shadow, attenuated, tc);
+}
+
+// An opaque shadow test. Neighbouring shadow rays towards a light tend to meet the same
+// occluder, so the last quadric or complex one met (per light and depth) is tested first, on its
+// own; it answers as Embree's test of it would, so the cache changes no result.
+bool Tracer::Blocked(int l, int depth, const TraceRay& shadow, ThreadContext& tc) const {
+    int unused = -1;
+    int& last = depth < kShadowCacheLevels
+                    ? tc.occluderCache[static_cast<size_t>(l) * kShadowCacheLevels + depth]
+                    : unused;
+    if (last >= 0 && !(last == shadow.source && shadow.sourceSkipped) &&
+        PrimBlocks(scene_, last, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
+                   shadow.source))
+        return true;
+    last = -1;
+    return embree_.Occluded(shadow, &last);
 }
 
 // Translucent shadows: every distinct occluder up to the light filters by its raw Kt.
@@ -576,6 +615,7 @@ void Tracer::StartRun(ThreadContext& tc) const {
     tc.ambientCache = AmbientCache{};
     const bool emulate = options_.rtraceCompatible && options_.shadows != ShadowMode::Opaque;
     tc.shadowCache.assign(emulate ? scene_.lights.size() * kShadowCacheLevels : 0, -1);
+    tc.occluderCache.assign(scene_.lights.size() * kShadowCacheLevels, -1);
 }
 
 Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,

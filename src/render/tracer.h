@@ -37,11 +37,13 @@ struct AmbientCache {
     int repetitions = std::numeric_limits<int>::max();
 };
 
-// What one thread carries from ray to ray: its ray counts and, when reproducing the
-// reference's translucent shadows, its shadow-occluder cache (per light and depth).
+// What one thread carries from ray to ray: its ray counts, the last opaque occluder per light
+// and depth (a pure speed-up) and, when reproducing the reference's translucent shadows, its
+// shadow-occluder cache (per light and depth).
 struct ThreadContext {
     RayStats stats;
     std::vector<int> shadowCache;
+    std::vector<int> occluderCache;  // per light and depth: the last opaque occluder met
     AmbientCache ambientCache;
 };
 
@@ -59,6 +61,10 @@ class Tracer {
 
     // Traces an eye ray against the whole scene.
     Sample TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const;
+    // The same in two steps, for neighbouring eye rays traced together: their hits, found
+    // as one coherent batch, then each shaded (`hit` null for a ray that found nothing).
+    void FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) const;
+    Sample ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const;
     // Starts a run of neighbouring samples: the reference's shadow cache begins empty.
     void StartRun(ThreadContext& tc) const;
     // Traces an eye ray against the listed primitives only (the reference's supersampling
@@ -76,6 +82,7 @@ class Tracer {
     bool IntersectPrim(int prim, const Ray& ray, double tMax, Hit* hit) const;
     Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
                         Rng& rng, ThreadContext& tc) const;
+    bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
                         ThreadContext& tc) const;
     Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
