@@ -12,8 +12,12 @@ Roots SphereRoots(const Sphere& s, const Ray& ray) {
     Roots roots;
     const Vec3 f = ray.org - s.center;
     const double b = glm::dot(f, ray.dir);  // half the linear coefficient; |dir| = 1
-    // Discriminant as r^2 - |f - b d|^2, factored to avoid cancellation.
-    const double v = glm::length(f - b * ray.dir);
+    // Discriminant as r^2 - |f - b d|^2, factored to avoid cancellation; most tests miss,
+    // which the squared distance tells without a square root.
+    const Vec3 g = f - b * ray.dir;
+    const double gg = glm::dot(g, g);
+    if (gg > s.radius * s.radius) return roots;
+    const double v = std::sqrt(gg);
     const double disc = (s.radius - v) * (s.radius + v);
     if (disc < 0.0) return roots;
     const double fl = glm::length(f);

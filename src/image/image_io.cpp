@@ -39,8 +39,10 @@ std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
         out =
             "P6\n" + std::to_string(image.width) + "\n" + std::to_string(image.height) + "\n255\n";
     }
-    out.reserve(out.size() + image.pixels.size());
-    for (float v : image.pixels) out.push_back(static_cast<char>(QuantizeByte(v)));
+    const size_t header = out.size();
+    out.resize(header + image.pixels.size());
+    std::transform(image.pixels.begin(), image.pixels.end(), out.begin() + header,
+                   [](float v) { return static_cast<char>(QuantizeByte(v)); });
     return out;
 }
 
