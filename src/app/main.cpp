@@ -5,10 +5,13 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
-#include <iterator>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <memory>
 #include <mutex>
 
@@ -16,11 +19,11 @@
 #include "app/movie.h"
 #include "embree/embree_scene.h"
 #include "image/image_io.h"
+#include "nff/nff_reader.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
 #include "render/sampler.h"
 #include "render/tracer.h"
-#include "nff/nff_reader.h"
 #include "scn/scn_reader.h"
 #include "sff/reader.h"
 #include "sff/writer.h"
@@ -87,9 +90,12 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
             format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
         }
         switch (format) {
-            case Format::Nff: return ReadNffFile(cli.scene, warnings);
-            case Format::Scn: return ReadScnFile(cli.scene, warnings);
-            default: return ReadSffFile(cli.scene, cli.reader, warnings);
+            case Format::Nff:
+                return ReadNffFile(cli.scene, warnings);
+            case Format::Scn:
+                return ReadScnFile(cli.scene, warnings);
+            default:
+                return ReadSffFile(cli.scene, cli.reader, warnings);
         }
     }
     std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
@@ -220,9 +226,34 @@ int Run(const sfft::CliOptions& cli) {
     return 0;
 }
 
+// On virtual machines page faults are the largest cost of a simple render: 25 us per 4 KiB
+// page on the KVM guests the benchmarks ran on, and a 1024x1024 render touches some 60 MB.
+// glibc backs its large blocks with transparent huge pages only when its tunable is set at
+// start-up, so where the kernel offers them on request sfftrace restarts itself once with
+// glibc.malloc.hugetlb=1 (halving the wall time of a 1024x1024 SPD tetra). A GLIBC_TUNABLES
+// that already names the tunable, with any value, prevents the restart.
+void RestartWithHugePages(char** argv) {
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;
+    std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string modes((std::istreambuf_iterator<char>(thp)), std::istreambuf_iterator<char>());
+    if (modes.find("[madvise]") == std::string::npos) return;  // "always" needs no request
+    const std::string original = tunables ? tunables : "";
+    const std::string value =
+        original.empty() ? "glibc.malloc.hugetlb=1" : original + ":glibc.malloc.hugetlb=1";
+    if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+    execv("/proc/self/exe", argv);
+    // Not restarted: go on as started.
+    if (tunables)
+        setenv("GLIBC_TUNABLES", original.c_str(), 1);
+    else
+        unsetenv("GLIBC_TUNABLES");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    RestartWithHugePages(argv);
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
         const sfft::CliOptions cli = sfft::ParseCommandLine(args);
