@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
-packages=(cmake ninja-build g++ pkg-config python3 libembree-dev libopenimageio-dev
+packages=(cmake ninja-build g++ cpp pkg-config python3 libembree-dev libopenimageio-dev
           openimageio-tools libglm-dev libosd-dev libtbb-dev libgtest-dev libbenchmark-dev)
 missing=()
 for p in "${packages[@]}"; do

@@ -45,14 +45,44 @@ Enum ParseChoice(const std::string& text, const std::string& option,
 
 constexpr int kMaxSize = 65535;  // the PIC header holds 16 bits
 
+// A program and its arguments, split at blanks (no shell: no quoting, no expansion).
+std::vector<std::string> SplitWords(const std::string& s) {
+    std::vector<std::string> words;
+    std::string w;
+    for (char c : s) {
+        if (c == ' ' || c == '\t') {
+            if (!w.empty()) words.push_back(w);
+            w.clear();
+        } else {
+            w += c;
+        }
+    }
+    if (!w.empty()) words.push_back(w);
+    return words;
+}
+
 struct Parser {
     CliOptions o;
     bool widthSet = false, heightSet = false;
     bool texturesSet = false, rtraceWords = false, compatSet = false;
+    std::string preprocessorWord;  // the option that chose the SCN preprocessor
+
+    // scn2sff's C / M / P (only one may be given) and their long forms.
+    void SetPreprocessor(ScnOptions::Preprocessor kind, const std::string& word) {
+        if (!preprocessorWord.empty() && o.scn.preprocessor != kind)
+            Bad("option " + word + ": the SCN preprocessor is already chosen by " +
+                preprocessorWord + " (give one of C, M, P, --scn-cpp, --scn-m4, --no-scn-cpp)");
+        o.scn.preprocessor = kind;
+        preprocessorWord = word;
+    }
 
     void RtraceWord(const std::string& word) {
-        rtraceWords = true;
         const std::string& w = word;
+        // scn2sff's words, not rtrace's: they leave rtrace's defaults alone. P alone is C;
+        // scn2sff's P<command> is --cpp=COMMAND here (P<number> is rtrace's aperture).
+        if (w == "C" || w == "P") return SetPreprocessor(ScnOptions::Preprocessor::Cpp, w);
+        if (w == "M") return SetPreprocessor(ScnOptions::Preprocessor::M4, w);
+        rtraceWords = true;
         if (w.size() >= 2 && w[0] == '+') {
             // +O +L +S +C: the reference's fixed limits; sfftrace has none.
             if (std::string("OLSC").find(w[1]) == std::string::npos || w.size() < 3)
@@ -247,6 +277,23 @@ struct Parser {
         }
         if (name == "--guard-normals") {
             r.guardPerturbedNormals = true;
+            return;
+        }
+        if (name == "--scn-cpp") return SetPreprocessor(ScnOptions::Preprocessor::Cpp, name);
+        if (name == "--scn-m4") return SetPreprocessor(ScnOptions::Preprocessor::M4, name);
+        if (name == "--no-scn-cpp") return SetPreprocessor(ScnOptions::Preprocessor::None, name);
+        if (name == "--cpp") {
+            o.scn.command = SplitWords(value());
+            if (o.scn.command.empty()) Bad("option --cpp needs a program, e.g. --cpp=cpp");
+            return;
+        }
+        if (name == "--format") {
+            o.format =
+                ParseChoice<CliOptions::SceneFormat>(value(), name,
+                                                     {{"auto", CliOptions::SceneFormat::Auto},
+                                                      {"sff", CliOptions::SceneFormat::Sff},
+                                                      {"scn", CliOptions::SceneFormat::Scn},
+                                                      {"nff", CliOptions::SceneFormat::Nff}});
             return;
         }
         if (name == "--to-sff") {
@@ -455,9 +502,17 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
         Bad(o.output.empty() ? "expected a scene file and an output image (see --help)"
                              : "expected a scene file (see --help)");
     for (size_t i = 0; i + files < positional.size(); ++i) p.RtraceWord(positional[i]);
+    // --cpp=PROGRAM alone asks for the C preprocessor.
+    if (!o.scn.command.empty()) {
+        if (o.scn.preprocessor == ScnOptions::Preprocessor::None)
+            Bad("option --cpp names a preprocessor, but " + p.preprocessorWord +
+                " turns preprocessing off");
+        if (p.preprocessorWord.empty()) p.SetPreprocessor(ScnOptions::Preprocessor::Cpp, "--cpp");
+    }
     o.scene = positional[positional.size() - files];
     if (files == 2) o.output = positional.back();
-    if (!o.toSff.empty() && !o.output.empty()) Bad("--to-sff writes a scene, not an image: give no output image");
+    if (!o.toSff.empty() && !o.output.empty())
+        Bad("--to-sff writes a scene, not an image: give no output image");
     if (p.widthSet != p.heightSet) {
         if (p.widthSet)
             o.render.height = o.render.width;
@@ -530,6 +585,15 @@ Options (rtrace word in brackets):
                              direction under the surface [z1]
   --seed N                   seed for jitter and area-light samples
   --threads N                worker threads (default: all cores)
+  --format FORMAT            sff | scn | nff | auto: the scene's language (auto: by
+                             extension, else by content)
+  --scn-cpp                  run an SCN scene through the C preprocessor (cpp) first [C, or
+                             P as scn2sff]; automatic when a line starts with #define,
+                             #include, #undef, #if, #ifdef or #ifndef
+  --cpp PROGRAM              the preprocessor to run instead of cpp (or m4 with M), with
+                             its arguments (split at blanks; no shell); implies --scn-cpp
+  --scn-m4                   run an SCN scene through m4 -s first [M]
+  --no-scn-cpp               never preprocess: # lines are comments, as in scn2sff without C
   --to-sff FILE              write the scene (SFF or NFF) as SFF that rtrace reads (with t1
                              when it has textures; the title line names the words it needs)
   --stats                    print rays by kind, Mrays/s, time per phase, peak memory

@@ -9,6 +9,7 @@
 #include "image/image_io.h"
 #include "render/options.h"
 #include "render/render_scene.h"
+#include "scn/scn_preprocess.h"
 #include "sff/reader.h"
 
 namespace sfft {
@@ -16,6 +17,7 @@ namespace sfft {
 struct CliOptions {
     RenderOptions render;
     ReaderOptions reader;
+    ScnOptions scn;  // the preprocessor of SCN scenes (scn2sff's C M P)
     BuildOptions build;
     std::string scene;                  // "-" = stdin
     std::string output;                 // "-" = stdout

@@ -5,10 +5,10 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
-#include <iterator>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <memory>
 #include <mutex>
 
@@ -16,11 +16,11 @@
 #include "app/movie.h"
 #include "embree/embree_scene.h"
 #include "image/image_io.h"
+#include "nff/nff_reader.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
 #include "render/sampler.h"
 #include "render/tracer.h"
-#include "nff/nff_reader.h"
 #include "scn/scn_reader.h"
 #include "sff/reader.h"
 #include "sff/writer.h"
@@ -72,7 +72,7 @@ class ProgressBar {
 };
 
 // Reads the scene in its language: by --format, else by the file's extension, else by its
-// content.
+// content. A preprocessor option (scn2sff's C M P) says SCN for a scene of no known extension.
 sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     using namespace sfft;
     using Format = CliOptions::SceneFormat;
@@ -81,20 +81,37 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     if (format == Format::Auto && (ext == ".nff" || ext == ".NFF")) format = Format::Nff;
     if (format == Format::Auto && (ext == ".sff" || ext == ".SFF")) format = Format::Sff;
     if (format == Format::Auto && (ext == ".scn" || ext == ".SCN")) format = Format::Scn;
+    const bool preprocess = cli.scn.preprocessor == ScnOptions::Preprocessor::Cpp ||
+                            cli.scn.preprocessor == ScnOptions::Preprocessor::M4;
+    if (format == Format::Auto && preprocess) format = Format::Scn;
+    auto checkPreprocessor = [&](Format f) {
+        if (preprocess && f != Format::Scn)
+            throw InputError(FileLoc{cli.scene == "-" ? "<stdin>" : cli.scene, 0},
+                             std::string("the preprocessor options (C, M, P, --scn-cpp, --cpp, "
+                                         "--scn-m4) apply to SCN scenes; this one is read as ") +
+                                 (f == Format::Nff ? "NFF" : "SFF"));
+    };
     if (cli.scene != "-") {
         if (format == Format::Auto) {
             const std::string text = ReadWholeFile(cli.scene, FileLoc{}, "scene");
             format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
         }
+        checkPreprocessor(format);
         switch (format) {
-            case Format::Nff: return ReadNffFile(cli.scene, warnings);
-            case Format::Scn: return ReadScnFile(cli.scene, warnings);
-            default: return ReadSffFile(cli.scene, cli.reader, warnings);
+            case Format::Nff:
+                return ReadNffFile(cli.scene, warnings);
+            case Format::Scn:
+                return ReadScnFile(cli.scene, warnings, cli.scn);
+            default:
+                return ReadSffFile(cli.scene, cli.reader, warnings);
         }
     }
     std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-    if (format == Format::Scn) return ReadScnText("<stdin>", std::move(text), "", warnings);
-    if (LooksLikeNff(text)) return ReadNffText("<stdin>", std::move(text), warnings);
+    if (format == Format::Auto) format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
+    checkPreprocessor(format);
+    if (format == Format::Scn)
+        return ReadScnText("<stdin>", std::move(text), "", warnings, cli.scn);
+    if (format == Format::Nff) return ReadNffText("<stdin>", std::move(text), warnings);
     return ReadSffText("<stdin>", std::move(text), "", cli.reader, warnings);
 }
 

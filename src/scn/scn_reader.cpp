@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "scn/scn_colors.h"
+#include "scn/scn_preprocess.h"
 #include "sff/reader.h"
 
 namespace sfft {
@@ -289,8 +290,8 @@ struct Tree {
 
 class ScnParser {
   public:
-    ScnParser(const std::string& name, std::string text)
-        : name_(name), lex_(name, std::move(text)) {
+    ScnParser(const ScnSourceMap& map, const std::string& name, std::string text)
+        : map_(map), lex_(name, std::move(text)) {
         tok_ = lex_.Next();
         scopes_.emplace_back();
     }
@@ -300,7 +301,7 @@ class ScnParser {
   private:
     // Tokens.
     [[noreturn]] void Fail(const Token& t, const std::string& msg) const {
-        throw InputError(FileLoc{name_, t.line}, "col " + std::to_string(t.col) + ": " + msg);
+        throw InputError(map_.At(t.line), "col " + std::to_string(t.col) + ": " + msg);
     }
     [[noreturn]] void Fail(const std::string& msg) const { Fail(tok_, msg); }
     [[noreturn]] void ParseError() const {
@@ -399,7 +400,7 @@ class ScnParser {
     size_t TreeBase() const;
     std::string DataFile(int id, int surface);
 
-    std::string name_;
+    const ScnSourceMap& map_;
     Lexer lex_;
     Token tok_;
     std::vector<Scope> scopes_;
@@ -1643,22 +1644,22 @@ void ScnParser::CsgEnd(bool isList, const Token& at) {
         at.line);
 }
 
-// Maps a location in the generated SFF text back to the SCN file.
-FileLoc MapLoc(const FileLoc& loc, const std::string& sffName, const std::string& scnName,
+// Maps a location in the generated SFF text back to the SCN file (or the file the
+// preprocessor included).
+FileLoc MapLoc(const FileLoc& loc, const std::string& sffName, const ScnSourceMap& source,
                const std::vector<int>& lineMap) {
     if (loc.file != sffName) return loc;
     const int line = loc.line >= 0 && loc.line < static_cast<int>(lineMap.size())
                          ? lineMap[loc.line]
                          : lineMap.back();
-    return FileLoc{scnName, line};
+    return source.At(line);
 }
 
-}  // namespace
-
-Scene ReadScnText(const std::string& name, std::string text, const std::string& baseDir,
-                  Warnings* warnings) {
+// Reads SCN text; `source` says where its lines came from.
+Scene ReadScnSource(const std::string& name, std::string text, const ScnSourceMap& source,
+                    const std::string& baseDir, Warnings* warnings) {
     std::vector<int> lineMap;
-    ScnParser parser(name, std::move(text));
+    ScnParser parser(source, name, std::move(text));
     const std::string sff = parser.Translate(&lineMap);
     const std::string sffName = name + " (as SFF)";
     Warnings local;
@@ -1666,7 +1667,7 @@ Scene ReadScnText(const std::string& name, std::string text, const std::string& 
     try {
         scene = ReadSffText(sffName, sff, baseDir, ReaderOptions{}, &local);
     } catch (const InputError& e) {
-        throw InputError(MapLoc(e.Loc(), sffName, name, lineMap), e.Message());
+        throw InputError(MapLoc(e.Loc(), sffName, source, lineMap), e.Message());
     }
     // Warnings come as "file:line: warning: text"; those about the SFF text are re-located.
     const std::string prefix = sffName + ":";
@@ -1675,12 +1676,12 @@ Scene ReadScnText(const std::string& name, std::string text, const std::string& 
         const size_t colon = w.find(": warning: ", prefix.size());
         if (w.compare(0, prefix.size(), prefix) == 0 && colon != std::string::npos) {
             const FileLoc sffLoc{sffName, std::atoi(w.c_str() + prefix.size())};
-            warnings->Add(MapLoc(sffLoc, sffName, name, lineMap), w.substr(colon + 11));
+            warnings->Add(MapLoc(sffLoc, sffName, source, lineMap), w.substr(colon + 11));
         } else {
             warnings->Add(FileLoc{}, w);
         }
     }
-    auto map = [&](FileLoc& loc) { loc = MapLoc(loc, sffName, name, lineMap); };
+    auto map = [&](FileLoc& loc) { loc = MapLoc(loc, sffName, source, lineMap); };
     scene.file = name;
     map(scene.camera.loc);
     for (Light& l : scene.lights) map(l.loc);
@@ -1701,15 +1702,50 @@ Scene ReadScnText(const std::string& name, std::string text, const std::string& 
     return scene;
 }
 
-Scene ReadScnFile(const std::string& path, Warnings* warnings) {
+// Whether to preprocess, and how to word the error of an automatic run.
+struct PreprocessChoice {
+    bool run = false, automatic = false;
+    std::string directive;
+    int line = 0;
+};
+
+PreprocessChoice Choose(const ScnOptions& options, const std::string& text) {
+    using P = ScnOptions::Preprocessor;
+    PreprocessChoice c;
+    if (options.preprocessor == P::Cpp || options.preprocessor == P::M4) {
+        c.run = true;
+    } else if (options.preprocessor == P::Auto) {
+        c.line = FirstDirectiveLine(text, &c.directive);
+        c.run = c.automatic = c.line > 0;
+    }
+    return c;
+}
+
+}  // namespace
+
+Scene ReadScnText(const std::string& name, std::string text, const std::string& baseDir,
+                  Warnings* warnings, const ScnOptions& options) {
+    const PreprocessChoice c = Choose(options, text);
+    if (!c.run) return ReadScnSource(name, std::move(text), ScnSourceMap(name), baseDir, warnings);
+    PreprocessedScn p =
+        PreprocessScn(options, name, "", &text, c.automatic, c.directive, c.line, warnings);
+    return ReadScnSource(name, std::move(p.text), p.map, baseDir, warnings);
+}
+
+Scene ReadScnFile(const std::string& path, Warnings* warnings, const ScnOptions& options) {
     if (path == "-") {
         std::string text{std::istreambuf_iterator<char>(std::cin),
                          std::istreambuf_iterator<char>()};
-        return ReadScnText("-", std::move(text), "", warnings);
+        return ReadScnText("-", std::move(text), "", warnings, options);
     }
     std::string text = ReadWholeFile(path, FileLoc{path, 0}, "SCN scene");
-    return ReadScnText(path, std::move(text), std::filesystem::path(path).parent_path().string(),
-                       warnings);
+    const std::string baseDir = std::filesystem::path(path).parent_path().string();
+    const PreprocessChoice c = Choose(options, text);
+    if (!c.run) return ReadScnSource(path, std::move(text), ScnSourceMap(path), baseDir, warnings);
+    // The preprocessor reads the file itself, so that it finds the files it includes beside it.
+    PreprocessedScn p =
+        PreprocessScn(options, path, path, nullptr, c.automatic, c.directive, c.line, warnings);
+    return ReadScnSource(path, std::move(p.text), p.map, baseDir, warnings);
 }
 
 }  // namespace sfft

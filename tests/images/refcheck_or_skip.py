@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Runs the shared refcheck.py over manifest rows, or exits 77 (CTest: skipped) with a clear
-message when the shared folder with the reference pictures is not there."""
-import argparse, os, subprocess, sys
+message when the shared folder with the reference pictures is not there, or a program the
+scenes need (--needs cpp) is not installed."""
+import argparse, os, shutil, subprocess, sys
 
 ap = argparse.ArgumentParser()
 ap.add_argument('--shared', required=True)
@@ -11,7 +12,13 @@ ap.add_argument('--only', required=True)
 ap.add_argument('--skip', default='^$')
 ap.add_argument('--scene-ext', help='render the scene with this extension instead (e.g. .nff)')
 ap.add_argument('--scene-column', help='manifest column naming the scene to render (e.g. scn)')
+ap.add_argument('--needs', action='append', default=[],
+                help='a program the scenes need on PATH (e.g. cpp); skipped without it')
 a = ap.parse_args()
+for program in a.needs:
+    if shutil.which(program) is None:
+        print(f'SKIPPED: these scenes need {program}, which is not installed (not on PATH)')
+        sys.exit(77)
 tool = os.path.join(a.shared, 'tools', 'refcheck.py')
 manifest = os.path.join(a.shared, a.manifest)
 if not (os.path.isfile(tool) and os.path.isfile(manifest)):

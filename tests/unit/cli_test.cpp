@@ -75,5 +75,38 @@ TEST(Cli, Errors) {
               "option d8: distributed ambient depths go up to the shading depth less one (s8)");
 }
 
+TEST(Cli, ScnPreprocessorAndFormat) {
+    using P = ScnOptions::Preprocessor;
+    EXPECT_EQ(Parse({"s.scn", "o.pic"}).scn.preprocessor, P::Auto);
+    // scn2sff's words: C (and P alone) the C preprocessor, M m4. They are not rtrace words,
+    // so rtrace's defaults stay off.
+    const CliOptions c = Parse({"C", "s.scn", "o.png"});
+    EXPECT_EQ(c.scn.preprocessor, P::Cpp);
+    EXPECT_TRUE(c.scn.command.empty());
+    EXPECT_FALSE(c.build.rtraceCompatible);
+    EXPECT_EQ(Parse({"P", "w64", "s.scn", "o.pic"}).scn.preprocessor, P::Cpp);
+    EXPECT_EQ(Parse({"M", "s.scn", "o.pic"}).scn.preprocessor, P::M4);
+    EXPECT_DOUBLE_EQ(Parse({"P0.5", "s.scn", "o.pic"}).render.lens.aperture, 0.5);
+    EXPECT_EQ(Parse({"--scn-cpp", "s.scn", "-o", "o.png"}).scn.preprocessor, P::Cpp);
+    EXPECT_EQ(Parse({"--scn-m4", "s.scn", "-o", "o.png"}).scn.preprocessor, P::M4);
+    EXPECT_EQ(Parse({"--no-scn-cpp", "s.scn", "-o", "o.png"}).scn.preprocessor, P::None);
+    // --cpp names the program (split at blanks, no shell) and asks for it.
+    const CliOptions cpp = Parse({"--cpp=gcc -E  -DSIZE=2", "s.scn", "-o", "o.png"});
+    EXPECT_EQ(cpp.scn.preprocessor, P::Cpp);
+    EXPECT_EQ(cpp.scn.command, (std::vector<std::string>{"gcc", "-E", "-DSIZE=2"}));
+    EXPECT_EQ(Parse({"--cpp", "m4 -s", "M", "s.scn", "o.pic"}).scn.preprocessor, P::M4);
+    EXPECT_EQ(ErrorOf({"C", "M", "s.scn", "o.pic"}),
+              "option M: the SCN preprocessor is already chosen by C (give one of C, M, P, "
+              "--scn-cpp, --scn-m4, --no-scn-cpp)");
+    EXPECT_EQ(ErrorOf({"--no-scn-cpp", "--cpp=cpp", "s.scn", "o.pic"}),
+              "option --cpp names a preprocessor, but --no-scn-cpp turns preprocessing off");
+    EXPECT_EQ(ErrorOf({"--cpp=", "s.scn", "o.pic"}),
+              "option --cpp needs a program, e.g. --cpp=cpp");
+    EXPECT_EQ(Parse({"--format", "scn", "-", "o.pic"}).format, CliOptions::SceneFormat::Scn);
+    EXPECT_EQ(Parse({"--format=nff", "-", "o.pic"}).format, CliOptions::SceneFormat::Nff);
+    EXPECT_EQ(ErrorOf({"--format=pov", "s", "o.pic"}),
+              "option --format: 'pov' is not one of auto, nff, scn, sff");
+}
+
 }  // namespace
 }  // namespace sfft

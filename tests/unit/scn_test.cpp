@@ -1,15 +1,19 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <regex>
 #include <set>
 #include <sstream>
 
+#include "scn/scn_preprocess.h"
 #include "scn/scn_reader.h"
 #include "sff/reader.h"
+#include "util/subprocess.h"
 
 namespace sfft {
 namespace {
@@ -363,8 +367,9 @@ TEST(ScnTexture, RecordsAndLocal) {
 TEST(ScnScenes, MatchScn2sffOutput) {
     const fs::path dir = SharedDir() / "scenes" / "scn";
     if (!fs::exists(dir)) GTEST_SKIP() << "no shared scenes at " << dir;
-    // Those that need the C preprocessor are not read.
-    const std::set<std::string> preprocessed = {"scn_expr"};
+    // Those that need the C preprocessor are read only where it is installed.
+    std::set<std::string> preprocessed;
+    if (!ProgramExists("cpp")) preprocessed.insert("scn_expr");
     int compared = 0;
     for (const auto& entry : fs::directory_iterator(dir)) {
         if (entry.path().extension() != ".scn") continue;
@@ -386,7 +391,8 @@ TEST(ScnScenes, MatchScn2sffOutput) {
     EXPECT_GT(compared, 10);
 }
 
-// scn_expr needs cpp; its macros are expanded here the way cpp would.
+// scn_expr needs cpp; its macros are expanded here the way cpp would (so the expressions are
+// checked where cpp is not installed).
 TEST(ScnScenes, ExpressionsMatchScn2sffOutput) {
     const fs::path dir = SharedDir() / "scenes" / "scn";
     if (!fs::exists(dir)) GTEST_SKIP() << "no shared scenes at " << dir;
@@ -402,12 +408,185 @@ TEST(ScnScenes, ExpressionsMatchScn2sffOutput) {
         text += std::regex_replace(line, std::regex(R"(\bR\b)"), "0.5") + "\n";
     }
     Warnings w;
-    const Scene scn = ReadScnText("scn_expr.scn", text, dir.string(), &w);
+    ScnOptions none;  // the #define lines are comments here
+    none.preprocessor = ScnOptions::Preprocessor::None;
+    const Scene scn = ReadScnText("scn_expr.scn", text, dir.string(), &w, none);
     const Scene sff = ReadSffFile((dir / "scn_expr.sff").string(), ReaderOptions{}, &w);
     EXPECT_EQ(Comparer().Diff(scn, sff), "");
     // The comparison notices a difference.
     const Scene other = ReadSffFile((dir / "scn_lights.sff").string(), ReaderOptions{}, &w);
     EXPECT_NE(Comparer().Diff(scn, other), "");
+}
+
+// ---- the preprocessor (scn2sff's C M P) ----
+
+#define SKIP_WITHOUT_CPP() \
+    if (!ProgramExists("cpp")) GTEST_SKIP() << "cpp is not installed"
+
+// A folder of its own under the system's temporary folder, holding the given files.
+fs::path Folder(const std::string& name,
+                const std::vector<std::pair<std::string, std::string>>& files) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("sfftrace-scn-" + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    for (const auto& f : files) {
+        fs::create_directories((dir / f.first).parent_path());
+        std::ofstream(dir / f.first) << f.second;
+    }
+    return dir;
+}
+
+std::string ErrorOfFile(const fs::path& path, const ScnOptions& options = {}) {
+    try {
+        Warnings w;
+        ReadScnFile(path.string(), &w, options);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+TEST(ScnPreprocessor, DirectivesFoundOnlyAtLineStarts) {
+    std::string d;
+    EXPECT_EQ(FirstDirectiveLine("sphere 0 0 0 1\n  #define R 1\n", &d), 2);
+    EXPECT_EQ(d, "#define");
+    EXPECT_EQ(FirstDirectiveLine("% x\n\n#include \"a.scn\"\n", &d), 3);
+    EXPECT_EQ(d, "#include");
+    EXPECT_EQ(FirstDirectiveLine("#if 0\n#endif\n", &d), 1);
+    EXPECT_EQ(d, "#if");
+    EXPECT_EQ(FirstDirectiveLine("#ifdef X\n", &d), 1);
+    EXPECT_EQ(d, "#ifdef");
+    // Comments, as scn2sff reads them without C.
+    EXPECT_EQ(FirstDirectiveLine("# define R 1\n# eye 0 0 1\n#defined\nsphere #define\n", &d), 0);
+    EXPECT_EQ(FirstDirectiveLine("#iffy\n#included\n# 12 \"file\"\n", &d), 0);
+}
+
+TEST(ScnPreprocessor, LineMarkersMapLinesBack) {
+    const ScnSourceMap m = ScnSourceMap::FromMarkers(
+        "# 0 \"main.scn\"\n"          // 1
+        "# 1 \"main.scn\"\n"          // 2
+        "sphere\n"                    // 3: main.scn 1
+        "# 1 \"sub/a\\\"b.scn\" 1\n"  // 4
+        "cone\n"                      // 5: sub/a"b.scn 1
+        "#line 10 \"m4.scn\"\n"       // 6
+        "box\n"                       // 7: m4.scn 10
+        "#line 20\n"                  // 8
+        "disc\n"                      // 9: m4.scn 20
+        "# 3 \"main.scn\" 2\n"        // 10
+        "ring\n",                     // 11: main.scn 3
+        "scene.scn", "main.scn");
+    auto at = [&](int line) { return m.At(line).ToString(); };
+    EXPECT_EQ(at(3), "scene.scn:1");
+    EXPECT_EQ(at(5), "sub/a\"b.scn:1");
+    EXPECT_EQ(at(7), "m4.scn:10");
+    EXPECT_EQ(at(9), "m4.scn:20");
+    EXPECT_EQ(at(11), "scene.scn:3");
+    EXPECT_EQ(at(12), "scene.scn:4");  // the end of the input, after the last newline
+    EXPECT_EQ(ScnSourceMap("t.scn").At(7).ToString(), "t.scn:7");
+}
+
+TEST(ScnPreprocessor, DefinedConstantsAndMacros) {
+    SKIP_WITHOUT_CPP();
+    // Automatic: the text has #define lines.
+    const Scene s = ReadScnText("t.scn",
+                                "#define R 0.5\n#define BALL(x) sphere x 0 0 (R*2)\n"
+                                "/* a C comment */\n" +
+                                    std::string(kView) + "BALL(1) BALL(-1)\nsphere 0 0 0 R\n",
+                                "", nullptr);
+    ASSERT_EQ(s.objects.size(), 3u);
+    EXPECT_DOUBLE_EQ(std::get<SphereShape>(s.objects[0].shape).radius, 1.0);
+    EXPECT_EQ(std::get<SphereShape>(s.objects[1].shape).center, Vec3(-1, 0, 0));
+    EXPECT_DOUBLE_EQ(std::get<SphereShape>(s.objects[2].shape).radius, 0.5);
+    EXPECT_EQ(s.objects[2].loc.ToString(), "t.scn:6");
+    // The same with the option, and an error after the macros names its own line.
+    ScnOptions cpp;
+    cpp.preprocessor = ScnOptions::Preprocessor::Cpp;
+    try {
+        ReadScnText("t.scn", "#define R 0\n\n" + std::string(kView) + "sphere 0 0 0 R\n", "",
+                    nullptr, cpp);
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.Loc().ToString(), "t.scn:4") << e.what();
+    }
+    // Off: # lines are comments, and R an unknown name.
+    ScnOptions none;
+    none.preprocessor = ScnOptions::Preprocessor::None;
+    try {
+        ReadScnText("t.scn", "#define R 1\nsphere 0 0 0 R\n", "", nullptr, none);
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()), "t.scn:2: col 14: parse error at \"R\"");
+    }
+}
+
+TEST(ScnPreprocessor, ErrorInAnIncludedFileNamesIt) {
+    SKIP_WITHOUT_CPP();
+    const fs::path dir = Folder(
+        "include",
+        {{"main.scn", "#include \"parts/floor.scn\"\n" + std::string(kView) + "sphere 0 0 0 1\n"},
+         {"parts/floor.scn",
+          "surface matte red\n\n"
+          "box 0 0 0 1 1 @\n"},
+         {"after.scn", "#include \"parts/ok.scn\"\n\n\nsphere 0 0 0 (1/0)\n"},
+         {"parts/ok.scn", std::string(kView) + "\n\n\n\n\n\n\n\n\n\n"
+                                               "sphere 0 0 0 1\n"}});
+    EXPECT_EQ(ErrorOfFile(dir / "main.scn"),
+              (dir / "parts/floor.scn").string() + ":3: col 15: parse error at \"@\"");
+    // Lines of the including file after the include keep their numbers.
+    EXPECT_EQ(ErrorOfFile(dir / "after.scn"),
+              (dir / "after.scn").string() + ":4: col 16: division by ZERO");
+}
+
+TEST(ScnPreprocessor, MissingProgramAndFailures) {
+    const fs::path dir =
+        Folder("missing", {{"m.scn", "#define R 1\n" + std::string(kView) + "sphere 0 0 0 R\n"},
+                           {"plain.scn", std::string(kView) + "sphere 0 0 0 1\n"},
+                           {"noinc.scn", "#include \"nowhere.scn\"\n"}});
+    ScnOptions missing{ScnOptions::Preprocessor::Cpp, {"/nonexistent/sfftrace-test-cpp"}};
+    EXPECT_EQ(ErrorOfFile(dir / "plain.scn", missing),
+              (dir / "plain.scn").string() +
+                  ": cannot run the preprocessor \"/nonexistent/sfftrace-test-cpp\": No such file "
+                  "or directory (install one, e.g. Debian's cpp package, or name it with "
+                  "--cpp=PROGRAM)");
+    // Automatic: the error names the directive that asked for it.
+    ScnOptions automatic{ScnOptions::Preprocessor::Auto, {"sfftrace-test-no-such-cpp"}};
+    const std::string e = ErrorOfFile(dir / "m.scn", automatic);
+    EXPECT_EQ(e.rfind((dir / "m.scn").string() +
+                          ":1: #define needs the C preprocessor, but \"sfftrace-test-no-such-cpp\" "
+                          "could not be run: No such file or directory.",
+                      0),
+              0u)
+        << e;
+    EXPECT_NE(e.find("--no-scn-cpp"), std::string::npos);
+    // A file without directives needs no preprocessor in automatic mode.
+    EXPECT_EQ(ErrorOfFile(dir / "plain.scn", automatic), "no error");
+    // A program that fails: its exit status and messages.
+    ScnOptions failing{ScnOptions::Preprocessor::Cpp, {"false"}};
+    if (ProgramExists("false")) {
+        EXPECT_EQ(
+            ErrorOfFile(dir / "plain.scn", failing),
+            (dir / "plain.scn").string() + ": the preprocessor \"false\" failed (exit status 1)");
+    }
+    if (ProgramExists("cpp")) {
+        const std::string f = ErrorOfFile(dir / "noinc.scn");
+        EXPECT_NE(f.find("the C preprocessor \"cpp\" failed (exit status 1):\n"), std::string::npos)
+            << f;
+        EXPECT_NE(f.find("nowhere.scn"), std::string::npos) << f;
+    }
+}
+
+TEST(ScnPreprocessor, StandardInputThroughAProgram) {
+    // Any program may stand in for cpp: cat passes the text through unchanged.
+    if (!ProgramExists("cat")) GTEST_SKIP() << "no cat";
+    ScnOptions cat{ScnOptions::Preprocessor::Cpp, {"cat"}};
+    const Scene s =
+        ReadScnText("in.scn", std::string(kView) + "\nsphere 0 0 0 2\n", "", nullptr, cat);
+    EXPECT_DOUBLE_EQ(std::get<SphereShape>(s.objects.at(0).shape).radius, 2.0);
+    EXPECT_EQ(s.objects[0].loc.ToString(), "in.scn:3");
+    // A large scene: the text goes in while the output comes out.
+    std::string big(kView);
+    for (int i = 0; i < 20000; ++i) big += "sphere " + std::to_string(i) + " 0 0 0.25\n";
+    EXPECT_EQ(ReadScnText("big.scn", big, "", nullptr, cat).objects.size(), 20000u);
 }
 
 // ---- malformed files ----
@@ -427,11 +606,16 @@ TEST(ScnErrors, MalformedFiles) {
     while (std::getline(list, row)) {
         if (row.empty() || row[0] == '#') continue;
         std::istringstream in(row);
-        std::string file, line, message;
+        std::string file, line, message, needs;
         std::getline(in, file, '\t');
         std::getline(in, line, '\t');
-        std::getline(in, message);
+        std::getline(in, message, '\t');
+        std::getline(in, needs);
         SCOPED_TRACE(file);
+        if (!needs.empty() && !ProgramExists(needs)) {
+            std::cout << file << ": left out, " << needs << " is not installed\n";
+            continue;
+        }
         try {
             Warnings w;
             ReadScnFile((dir / file).string(), &w);

@@ -1,0 +1,3 @@
+eye 0 0 10
+
+surface matte no_such_colour
