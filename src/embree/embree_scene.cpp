@@ -23,6 +23,10 @@ struct QueryContext {
     // primitives that compute it with the hit (text).
     int normalPrim = -1;
     Vec3 normal{0.0};
+    // The double-precision distance of the last (so the nearest) user-geometry hit; Embree's
+    // hit record only has float fields for it.
+    int exactPrim = -1;
+    double exactT = 0.0;
 };
 
 // A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
@@ -129,7 +133,8 @@ void SetBounds(const Bounds3& b, RTCBounds* out) {
 // the quadric: it tests quadrics at once and flat objects later, keeping only strictly nearer
 // hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
 // beyond the current closest hit, and record a closest distance `tie` short of their own (the
-// exact hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use).
+// hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use, and
+// its distance in double in the QueryContext).
 inline double TieTolerance(double t) {
     return 2e-6 * std::fabs(t);
 }
@@ -151,6 +156,11 @@ void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const
     RTCHitN_primID(hits, n, i) = args->primID;
     RTCHitN_geomID(hits, n, i) = args->geomID;
     RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
+    if (n == 1) {
+        auto* ctx = reinterpret_cast<QueryContext*>(args->context);
+        ctx->exactPrim = hit.prim;
+        ctx->exactT = hit.t;
+    }
 }
 
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
@@ -402,6 +412,10 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
             std::uint32_t prim;
             std::memcpy(&prim, &rh.hit.v, sizeof prim);
             *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
+            // The float in u is the distance rounded to 24 bits (hit points off by ~1e-7 of
+            // it, which puts points exactly on a checker boundary on either side); the
+            // context has it in double.
+            if (ctx.exactPrim == hit->prim) hit->t = ctx.exactT;
             hit->top = impl_->Top(rh.hit.geomID, rh.hit.primID, hit->prim);
             if (ctx.normalPrim == hit->prim) hit->normal = ctx.normal;
             return true;

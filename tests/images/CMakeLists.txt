@@ -42,15 +42,15 @@ add_test(NAME ref.spd_nff
           --only "^spd(1|2|def)_" --skip "lattice|sombrero" --scene-ext .nff)
 set_tests_properties(ref.spd_nff PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 
-# SCN read directly: each .scn of the SCN manifest gives its reference picture. Not listed
-# yet: scn_texlocal (a face exactly on a checker cell boundary, where rtrace's rounding
-# speckles; its .sff differs as much); scn_arealights (area lights) is compared
-# statistically; scn_expr needs the C preprocessor (run automatically for its #define lines),
-# so it is a test of its own that skips where cpp is not installed.
+# SCN read directly: each .scn of the SCN manifest gives its reference picture (scn_texlocal
+# has a face exactly on a checker cell boundary: it matches only with exact hit distances).
+# scn_arealights (area lights) is compared statistically; scn_expr needs the C preprocessor
+# (run automatically for its #define lines), so it is a test of its own that skips where cpp
+# is not installed.
 add_test(NAME ref.scn
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/scn/MANIFEST.tsv
-          --only "." --skip "^scn_(expr|texlocal|arealights)" --scene-column scn)
+          --only "." --skip "^scn_(expr|arealights)" --scene-column scn)
 set_tests_properties(ref.scn PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 add_test(NAME ref.scn_cpp
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
