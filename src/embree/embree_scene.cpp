@@ -14,10 +14,13 @@ namespace sfft {
 
 namespace {
 
-// What a complex primitive that computes its normal with the hit (text) recorded for the
-// nearest such hit of one ray.
-struct NormalRecord {
-    int prim = -1;
+// What user geometry records per ray beside Embree's float hit fields: the double distance
+// of the last (so the nearest) hit, and the normal of the last hit on a complex primitive that
+// computes it with the hit (text).
+struct HitRecord {
+    int exactPrim = -1;
+    double exactT = 0.0;
+    int normalPrim = -1;
     Vec3 normal{0.0};
 };
 
@@ -26,7 +29,7 @@ struct NormalRecord {
 struct QueryContext {
     RTCIntersectContext base;
     const TraceRay* queries;
-    NormalRecord* normals;
+    HitRecord* records;
     int* occluder;  // where occlusion queries record the user-geometry primitive that occluded
 };
 
@@ -115,7 +118,8 @@ void SetBounds(const Bounds3& b, RTCBounds* out) {
 // the quadric: it tests quadrics at once and flat objects later, keeping only strictly nearer
 // hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
 // beyond the current closest hit, and record a closest distance `tie` short of their own (the
-// exact hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use).
+// hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use, and
+// its distance in double in the ray's HitRecord).
 inline double TieTolerance(double t) {
     return 2e-6 * std::fabs(t);
 }
@@ -137,6 +141,10 @@ void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const
     RTCHitN_primID(hits, n, i) = args->primID;
     RTCHitN_geomID(hits, n, i) = args->geomID;
     RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
+    HitRecord& record =
+        reinterpret_cast<const QueryContext*>(args->context)->records[RTCRayN_id(rays, n, i)];
+    record.exactPrim = hit.prim;
+    record.exactT = hit.t;
 }
 
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
@@ -193,7 +201,9 @@ void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
         if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
                              lane.source, &hit)) {
             RecordUserHit(args, i, lane, hit);
-            ctx->normals[RTCRayN_id(rays, args->N, i)] = {hit.prim, hit.normal};
+            HitRecord& record = ctx->records[RTCRayN_id(rays, args->N, i)];
+            record.normalPrim = hit.prim;
+            record.normal = hit.normal;
         }
     }
 }
@@ -313,7 +323,7 @@ struct EmbreeScene::Impl {
 
     // Embree's answer for query q as a Hit. Returns false when there is none, and sets `again`
     // when the ray found the mesh primitive it leaves from and must go on past it.
-    bool Resolve(const TraceRay& q, const RTCRayHit& rh, const NormalRecord& normal, Hit* hit,
+    bool Resolve(const TraceRay& q, const RTCRayHit& rh, const HitRecord& record, Hit* hit,
                  bool* again) const {
         *again = false;
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
@@ -323,7 +333,10 @@ struct EmbreeScene::Impl {
             std::memcpy(&prim, &rh.hit.v, sizeof prim);
             *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
             hit->top = Top(rh.hit.geomID, rh.hit.primID, hit->prim);
-            if (normal.prim == hit->prim) hit->normal = normal.normal;
+            // The float in u is the distance rounded to 24 bits (hit points off by ~1e-7 of it,
+            // which puts points exactly on a checker boundary on either side).
+            if (record.exactPrim == hit->prim) hit->t = record.exactT;
+            if (record.normalPrim == hit->prim) hit->normal = record.normal;
             return true;
         }
         const std::uint32_t triangle = mesh->triangle[rh.hit.primID];
@@ -405,8 +418,8 @@ static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
 }
 
 bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
-    NormalRecord normal;
-    QueryContext ctx{{}, &q, &normal, nullptr};
+    HitRecord record;
+    QueryContext ctx{{}, &q, &record, nullptr};
     rtcInitIntersectContext(&ctx.base);
     RTCRayHit rh;
     FillRay(q, 0, &rh.ray);
@@ -417,7 +430,7 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(impl_->scene, &ctx.base, &rh);
         bool again;
-        if (impl_->Resolve(q, rh, normal, hit, &again)) return true;
+        if (impl_->Resolve(q, rh, record, hit, &again)) return true;
         if (!again) return false;
         rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
         rh.ray.tfar =
@@ -430,24 +443,24 @@ void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hit
                                     bool* found) const {
     constexpr int kStream = 64;
     RTCRayHit rays[kStream];
-    NormalRecord normals[kStream];
+    HitRecord records[kStream];
     for (int start = 0; start < count; start += kStream) {
         const int n = std::min(kStream, count - start);
-        QueryContext ctx{{}, queries + start, normals, nullptr};
+        QueryContext ctx{{}, queries + start, records, nullptr};
         rtcInitIntersectContext(&ctx.base);
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         for (int i = 0; i < n; ++i) {
             FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i].ray);
             rays[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
             rays[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            normals[i] = NormalRecord();
+            records[i] = HitRecord();
         }
         rtcIntersect1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRayHit));
         for (int i = 0; i < n; ++i) {
             bool again;
             Hit& hit = hits[start + i];
             found[start + i] =
-                impl_->Resolve(queries[start + i], rays[i], normals[i], &hit, &again);
+                impl_->Resolve(queries[start + i], rays[i], records[i], &hit, &again);
             if (again) found[start + i] = Intersect(queries[start + i], &hit);
         }
     }
