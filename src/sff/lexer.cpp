@@ -70,29 +70,40 @@ int SffLexer::LastLine() const {
                    std::count(text_.begin(), text_.begin() + static_cast<long>(end), '\n'));
 }
 
-double SffLexer::Number(const std::string& what, double lo, double hi) {
+void FieldName::Add(std::string_view piece) {
+    if (count_ < kMaxPieces) pieces_[count_++] = piece;
+}
+
+std::string FieldName::str() const {
+    std::string joined;
+    for (int i = 0; i < count_; ++i) joined += pieces_[i];
+    return joined;
+}
+
+double SffLexer::Number(const FieldName& what, double lo, double hi) {
     SkipWhitespace();
-    if (AtEof()) FailAtEnd("unexpected end of file: expected " + what);
+    if (AtEof()) FailAtEnd("unexpected end of file: expected " + what.str());
     const char* start = text_.c_str() + pos_;
     char* end = nullptr;
     const double value = std::strtod(start, &end);
     if (end == start)
-        Fail("bad " + what + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
-    const std::string written(start, static_cast<size_t>(end - start));
+        Fail("bad " + what.str() + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
+    const std::string_view written(start, static_cast<size_t>(end - start));
     pos_ += static_cast<size_t>(end - start);
-    if (!std::isfinite(value)) Fail("bad " + what + ": '" + written + "' is not a finite number");
-    if (value < lo) Fail(what + " " + written + " is below " + FormatNumber(lo));
-    if (value > hi) Fail(what + " " + written + " is above " + FormatNumber(hi));
+    if (!std::isfinite(value))
+        Fail("bad " + what.str() + ": '" + std::string(written) + "' is not a finite number");
+    if (value < lo) Fail(what.str() + " " + std::string(written) + " is below " + FormatNumber(lo));
+    if (value > hi) Fail(what.str() + " " + std::string(written) + " is above " + FormatNumber(hi));
     return value;
 }
 
-int SffLexer::Integer(const std::string& what, double lo, double hi) {
+int SffLexer::Integer(const FieldName& what, double lo, double hi) {
     return static_cast<int>(std::lround(Number(what, lo, hi)));
 }
 
-std::string SffLexer::Token(const std::string& what) {
+std::string SffLexer::Token(const FieldName& what) {
     SkipWhitespace();
-    if (AtEof()) FailAtEnd("unexpected end of file: expected " + what);
+    if (AtEof()) FailAtEnd("unexpected end of file: expected " + what.str());
     const size_t start = pos_;
     while (!AtEof() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
     return text_.substr(start, pos_ - start);

@@ -3,10 +3,33 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "util/error.h"
 
 namespace sfft {
+
+// A field name for messages ("OBJECT (POLYGON) VERTEX X"), kept as pieces and joined only when
+// a message needs it, so that reading a field allocates nothing. The pieces are views: build it
+// in the expression that uses it.
+class FieldName {
+  public:
+    FieldName(const char* text) { Add(text); }
+    FieldName(const std::string& text) { Add(text); }
+    FieldName operator+(std::string_view piece) const {
+        FieldName joined = *this;
+        joined.Add(piece);
+        return joined;
+    }
+    std::string str() const;
+
+  private:
+    void Add(std::string_view piece);
+
+    static constexpr int kMaxPieces = 8;
+    std::string_view pieces_[kMaxPieces];
+    int count_ = 0;
+};
 
 class SffLexer {
   public:
@@ -15,11 +38,11 @@ class SffLexer {
 
     // Reads a number (skipping any white space, newlines included) and checks lo <= x <= hi.
     // `what` names the field as the reference does, e.g. "SURFACE SPECULARITY PHONG factor".
-    double Number(const std::string& what, double lo, double hi);
+    double Number(const FieldName& what, double lo, double hi);
     // A number that the reference rounds to an integer.
-    int Integer(const std::string& what, double lo, double hi);
+    int Integer(const FieldName& what, double lo, double hi);
     // A white-space delimited word (a file name or "-").
-    std::string Token(const std::string& what);
+    std::string Token(const FieldName& what);
 
     // True when the next line is empty (only blanks) or the file has ended: the end of a list.
     // In lists of numeric records (`numericRecords`), a line that starts with a word is also

@@ -54,10 +54,10 @@ class SffReader {
                                      const Vec3& origin, const Vec3& scale);
     ColorMap ReadColorMap(const std::string& name);
 
-    Vec3 ReadVec3(SffLexer& lex, const std::string& what, double lo, double hi, const char* x = "X",
+    Vec3 ReadVec3(SffLexer& lex, const FieldName& what, double lo, double hi, const char* x = "X",
                   const char* y = "Y", const char* z = "Z");
     Mat4 ReadMatrix(SffLexer& lex, bool* allZero);
-    int SurfaceIndex(SffLexer& lex, const std::string& what, bool allowZero);
+    int SurfaceIndex(SffLexer& lex, const FieldName& what, bool allowZero);
     int ObjectRef(const std::string& what, bool zeroIsLatest);
     // Opens the data file of a block: the scene itself for "-", else a file looked up beside
     // the scene, then in the working directory.
@@ -80,12 +80,12 @@ class SffReader {
     std::vector<OpenGroup> groups_;
 };
 
-std::string ShapeWhat(const char* kind, const char* field) {
-    return std::string("OBJECT (") + kind + ") " + field;
+FieldName ShapeWhat(const char* kind, const char* field) {
+    return FieldName("OBJECT (") + kind + ") " + field;
 }
 
-Vec3 SffReader::ReadVec3(SffLexer& lex, const std::string& what, double lo, double hi,
-                         const char* x, const char* y, const char* z) {
+Vec3 SffReader::ReadVec3(SffLexer& lex, const FieldName& what, double lo, double hi, const char* x,
+                         const char* y, const char* z) {
     Vec3 v;
     v.x = lex.Number(what + " " + x, lo, hi);
     v.y = lex.Number(what + " " + y, lo, hi);
@@ -154,7 +154,7 @@ void SffReader::ReadLight() {
     const char* channel[3] = {"Red", "Green", "Blue"};
     for (int c = 0; c < 3; ++c) {
         const double value =
-            lex_.Number(std::string("LIGHT BRIGHTNESS ") + channel[c], -300.0, 300.0);
+            lex_.Number(FieldName("LIGHT BRIGHTNESS ") + channel[c], -300.0, 300.0);
         light.brightness[c] = std::fabs(value);
         light.attenuated[c] = value >= 0.0;
     }
@@ -240,7 +240,7 @@ void SffReader::ReadSurface() {
     scene_.surfaces.push_back(s);
 }
 
-int SffReader::SurfaceIndex(SffLexer& lex, const std::string& what, bool allowZero) {
+int SffReader::SurfaceIndex(SffLexer& lex, const FieldName& what, bool allowZero) {
     const double count = static_cast<double>(scene_.surfaces.size());
     return lex.Integer(what, allowZero ? 0.0 : 1.0, count) - 1;
 }
