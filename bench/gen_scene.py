@@ -9,7 +9,8 @@ so that they take the same share of the cube's volume (spheres) or surface per u
 (triangles) at every N, and an eye ray meets about the same depth of clutter.  Three
 surfaces (one of them reflective) and two point lights keep the ray mix close to the SPD
 scenes.  The title line carries the reference rtrace's limit words (+O +S +L), as scn2sff
-writes them; bench/run_bench.py passes them on to rtrace.  The output is streamed, so N = 1e7
+writes them (+O with room for rtrace's bounding clusters, see rtrace_objects); bench/run_bench.py
+passes them on to rtrace.  The output is streamed, so N = 1e7
 works (spheres: about 40 bytes each, triangles: about 110 bytes each).
 """
 
@@ -35,9 +36,21 @@ TRIANGLE_SIZE = 0.8
 CHUNK = 10000
 
 
+def rtrace_objects(count):
+    """The +O word the reference rtrace needs for `count` primitives.
+
+    rtrace's object table holds the primitives and the bounding clusters it adds (halving
+    splits leave clusters of 2 to 4 objects: up to 2/3 of a cluster per primitive, 5221 of
+    them for 10000 spheres), and it sizes the table as +O * 1.5 (cluster size 4, params.c).
+    +O equal to the count is therefore too few ("too many OBJECTS and CLUSTERS" from 10^4
+    spheres on); twice the count is enough.
+    """
+    return 2 * count
+
+
 def header(kind, count, objects):
     """The View, Colors, Lights and Surfaces sections, and the Objects header."""
-    limits = f"+O{objects} +S{len(SURFACES)} +L{len(LIGHTS)}"
+    limits = f"+O{rtrace_objects(objects)} +S{len(SURFACES)} +L{len(LIGHTS)}"
     return "\n".join([
         f"{limits} - gen_scene.py: {count} random {kind}",
         "2.6 2.1 3.4 - eye",

@@ -7,11 +7,12 @@
 For every scene and size it runs, interleaved and --repeat times: sfftrace with one thread
 and with --threads threads, rtrace (when --rtrace is given) and POV-Ray with one and with
 --threads threads (when --povray is given and the scene has a .pov beside it).  Each run's
-wall time is taken with time.perf_counter around the child process, its peak memory and CPU
-time from the child's own rusage (os.wait4).  sfftrace's --stats, rtrace's statistics and
-POV-Ray's render statistics give the rays by kind and the time per phase.  The reported
-value of every quantity is the median over the repeats.  sfftrace's picture is compared
-with rtrace's with OpenImageIO's idiff.
+wall time is taken with time.perf_counter around the child process, its CPU time from the
+child's own rusage (os.wait4), its peak memory from its VmHWM sampled while it runs (the
+rusage peak includes this script's own memory, see wait_sampling_peak).  sfftrace's --stats,
+rtrace's statistics and POV-Ray's render statistics give the rays by kind and the time per
+phase.  The reported value of every quantity is the median over the repeats.  sfftrace's
+picture is compared with rtrace's with OpenImageIO's idiff.
 
 The Markdown tables go to standard output (and --markdown), everything measured to --json.
 """
@@ -22,6 +23,7 @@ import json
 import math
 import os
 import re
+import select
 import shutil
 import statistics
 import subprocess
@@ -55,17 +57,57 @@ def wait_for_quiet(max_other_cores, timeout_s=300.0):
             return
 
 
+def vm_hwm_kib(pid):
+    """The peak resident set of a running process's own memory (VmHWM), or 0."""
+    try:
+        with open(f"/proc/{pid}/status", "rb") as f:
+            match = re.search(rb"^VmHWM:\s+(\d+)", f.read(), re.MULTILINE)
+    except OSError:
+        return 0
+    return int(match.group(1)) if match else 0
+
+
+def wait_sampling_peak(pid):
+    """Waits for the child; returns its wait status, rusage and VmHWM peak in KiB.
+
+    The child's ru_maxrss cannot be trusted for small peaks: Linux carries the forking
+    parent's resident set into it (fork copies it, exec records the old memory's peak), so
+    every child seems to use at least as much as this Python process (tens of MiB with
+    matplotlib loaded).  VmHWM counts only the memory of the running program, so it is sampled
+    until the child exits, every 1 ms at first and every 20 ms later; a pidfd wakes this loop
+    the moment the child exits, so the wall time stays exact.
+    """
+    pidfd = os.pidfd_open(pid) if hasattr(os, "pidfd_open") else None
+    peak, interval = 0, 0.001
+    try:
+        while True:
+            done, status, usage = os.wait4(pid, os.WNOHANG)
+            if done:
+                return status, usage, peak
+            peak = max(peak, vm_hwm_kib(pid))
+            if pidfd is not None:
+                select.select([pidfd], [], [], interval)
+            else:
+                time.sleep(interval)
+            interval = min(0.02, interval * 1.5)
+    finally:
+        if pidfd is not None:
+            os.close(pidfd)
+
+
 def run_timed(command, cwd, log_path):
     """Runs command with stdout and stderr into log_path; returns its measurements.
 
     `other_cores` is how many cores other work on the machine kept busy meanwhile, on
     average: the machine's busy time less the child's CPU time, over the wall time.
+    `peak_mib` is the child's sampled VmHWM (see wait_sampling_peak), or its ru_maxrss when
+    it ended before the first sample; `maxrss_mib` is ru_maxrss as the kernel reports it.
     """
     with open(log_path, "wb") as log:
         busy = busy_cpu_seconds()
         start = time.perf_counter()
         child = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT)
-        _, status, usage = os.wait4(child.pid, 0)
+        status, usage, hwm_kib = wait_sampling_peak(child.pid)
         wall = time.perf_counter() - start
         busy = busy_cpu_seconds() - busy
     # os.wait4 reaped the child; tell the Popen object so.
@@ -76,7 +118,8 @@ def run_timed(command, cwd, log_path):
         "wall_s": wall,
         "user_s": usage.ru_utime,
         "sys_s": usage.ru_stime,
-        "peak_mib": usage.ru_maxrss / 1024.0,
+        "peak_mib": (hwm_kib or usage.ru_maxrss) / 1024.0,
+        "maxrss_mib": usage.ru_maxrss / 1024.0,
         "other_cores": max(0.0, busy - cpu) / wall,
         "log": Path(log_path).read_text(errors="replace"),
     }
