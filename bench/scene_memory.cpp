@@ -117,8 +117,12 @@ class Report {
     std::map<std::string, Tally> tallies_;
 };
 
+// A location's file name is shared by the whole file: count it once, at its first sighting.
 void TallyLoc(Report& r, const std::string& name, const FileLoc& loc) {
-    r.String(name + ".file (std::string)", loc.file);
+    static const std::string* counted = nullptr;
+    if (!loc.name || loc.name.get() == counted) return;
+    counted = loc.name.get();
+    r.String(name + ".file (shared std::string)", *loc.name);
 }
 
 Report SceneReport(const Scene& scene) {

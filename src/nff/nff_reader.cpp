@@ -114,7 +114,9 @@ Surface TypeOneSurface(std::vector<double> written, const FileLoc& loc) {
 class NffReader {
   public:
     NffReader(std::string name, std::string text, Warnings* warnings)
-        : name_(std::move(name)), text_(std::move(text)), warnings_(warnings) {
+        : name_(std::make_shared<const std::string>(std::move(name))),
+          text_(std::move(text)),
+          warnings_(warnings) {
         size_t pos = 0;
         int line = 1;
         Token token;
@@ -150,7 +152,7 @@ class NffReader {
     void ReadPatch(const FileLoc& loc);
     void AddObject(ObjectKind kind, const FileLoc& loc, Shape shape);
 
-    std::string name_;
+    std::shared_ptr<const std::string> name_;
     std::string text_;
     std::vector<Token> tokens_;  // views into text_
     size_t next_ = 0;
@@ -225,7 +227,7 @@ void NffReader::Warn(const FileLoc& loc, const std::string& message) {
 }
 
 Scene NffReader::Read() {
-    scene_.file = name_;
+    scene_.file = *name_;
     while (!AtEnd()) {
         const Token& token = tokens_[next_++];
         const FileLoc loc = LocOf(token);

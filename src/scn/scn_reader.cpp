@@ -1648,7 +1648,7 @@ void ScnParser::CsgEnd(bool isList, const Token& at) {
 // preprocessor included).
 FileLoc MapLoc(const FileLoc& loc, const std::string& sffName, const ScnSourceMap& source,
                const std::vector<int>& lineMap) {
-    if (loc.file != sffName) return loc;
+    if (loc.file() != sffName) return loc;
     const int line = loc.line >= 0 && loc.line < static_cast<int>(lineMap.size())
                          ? lineMap[loc.line]
                          : lineMap.back();

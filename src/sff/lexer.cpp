@@ -18,6 +18,7 @@ std::string FormatNumber(double value) {
 }
 
 static std::string NormaliseLineEnds(std::string text) {
+    if (text.find('\r') == std::string::npos) return text;
     std::string out;
     out.reserve(text.size());
     for (size_t i = 0; i < text.size(); ++i) {
@@ -28,7 +29,9 @@ static std::string NormaliseLineEnds(std::string text) {
 }
 
 SffLexer::SffLexer(std::string fileName, std::string text, Warnings* warnings)
-    : name_(std::move(fileName)), text_(NormaliseLineEnds(std::move(text))), warnings_(warnings) {}
+    : name_(std::make_shared<const std::string>(std::move(fileName))),
+      text_(NormaliseLineEnds(std::move(text))),
+      warnings_(warnings) {}
 
 void SffLexer::Fail(const std::string& message) const {
     throw InputError(Loc(), message);

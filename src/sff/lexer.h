@@ -2,6 +2,7 @@
 // offers the same primitives over an in-memory file, with line numbers for every field.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -61,7 +62,7 @@ class SffLexer {
     bool LineStartsWithNumber() const;
 
     FileLoc Loc() const { return {name_, line_}; }
-    const std::string& FileName() const { return name_; }
+    const std::string& FileName() const { return *name_; }
     Warnings* GetWarnings() const { return warnings_; }
     int LastLine() const;
 
@@ -74,7 +75,7 @@ class SffLexer {
     void SkipWhitespace();
     bool AtEof() const { return pos_ >= text_.size(); }
 
-    std::string name_;
+    std::shared_ptr<const std::string> name_;
     std::string text_;
     size_t pos_ = 0;
     int line_ = 1;

@@ -2,9 +2,15 @@
 
 namespace sfft {
 
+const std::string& FileLoc::file() const {
+    static const std::string none;
+    return name ? *name : none;
+}
+
 std::string FileLoc::ToString() const {
-    if (file.empty()) return line > 0 ? "line " + std::to_string(line) : std::string();
-    return line > 0 ? file + ":" + std::to_string(line) : file;
+    const std::string& f = file();
+    if (f.empty()) return line > 0 ? "line " + std::to_string(line) : std::string();
+    return line > 0 ? f + ":" + std::to_string(line) : f;
 }
 
 static std::string WithLocation(const FileLoc& loc, const std::string& message) {

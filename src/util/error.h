@@ -2,17 +2,27 @@
 // "file:line: message", and nothing below the reader prints on its own.
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace sfft {
 
+// Where something was read: the file and the 1-based line (0: none). Readers share one name
+// between all the locations of a file, so a million primitives carry no million copies of it.
 struct FileLoc {
-    std::string file;
-    int line = 0;
+    FileLoc() = default;
+    FileLoc(std::shared_ptr<const std::string> file, int line) : name(std::move(file)), line(line) {}
+    FileLoc(const std::string& file, int line)
+        : FileLoc(std::make_shared<const std::string>(file), line) {}
+    FileLoc(const char* file, int line) : FileLoc(std::string(file), line) {}
 
+    const std::string& file() const;  // empty when unknown
     std::string ToString() const;
+
+    std::shared_ptr<const std::string> name;
+    int line = 0;
 };
 
 // A problem with the user's input (scene, data file, option). Carries its location when known.

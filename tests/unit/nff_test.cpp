@@ -323,7 +323,7 @@ TEST(NffMalformed, EachFileFailsWithItsMessageAndLine) {
             ReadNffFile(path, nullptr);
             ADD_FAILURE() << "no error";
         } catch (const InputError& e) {
-            EXPECT_EQ(e.Loc().file, path);
+            EXPECT_EQ(e.Loc().file(), path);
             EXPECT_EQ(e.Loc().line, std::stoi(line)) << e.what();
             EXPECT_NE(e.Message().find(message), std::string::npos) << e.what();
         }

@@ -249,7 +249,7 @@ TEST(ScnLexer, CommentsAndNames) {
     EXPECT_NEAR(s.background.x, 0.529412, 1e-9);
     EXPECT_NEAR(s.surfaces.at(0).color.z, 0.980392, 1e-9);
     EXPECT_EQ(s.objects.at(0).loc.line, 6);
-    EXPECT_EQ(s.objects.at(0).loc.file, "t.scn");
+    EXPECT_EQ(s.objects.at(0).loc.file(), "t.scn");
 }
 
 // ---- statements ----
