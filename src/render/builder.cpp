@@ -1,5 +1,10 @@
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
+#include <memory>
 #include <string>
+#include <tuple>
 
 #include "geometry/patch_tessellation.h"
 #include "geometry/polygon.h"
@@ -37,6 +42,18 @@ struct Context {
     int surface = -1;
     double refraction = -1.0;
     int textures = -1;
+    const Object* list = nullptr;  // the list the object is a member of
+};
+
+// A node's own surface, refraction and textures (-1, a refraction < 1, none: not given).
+struct Shading {
+    int surface = -1;
+    double refraction = -1.0;
+    std::vector<int> textures;
+    bool operator<(const Shading& o) const {
+        return std::tie(surface, refraction, textures) <
+               std::tie(o.surface, o.refraction, o.textures);
+    }
 };
 
 class Builder {
@@ -61,6 +78,10 @@ class Builder {
     int AddSmoothTriangle(const Object& object, const Context& ctx, const std::array<Vec3, 3>& p,
                           const std::array<Vec3, 3>& normal, const std::array<int, 3>& surfaces);
     int AddLeaf(const Context& ctx, int prim);
+    void AddRtraceCsgShading(int group);
+    int RtraceNode(const Group& group, int node, RtraceCsgShading* rt,
+                   std::vector<Shading>* shading);
+    int TextureChain(const std::vector<int>& textures);
     static Vec3 ToWorld(const Context& ctx, const Vec3& p) {
         return ctx.toWorld ? ctx.toWorld->TransformPoint(p) : p;
     }
@@ -76,6 +97,10 @@ class Builder {
     RenderScene out_;
     Vec3 origin_{0.0};
     TextContext text_;  // fonts and layout state carry over from one text object to the next
+    // --compat=rtrace: per group node, CSG nodes' own shading; per group primitive, what it has
+    // apart from its CSG nodes (its own, or its list's).
+    std::vector<std::map<int, Shading>> nodeShading_;
+    std::map<int, Shading> primShading_;
 };
 
 RenderScene Builder::Build() {
@@ -93,6 +118,8 @@ RenderScene Builder::Build() {
     }
     for (int root : scene_.roots) AddObject(scene_.objects[root], Context{});
     for (Group& g : out_.groups) g.bounds = NodeBounds(g, g.root);
+    if (options_.rtraceCompatible)
+        for (size_t g = 0; g < out_.groups.size(); ++g) AddRtraceCsgShading(static_cast<int>(g));
     for (const Prim& p : out_.prims) {
         if (p.kind == PrimKind::Group) continue;
         if (p.surface < 0) {
@@ -115,7 +142,16 @@ int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Conte
         out_.textureChains.push_back(object.textures);
     }
     out_.prims.push_back(prim);
-    return static_cast<int>(out_.prims.size() - 1);
+    const int added = static_cast<int>(out_.prims.size() - 1);
+    if (options_.rtraceCompatible && ctx.group >= 0) {
+        const Object* list = ctx.list;
+        Shading own{object.surface, object.refraction, object.textures};
+        if (list && list->surface >= 0) own.surface = list->surface;
+        if (list && list->refraction >= 1.0 - 1e-12) own.refraction = list->refraction;
+        if (list && !list->textures.empty()) own.textures = list->textures;
+        primShading_[added] = own;
+    }
+    return added;
 }
 
 int Builder::AddLeaf(const Context& ctx, int prim) {
@@ -168,8 +204,10 @@ std::vector<int> Builder::AddGroupObject(const Object& object, Context ctx) {
         out_.prims.push_back({PrimKind::Group, static_cast<int>(out_.groups.size()), -1, 1.0});
         out_.complexPrims.push_back(group.prim);
         out_.groups.push_back(std::move(group));
+        nodeShading_.emplace_back();
         ctx.group = static_cast<int>(out_.groups.size() - 1);
     }
+    if (object.kind == ObjectKind::List) ctx.list = &object;
     GroupNode node;
     auto addChildren = [&](const std::vector<int>& children, std::vector<int>* nodes) {
         for (int child : children) {
@@ -191,7 +229,201 @@ std::vector<int> Builder::AddGroupObject(const Object& object, Context ctx) {
     g.nodes.push_back(std::move(node));
     const int index = static_cast<int>(g.nodes.size() - 1);
     if (top) g.root = index;
+    if (object.kind == ObjectKind::Csg)
+        nodeShading_[ctx.group][index] = {
+            object.surface, object.refraction >= 1.0 - 1e-12 ? object.refraction : -1.0,
+            object.textures};
     return {index};
+}
+
+// The reference's binary tree for group node `node`. A CSG node's side with several objects
+// is joined by unions as scene.c's csg_convert inserts them: the first two objects are united,
+// then each further object is united with the node csg_empty_node finds, the side's top if
+// one of its children is not a CSG node, else the first such node down the left children (its
+// random choice of side is always left: the generator is not seeded before the scene is read,
+// so it returns 0). For sides whose third and later objects are not CSG trees that is a chain,
+// the first two innermost. The unions take the surface and refraction of the CSG node they
+// are in, and no textures.
+int Builder::RtraceNode(const Group& group, int node, RtraceCsgShading* rt,
+                        std::vector<Shading>* shading) {
+    const GroupNode& n = group.nodes[node];
+    auto add = [&](RtraceCsgNode r, const Shading& s) {
+        rt->nodes.push_back(r);
+        shading->push_back(s);
+        return static_cast<int>(rt->nodes.size() - 1);
+    };
+    if (n.kind != GroupNode::Kind::Csg) {
+        RtraceCsgNode leaf;
+        leaf.leaf = static_cast<int>(rt->leafNode.size());
+        rt->leafNode.push_back(node);
+        return add(leaf, Shading{});
+    }
+    const Shading& own = nodeShading_[&group - out_.groups.data()][node];
+    const Shading implicit{own.surface, own.refraction, {}};
+    auto side = [&](const std::vector<int>& children) {
+        std::vector<int> built;
+        for (int child : children) built.push_back(RtraceNode(group, child, rt, shading));
+        int top = built[0];
+        for (size_t i = 1; i < built.size(); ++i) {
+            int found = top, parent = -1;
+            if (i > 1)
+                while (!rt->nodes[rt->nodes[found].left].IsLeaf() &&
+                       !rt->nodes[rt->nodes[found].right].IsLeaf()) {
+                    parent = found;
+                    found = rt->nodes[found].left;
+                }
+            RtraceCsgNode u;
+            u.left = found;
+            u.right = built[i];
+            const int added = add(u, implicit);
+            if (parent < 0)
+                top = added;
+            else
+                rt->nodes[parent].left = added;
+        }
+        return top;
+    };
+    RtraceCsgNode r;
+    r.op = n.op;
+    r.left = side(n.left);
+    r.right = side(n.right);
+    return add(r, own);
+}
+
+int Builder::TextureChain(const std::vector<int>& textures) {
+    if (textures.empty()) return -1;
+    for (size_t i = 0; i < out_.textureChains.size(); ++i)
+        if (out_.textureChains[i] == textures) return static_cast<int>(i);
+    out_.textureChains.push_back(textures);
+    return static_cast<int>(out_.textureChains.size() - 1);
+}
+
+// --compat=rtrace: rtrace shades a CSG hit with what csg_normal's walk along the hit's
+// recorded tree path inherits, and that path can be shorter than the hit's place in the tree
+// (geometry/csg_rtrace.h). For every walk that can end elsewhere with another result, each leaf
+// gets an alias primitive shaded with that result; hits then carry the alias.
+void Builder::AddRtraceCsgShading(int index) {
+    Group& group = out_.groups[index];
+    if (group.nodes[group.root].kind != GroupNode::Kind::Csg) return;
+    auto rt = std::make_shared<RtraceCsgShading>();
+    std::vector<Shading> shading;
+    rt->root = RtraceNode(group, group.root, rt.get(), &shading);
+    // The reference stops on a tree whose path reaches 224 levels ("too big CSG TREE PATH").
+    constexpr int kMaxDepth = 224;
+    std::vector<std::pair<int, int>> pending{{rt->root, 0}};
+    while (!pending.empty()) {
+        const auto [node, depth] = pending.back();
+        pending.pop_back();
+        if (depth >= kMaxDepth) return;
+        if (rt->nodes[node].IsLeaf()) continue;
+        pending.push_back({rt->nodes[node].left, depth + 1});
+        pending.push_back({rt->nodes[node].right, depth + 1});
+    }
+    // csg_enclose, children first: a union with an empty side becomes its other side; an
+    // intersection with an empty side or of disjoint boxes is empty; a difference with an empty
+    // left side is empty, and one with an empty right side or disjoint boxes its left side. A
+    // node dropped so takes its surface, refraction and textures with it.
+    struct Part {
+        int node = -1;  // -1: empty
+        Bounds3 box;
+    };
+    auto disjoint = [](const Bounds3& a, const Bounds3& b) {
+        for (int i = 0; i < 3; ++i)
+            if (a.upper[i] < b.lower[i] || a.lower[i] > b.upper[i]) return true;
+        return false;
+    };
+    rt->boxes.resize(rt->nodes.size());
+    std::function<Part(int)> simplify = [&](int node) -> Part {
+        RtraceCsgNode& n = rt->nodes[node];
+        if (n.IsLeaf()) {
+            Bounds3& box = rt->boxes[node];
+            box = NodeBounds(group, rt->leafNode[n.leaf]);
+            return {node, box};
+        }
+        const Part a = simplify(n.left), b = simplify(n.right);
+        switch (n.op) {
+            case CsgOp::Union:
+                if (a.node < 0) return b;
+                if (b.node < 0) return a;
+                break;
+            case CsgOp::Intersection:
+                if (a.node < 0 || b.node < 0 || disjoint(a.box, b.box)) return {};
+                break;
+            case CsgOp::Difference:
+                if (a.node < 0) return {};
+                if (b.node < 0 || disjoint(a.box, b.box)) return a;
+                break;
+        }
+        n.left = a.node;
+        n.right = b.node;
+        Part out{node, a.box};
+        if (n.op == CsgOp::Union) {
+            out.box.Extend(b.box.lower);
+            out.box.Extend(b.box.upper);
+        } else if (n.op == CsgOp::Intersection) {
+            out.box = {glm::max(a.box.lower, b.box.lower), glm::min(a.box.upper, b.box.upper)};
+        }
+        rt->boxes[node] = out.box;
+        return out;
+    };
+    rt->root = simplify(rt->root).node;
+    if (rt->root < 0) return;  // nothing left (the reference stops: "no OBJECTS")
+    // What a walk stopping at each CSG node inherits: the first given of each, from the root. A
+    // tree reduced to one leaf inherits nothing.
+    std::map<Shading, int> ids;
+    std::vector<Shading> inherited;
+    rt->inherits.assign(rt->nodes.size(), -1);
+    auto identify = [&](int node, const Shading& s) {
+        const auto id = ids.emplace(s, static_cast<int>(ids.size()));
+        if (id.second) inherited.push_back(s);
+        rt->inherits[node] = id.first->second;
+    };
+    if (rt->nodes[rt->root].IsLeaf()) {
+        identify(rt->root, Shading{});
+    } else {
+        std::vector<std::pair<int, Shading>> stack{{rt->root, shading[rt->root]}};
+        while (!stack.empty()) {
+            const std::pair<int, Shading> step = std::move(stack.back());
+            stack.pop_back();
+            identify(step.first, step.second);
+            for (int child : {rt->nodes[step.first].left, rt->nodes[step.first].right}) {
+                if (rt->nodes[child].IsLeaf()) continue;
+                Shading c = step.second;
+                const Shading& own = shading[child];
+                if (c.surface < 0 && own.surface >= 0) c.surface = own.surface;
+                if (c.refraction < 0.0 && own.refraction > 0.0) c.refraction = own.refraction;
+                if (c.textures.empty()) c.textures = own.textures;
+                stack.push_back({child, std::move(c)});
+            }
+        }
+    }
+    size_t leaves = 0;
+    for (const GroupNode& n : group.nodes) leaves += n.kind == GroupNode::Kind::Leaf;
+    if (leaves * inherited.size() > (size_t{1} << 20)) return;  // too many to tell apart
+    const std::vector<int> none;
+    auto chain = [&](int textures) -> const std::vector<int>& {
+        return textures >= 0 ? out_.textureChains[textures] : none;
+    };
+    for (const GroupNode& n : group.nodes) {
+        if (n.kind != GroupNode::Kind::Leaf) continue;
+        const Shading& own = primShading_[n.prim];
+        for (size_t id = 0; id < inherited.size(); ++id) {
+            const Shading& s = inherited[id];
+            Prim alias = out_.prims[n.prim];
+            alias.surface = s.surface >= 0 ? s.surface : own.surface;
+            alias.refraction = s.refraction > 0.0 ? s.refraction : own.refraction;
+            const std::vector<int>& textures = s.textures.empty() ? own.textures : s.textures;
+            const Prim& leaf = out_.prims[n.prim];
+            if (alias.surface == leaf.surface && alias.refraction == leaf.refraction &&
+                textures == chain(leaf.textures))
+                continue;
+            alias.textures = TextureChain(textures);
+            alias.base = n.prim;
+            out_.prims.push_back(alias);
+            rt->alias[{n.prim, static_cast<int>(id)}] = static_cast<int>(out_.prims.size() - 1);
+        }
+    }
+    if (!rt->alias.empty()) group.rtrace = std::move(rt);
 }
 
 std::vector<int> Builder::AddQuadric(PrimKind kind, const Object& object, const Context& ctx) {

@@ -70,9 +70,6 @@ void MeshRange(const RenderScene& scene, const Prim& prim, const TriangleMesh** 
     }
 }
 
-std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
-                                     const Ray& ray, double tMin, int source);
-
 std::vector<Crossing> UnionOf(const RenderScene& scene, const Group& group,
                               const std::vector<int>& nodes, const Ray& ray, double tMin,
                               int source) {
@@ -83,6 +80,45 @@ std::vector<Crossing> UnionOf(const RenderScene& scene, const Group& group,
     }
     return all;
 }
+
+// Whether the ray meets box `b` ahead of its start, or starts inside it.
+bool MeetsBox(const Bounds3& b, const Ray& ray) {
+    const Roots box = BoxRoots({0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower)}, ray);
+    return box.count == 2 && box.t[1] > 0.0;
+}
+
+// The primitive the reference shades hit `c` of a group as (--compat=rtrace): it evaluates the
+// tree as the reference does, to learn the path it records for that crossing.
+int RtraceShadingPrim(const RenderScene& scene, const Group& group, const Ray& ray, double tMin,
+                      int source, const Crossing& c) {
+    const RtraceCsgShading& rt = *group.rtrace;
+    if (rt.nodes[rt.root].IsLeaf()) {
+        // The tree is one primitive to the reference: the hit has only its own attributes.
+        const auto alias = rt.alias.find({c.leaf, rt.inherits[rt.root]});
+        return alias == rt.alias.end() ? c.leaf : alias->second;
+    }
+    std::vector<std::vector<Crossing>> lists(rt.leafNode.size());
+    std::vector<bool> known(rt.leafNode.size(), false);
+    const RtraceCrossingsFn crossings = [&](int leaf) -> const std::vector<Crossing>& {
+        if (!known[leaf]) {
+            lists[leaf] = GroupCrossings(scene, group, rt.leafNode[leaf], ray, tMin, source);
+            known[leaf] = true;
+        }
+        return lists[leaf];
+    };
+    const RtraceReachesFn reaches = [&](int node, double min) {
+        return MeetsBox(rt.boxes[node], {ray.org + std::max(min, 0.0) * ray.dir, ray.dir});
+    };
+    const RtraceCsgHit hit = RtraceCsgFirstHit(rt.nodes, rt.root, crossings, reaches);
+    if (!hit.found) return c.leaf;
+    const Crossing& same = lists[hit.leaf][hit.index];
+    if (same.leaf != c.leaf || same.t != c.t) return c.leaf;  // another crossing: no path known
+    const int end = RtraceCsgWalkEnd(rt.nodes, rt.root, hit.depth, hit.bits);
+    const auto alias = rt.alias.find({c.leaf, rt.inherits[end]});
+    return alias == rt.alias.end() ? c.leaf : alias->second;
+}
+
+}  // namespace
 
 std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
                                      const Ray& ray, double tMin, int source) {
@@ -103,8 +139,6 @@ std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& grou
     const std::vector<Crossing> left = UnionOf(scene, group, n.left, ray, tMin, source);
     return CombineCsg(n.op, left, UnionOf(scene, group, n.right, ray, tMin, source));
 }
-
-}  // namespace
 
 Bounds3 PrimBounds(const RenderScene& scene, int index) {
     const Prim& prim = scene.prims[index];
@@ -218,9 +252,11 @@ bool IntersectComplex(const RenderScene& scene, int index, const Ray& ray, doubl
         return false;
     }
     const Group& group = scene.groups[prim.index];
+    if (source >= 0 && scene.prims[source].base >= 0) source = scene.prims[source].base;
     for (const Crossing& c : GroupCrossings(scene, group, group.root, ray, tMin, source))
         if (c.t < tMax) {
             *hit = {c.t, c.leaf, c.u, c.v, c.flip, index, c.normal};
+            if (group.rtrace) hit->prim = RtraceShadingPrim(scene, group, ray, tMin, source, c);
             return true;
         }
     return false;

@@ -26,11 +26,17 @@ Bounds3 PrimBounds(const RenderScene& scene, int prim);
 std::vector<Crossing> PrimCrossings(const RenderScene& scene, int prim, const Ray& ray, double tMin,
                                     bool fromSurface);
 
+// The crossings of node `node` of a group (a leaf, a list or a CSG node) beyond tMin, in order.
+// `source` is the primitive the ray leaves from (-1 for none).
+std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
+                                     const Ray& ray, double tMin, int source);
+
 // The primitive's own unit normal at p (before any CSG flip or facing the ray).
 Vec3 PrimNormal(const RenderScene& scene, int prim, const Vec3& p, float u, float v);
 
 // The nearest hit in (tMin, tMax) on a complex primitive (a transformed quadric or a group).
-// `source` is the primitive the ray leaves from (-1 for none).
+// `source` is the primitive the ray leaves from (-1 for none). On a group with an
+// RtraceCsgShading, the hit's prim is the alias shaded as the reference shades it.
 bool IntersectComplex(const RenderScene& scene, int prim, const Ray& ray, double tMin, double tMax,
                       int source, Hit* hit);
 

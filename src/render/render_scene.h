@@ -5,10 +5,14 @@
 #include <array>
 #include <cstdint>
 #include <glm/vec3.hpp>
+#include <map>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "geometry/box.h"
 #include "geometry/cone.h"
+#include "geometry/csg_rtrace.h"
 #include "geometry/patch.h"
 #include "geometry/sphere.h"
 #include "geometry/text3d.h"
@@ -26,6 +30,9 @@ struct Prim {
     int transform = -1;  // quadrics: into RenderScene::transforms (object to render frame)
     int group = -1;      // the CSG tree or list this primitive belongs to, or -1
     int textures = -1;   // into RenderScene::textureChains, or -1 for none
+    // --compat=rtrace: this primitive is `base` shaded with the surface, refraction and
+    // textures the reference gives some of its CSG hits (RtraceCsgShading); -1 otherwise.
+    int base = -1;
 };
 
 // An object-to-render-frame transformation and its inverse.
@@ -42,11 +49,25 @@ struct GroupNode {
     int prim = -1;                 // leaves
 };
 
+// --compat=rtrace: the reference's binary tree of a CSG group, to shade each hit with what the
+// tree path the reference records for it inherits (geometry/csg_rtrace.h).
+struct RtraceCsgShading {
+    std::vector<RtraceCsgNode> nodes;  // leaves' lists are the crossings of `leafNode`
+    int root = -1;
+    std::vector<int> leafNode;   // per leaf list: the group node (a leaf or a list)
+    std::vector<int> inherits;   // per CSG node: what a walk stopping there inherits (an id)
+    std::vector<Bounds3> boxes;  // per node: its box as the reference makes it
+    // (leaf primitive, id) -> the primitive shaded as such a hit of that leaf, where it
+    // differs from the leaf itself.
+    std::map<std::pair<int, int>, int> alias;
+};
+
 struct Group {
     int prim = -1;  // the group's own primitive
     int root = -1;  // node index
     std::vector<GroupNode> nodes;
     Bounds3 bounds;
+    std::shared_ptr<const RtraceCsgShading> rtrace;  // --compat=rtrace, where it matters
 };
 
 // Triangles for Embree's native meshes, in float, with the primitive each belongs to.
@@ -95,7 +116,8 @@ struct RenderScene {
 struct BuildOptions {
     // Reproduce the reference's defects that change pictures (docs/format-notes.md): a
     // polygon parallel to the z axis at exactly 45 degrees to x and y projects onto a line in
-    // its inside test, so the reference never hits it.
+    // its inside test, so the reference never hits it; CSG hits are shaded with what the tree
+    // path the reference records for them inherits.
     bool rtraceCompatible = false;
     // rtrace b2: leave out polygons and triangles that face away from the view direction.
     bool cullBackfacesAtRead = false;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "embree/embree_scene.h"
+#include "render/primitives.h"
 #include "render/sampler.h"
 #include "sff/reader.h"
 
@@ -137,6 +138,37 @@ TEST(Render, DiagonalVerticalPolygonHiddenOnlyInRtraceCompatibility) {
     const size_t hidden = BuildRenderScene(scene, options, &warnings).polygonNormals.size();
     EXPECT_EQ(shown, hidden + 1);
     EXPECT_NE(warnings.All().back().find("45 degrees"), std::string::npos);
+}
+
+// The reference shades a CSG hit with what the tree path it records for the hit inherits, and
+// a crossing it finds by asking a child again is recorded one level short: in (A - B) | D with a
+// surface on the difference, the part of B's surface seen through the dent keeps B's own surface
+// (docs/format-notes.md). --compat=rtrace reproduces that; otherwise the difference's surface
+// applies to all of it.
+TEST(Render, CsgShadingFollowsTheReferencePathOnlyInRtraceCompatibility) {
+    const std::string text =
+        "t\n0 0 -5\n0 0 0\n0 1 0\n20 20\nc\n0.2 0.3 0.4\n0.1 0.1 0.1\nl\n1 5 10 -5 1 1 1\n\n"
+        "s\n1 0.9 0.3 0.2 0.8 0.8 0.8 0.3 0.3 0.3 40 0.2 0 0 0\n"
+        "2 0.8 0.8 0.8 0.3 0.3 0.3 0 0 0 0 0 0\n\no\n"
+        "66 0 0 0 0\n66 0 2 0 1\n2 1 1 0 0 0 1 1 1\n66 1\n1 1 1 0 0 -1 0.5\n66 2\n66 1\n"
+        "1 1 1 5 5 5 0.5\n66 2\n";
+    Warnings warnings;
+    const Scene scene = ReadSffText("test.sff", text, "", ReaderOptions{}, &warnings);
+    auto surfaceSeen = [&](bool rtrace, const Vec3& from) {
+        BuildOptions options;
+        options.rtraceCompatible = rtrace;
+        const RenderScene rs = BuildRenderScene(scene, options, &warnings);
+        Hit hit;
+        EXPECT_TRUE(IntersectComplex(rs, rs.groups.at(0).prim,
+                                     {from - rs.worldOrigin, Vec3(0, 0, 1)}, 1e-6, 1e30, -1, &hit));
+        return rs.prims[hit.prim].surface;
+    };
+    // Through the dent: the sphere's far side.
+    EXPECT_EQ(surfaceSeen(false, Vec3(0, 0, -5)), 1);
+    EXPECT_EQ(surfaceSeen(true, Vec3(0, 0, -5)), 0);
+    // The box's face, found first: its whole path, the difference's surface.
+    EXPECT_EQ(surfaceSeen(false, Vec3(0.8, 0.8, -5)), 1);
+    EXPECT_EQ(surfaceSeen(true, Vec3(0.8, 0.8, -5)), 1);
 }
 
 }  // namespace
