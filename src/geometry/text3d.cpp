@@ -443,15 +443,50 @@ Encoding LoadEncoding(const std::string& path, const FileLoc& namedAt) {
     return ParseEncoding(path, ReadWholeFile(path, namedAt, "ENCODING"));
 }
 
-Bounds3 GlyphBounds(const GlyphPrism& g) {
+Bounds3 GlyphBoxBounds(const GlyphPrism& g, const Vec2& lower, const Vec2& upper) {
     Bounds3 b;
     for (int i = 0; i < 8; ++i) {
-        const Vec3 corner((i & 1) ? g.outline->upper.x : g.outline->lower.x,
-                          (i & 2) ? g.outline->upper.y : g.outline->lower.y,
+        const Vec3 corner((i & 1) ? upper.x : lower.x, (i & 2) ? upper.y : lower.y,
                           (i & 4) ? g.depth : 0.0);
         b.Extend(g.origin + g.frame * corner);
     }
     return b;
+}
+
+Bounds3 GlyphBounds(const GlyphPrism& g) {
+    return GlyphBoxBounds(g, g.outline->lower, g.outline->upper);
+}
+
+void ReferenceGlyphBox(const GlyphOutline& g, Vec2* lower, Vec2* upper) {
+    const Vec2 first = g.contours[0][0].p[0];
+    double width = first.x, bottom = first.y, top = first.y;
+    for (const auto& contour : g.contours)
+        for (const GlyphSegment& s : contour) {
+            // A line counts its start point (its end is the next segment's start); a cubic its
+            // exact extent.
+            Vec2 lo = s.p[0], hi = s.p[0];
+            if (s.cubic) {
+                lo = glm::min(s.p[0], s.p[3]);
+                hi = glm::max(s.p[0], s.p[3]);
+                for (int axis = 0; axis < 2; ++axis) {
+                    double t[2];
+                    const int n = Turns(s.p[0][axis], s.p[1][axis], s.p[2][axis], s.p[3][axis], t);
+                    for (int i = 0; i < n; ++i) {
+                        const double v =
+                            Bezier(s.p[0][axis], s.p[1][axis], s.p[2][axis], s.p[3][axis], t[i]);
+                        lo[axis] = std::min(lo[axis], v);
+                        hi[axis] = std::max(hi[axis], v);
+                    }
+                }
+            }
+            width = std::max(width, hi.x);
+            if (hi.y > top)
+                top = hi.y;
+            else if (lo.y < bottom)
+                bottom = lo.y;
+        }
+    *lower = Vec2(0.0, bottom);
+    *upper = Vec2(width, top);
 }
 
 void GlyphCrossings(const GlyphPrism& g, const Ray& ray, std::vector<GlyphCrossing>* crossings) {

@@ -63,9 +63,22 @@ struct GlyphPrism {
     glm::dmat3 frame{1.0};    // columns: direction * scale x, up * scale y, unit depth vector
     glm::dmat3 inverse{1.0};  // frame^-1
     double depth = 1.0;       // scale z; may be zero (flat text) or negative
+    // --compat=rtrace: the reference's box around the glyph; only rays that meet it hit the
+    // glyph (the reference tests the box first, and it need not hold the whole glyph).
+    std::optional<Bounds3> referenceBox;
 };
 
 Bounds3 GlyphBounds(const GlyphPrism& g);
+
+// The glyph's box as the reference computes it (textrace.c's calc_size and calc_englob), in
+// font units: x from 0 (not the outline's smallest x) to the largest x, y from `lower.y` to the
+// largest y. Its smallest y misses the low part of a cubic segment that also raises the
+// largest y so far (the reference updates the smallest only when the largest did not change),
+// so the box can cut off the bottom of a glyph: zurichcg's C, whose first segment dips lowest.
+void ReferenceGlyphBox(const GlyphOutline& g, Vec2* lower, Vec2* upper);
+
+// The world box of a glyph box (`lower`, `upper` in font units) for prism `g`.
+Bounds3 GlyphBoxBounds(const GlyphPrism& g, const Vec2& lower, const Vec2& upper);
 
 struct GlyphCrossing {
     double t;

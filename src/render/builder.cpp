@@ -336,8 +336,14 @@ void Builder::AddRtraceCsgShading(int index) {
     std::function<Part(int)> simplify = [&](int node) -> Part {
         RtraceCsgNode& n = rt->nodes[node];
         if (n.IsLeaf()) {
+            const GroupNode& leaf = group.nodes[rt->leafNode[n.leaf]];
             Bounds3& box = rt->boxes[node];
-            box = NodeBounds(group, rt->leafNode[n.leaf]);
+            if (leaf.kind == GroupNode::Kind::Leaf &&
+                out_.prims[leaf.prim].kind == PrimKind::Glyph &&
+                out_.glyphs[out_.prims[leaf.prim].index].referenceBox)
+                box = *out_.glyphs[out_.prims[leaf.prim].index].referenceBox;
+            else
+                box = NodeBounds(group, rt->leafNode[n.leaf]);
             return {node, box};
         }
         const Part a = simplify(n.left), b = simplify(n.right);
@@ -613,6 +619,25 @@ std::vector<int> Builder::AddText(const Object& object, const TextShape& text, c
         NotSupported("a perspective transformation (65) of text", object.loc);
     std::vector<int> leaves;
     for (GlyphPrism glyph : BuildText(text, &text_)) {
+        std::optional<Bounds3> box;
+        if (options_.rtraceCompatible) {
+            // The reference's box, and for transformed text the box around its moved corners.
+            Vec2 lower, upper;
+            ReferenceGlyphBox(*glyph.outline, &lower, &upper);
+            box = GlyphBoxBounds(glyph, lower, upper);
+            if (ctx.toWorld) {
+                Bounds3 moved;
+                for (int i = 0; i < 8; ++i)
+                    moved.Extend(
+                        ctx.toWorld->TransformPoint(Vec3((i & 1) ? box->upper.x : box->lower.x,
+                                                         (i & 2) ? box->upper.y : box->lower.y,
+                                                         (i & 4) ? box->upper.z : box->lower.z)));
+                box = moved;
+            }
+            box->lower -= origin_;
+            box->upper -= origin_;
+        }
+        glyph.referenceBox = box;
         if (ctx.toWorld) {
             const Mat4& m = *ctx.toWorld;
             glm::dmat3 linear;

@@ -176,8 +176,11 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
         out.push_back({t, glm::dot(n, ray.dir) < 0.0, index, false, u, v});
     };
     if (prim.kind == PrimKind::Glyph) {
+        const GlyphPrism& g = scene.glyphs[prim.index];
+        // --compat=rtrace: the reference tests its own box first.
+        if (g.referenceBox && !MeetsBox(*g.referenceBox, ray)) return out;
         std::vector<GlyphCrossing> glyph;
-        GlyphCrossings(scene.glyphs[prim.index], ray, &glyph);
+        GlyphCrossings(g, ray, &glyph);
         for (const GlyphCrossing& c : glyph)
             if (c.t > tMin) out.push_back({c.t, c.entering, index, false, 0.0f, 0.0f, c.normal});
         return out;

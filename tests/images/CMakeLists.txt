@@ -17,10 +17,10 @@ function(add_reference_test name manifest only)
   set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endfunction()
 
-# Every reference picture but scn_csgdemo (0.58 % of its pixels differ: see the issue notes). Pictures with random samples (jitter, depth of
-# field) are compared statistically; the B and R outputs by outputs_check.py (the manifest
-# would write them beside the read-only scenes).
-add_reference_test(main reference/MANIFEST.tsv "." "^scn_csgdemo_")
+# Every reference picture. Pictures with random samples (jitter, depth of field) are compared
+# statistically; the B and R outputs by outputs_check.py (the manifest would write them beside
+# the read-only scenes).
+add_reference_test(main reference/MANIFEST.tsv ".")
 add_reference_test(features reference/features/MANIFEST.tsv "."
   "^feat_(opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
 # Random samples (jitter, depth of field, distributed ambient rays): compared statistically.

@@ -82,6 +82,19 @@ TEST(Text3dFont, ParsesContoursAndBounds) {
     EXPECT_EQ(bar.upper, Vec2(0.5, 2));
 }
 
+// The reference's glyph box starts at x = 0, and its bottom misses the low part of a cubic
+// that also raises the top so far: here the first segment dips below y = -0.24 and ends at 1.
+TEST(Text3dFont, ReferenceBoxKeepsTheReferenceDefects) {
+    const Font font = ParseFont("f", "/dip 1 3 c .2 0 .5 -.5 .8 -.25 l .5 1 l .4 .2\n");
+    const GlyphOutline& g = *font.glyphs.at("dip");
+    EXPECT_NEAR(g.lower.y, -0.2414363, 1e-6);  // the segment's true bottom
+    Vec2 lower, upper;
+    ReferenceGlyphBox(g, &lower, &upper);
+    EXPECT_EQ(lower, Vec2(0.0, 0.0));  // the first point's y; the line at 0.2 is above it
+    EXPECT_DOUBLE_EQ(upper.y, 1.0);
+    EXPECT_DOUBLE_EQ(upper.x, g.upper.x);
+}
+
 TEST(Text3dFont, FirstOfTwoEqualNamesWins) {
     const Font font = ParseFont("f", "/a 1 1 l 0 0\n/a 1 1 l 5 5\n");
     EXPECT_EQ(font.glyphs.at("a")->lower, Vec2(0, 0));
