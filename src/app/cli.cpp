@@ -241,6 +241,10 @@ struct Parser {
             o.stats = true;
             return;
         }
+        if (name == "--check-finite") {
+            o.checkFinite = true;
+            return;
+        }
         if (name == "--jitter") {
             r.jitter = true;
             return;
@@ -457,7 +461,8 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     for (size_t i = 0; i + files < positional.size(); ++i) p.RtraceWord(positional[i]);
     o.scene = positional[positional.size() - files];
     if (files == 2) o.output = positional.back();
-    if (!o.toSff.empty() && !o.output.empty()) Bad("--to-sff writes a scene, not an image: give no output image");
+    if (!o.toSff.empty() && !o.output.empty())
+        Bad("--to-sff writes a scene, not an image: give no output image");
     if (p.widthSet != p.heightSet) {
         if (p.widthSet)
             o.render.height = o.render.width;
@@ -532,7 +537,10 @@ Options (rtrace word in brackets):
   --threads N                worker threads (default: all cores)
   --to-sff FILE              write the scene (SFF or NFF) as SFF that rtrace reads (with t1
                              when it has textures; the title line names the words it needs)
-  --stats                    print rays by kind, Mrays/s, time per phase, peak memory
+  --stats                    print rays by kind, Mrays/s, time per phase, peak memory,
+                             and the number of pixels that are NaN or infinite
+  --check-finite             exit with status 3 when any pixel is NaN or infinite (the
+                             image is still written); such pixels are always warned about
   -q, --quiet                no progress bar, no warnings
   -h, --help, --version
 Also accepted: n0/n1, i0/i1, O0/O1, V, x, c, I (origin offsets: sfftrace always offsets

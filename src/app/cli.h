@@ -28,6 +28,7 @@ struct CliOptions {
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
     bool quiet = false;
     bool stats = false;
+    bool checkFinite = false;  // --check-finite: NaN or infinite pixels fail the run
     bool showHelp = false;
     bool showVersion = false;
 };

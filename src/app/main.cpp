@@ -5,10 +5,10 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
-#include <iterator>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <memory>
 #include <mutex>
 
@@ -16,11 +16,11 @@
 #include "app/movie.h"
 #include "embree/embree_scene.h"
 #include "image/image_io.h"
+#include "nff/nff_reader.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
 #include "render/sampler.h"
 #include "render/tracer.h"
-#include "nff/nff_reader.h"
 #include "scn/scn_reader.h"
 #include "sff/reader.h"
 #include "sff/writer.h"
@@ -87,9 +87,12 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
             format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
         }
         switch (format) {
-            case Format::Nff: return ReadNffFile(cli.scene, warnings);
-            case Format::Scn: return ReadScnFile(cli.scene, warnings);
-            default: return ReadSffFile(cli.scene, cli.reader, warnings);
+            case Format::Nff:
+                return ReadNffFile(cli.scene, warnings);
+            case Format::Scn:
+                return ReadScnFile(cli.scene, warnings);
+            default:
+                return ReadSffFile(cli.scene, cli.reader, warnings);
         }
     }
     std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
@@ -159,6 +162,8 @@ int Run(const sfft::CliOptions& cli) {
                                                  FormatForPath(cli.rawOutput, cli.defaultFormat));
     }
     RayStats stats;
+    std::uint64_t nonFinite = 0;  // pixels, over all frames
+    std::string firstNonFinite;   // where the first one is
     Clock::duration renderTime{}, writeTime{};
     for (size_t f = 0; f < frames.size(); ++f) {
         const auto frameStart = Clock::now();
@@ -168,6 +173,11 @@ int Run(const sfft::CliOptions& cli) {
         const RenderResult result = RenderImage(
             tracer, camera, cli.render, [&](double x) { bar.Update((f + x) / frames.size()); });
         stats.Add(result.stats);
+        if (result.nonFinite.count > 0 && nonFinite == 0)
+            firstNonFinite = "pixel " + std::to_string(result.nonFinite.x) + "," +
+                             std::to_string(result.nonFinite.y) +
+                             (frames.size() > 1 ? " of frame " + std::to_string(f + 1) : "");
+        nonFinite += result.nonFinite.count;
         const auto rendered = Clock::now();
         const int w = result.image.width, h = result.image.height;
         if (appendFrames) {
@@ -216,6 +226,15 @@ int Run(const sfft::CliOptions& cli) {
         std::fprintf(out, "time write     %.4f s\n",
                      std::chrono::duration<double>(writeTime).count());
         std::fprintf(out, "peak memory    %.1f MiB\n", PeakMemoryMiB());
+        std::fprintf(out, "non-finite     %llu pixel(s)\n",
+                     static_cast<unsigned long long>(nonFinite));
+    }
+    if (nonFinite > 0) {
+        if (!cli.quiet || cli.checkFinite)
+            std::cerr << (cli.checkFinite ? "sfftrace: error: " : "sfftrace: warning: ")
+                      << nonFinite << " pixel(s) are NaN or infinite, the first at "
+                      << firstNonFinite << "\n";
+        if (cli.checkFinite) return 3;
     }
     return 0;
 }

@@ -240,7 +240,22 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         },
         tbb::simple_partitioner());
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
+    result.nonFinite = FindNonFinitePixels(result.image);
     return result;
+}
+
+NonFinitePixels FindNonFinitePixels(const Image& image) {
+    NonFinitePixels found;
+    const size_t count = static_cast<size_t>(image.width) * image.height;
+    for (size_t p = 0; p < count; ++p) {
+        const float* c = &image.pixels[p * 3];
+        if (std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])) continue;
+        if (found.count++ == 0) {
+            found.x = static_cast<int>(p % image.width);
+            found.y = static_cast<int>(p / image.width);
+        }
+    }
+    return found;
 }
 
 }  // namespace sfft

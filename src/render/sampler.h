@@ -3,6 +3,7 @@
 // (a1) or fixed-grid (a2) supersampling.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -15,11 +16,20 @@ struct Image {
     std::vector<float> pixels;  // RGB, row 0 at the top
 };
 
+// Pixels with a NaN or infinite channel: how many, and where the first one (row-major) is.
+struct NonFinitePixels {
+    std::uint64_t count = 0;
+    int x = -1, y = -1;
+};
+
+NonFinitePixels FindNonFinitePixels(const Image& image);
+
 struct RenderResult {
     Image image;
     Image raw;                // with options.wantRaw: the corner samples, unfiltered
     std::vector<float> mask;  // with options.wantMask: per pixel, the share of samples that missed
     RayStats stats;
+    NonFinitePixels nonFinite;  // of `image`; a NaN or infinity in any sample reaches its pixel
 };
 
 // Renders the whole image. `progress`, when set, is called with the fraction done.

@@ -18,8 +18,8 @@ for scene in a.scenes:
     converted = os.path.join(tmp, name + '.sff')
     original, again = os.path.join(tmp, name + '.a.pic'), os.path.join(tmp, name + '.b.pic')
     steps = [[a.bin, scene, '--to-sff', converted],
-             [a.bin, '--quiet', '--size', '64x64', scene, '-o', original],
-             [a.bin, '--quiet', '--size', '64x64', converted, '-o', again]]
+             [a.bin, '--quiet', '--check-finite', '--size', '64x64', scene, '-o', original],
+             [a.bin, '--quiet', '--check-finite', '--size', '64x64', converted, '-o', again]]
     err = next((p.stderr for p in (subprocess.run(s, capture_output=True, text=True,
                                                    cwd=os.path.dirname(os.path.abspath(scene)))
                                    for s in steps) if p.returncode != 0), None)

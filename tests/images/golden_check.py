@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Renders every scene in scenes/ that has a golden image beside it (NAME.sff + NAME.options +
 NAME.golden.png; the golden pictures were made by the reference rtrace) and compares with
-idiff -fail 0.02 -failpercent 0.5; also checks that no pixel is NaN or infinite (in an EXR
-render). Each line of NAME.options is one set of options that must match the golden image."""
+idiff -fail 0.02 -failpercent 0.5; also checks that no pixel is NaN or infinite (sfftrace's
+--check-finite, and the NaN and Inf counts of an EXR render). Each line of NAME.options is one set of options that must match the golden image."""
 import argparse, glob, os, subprocess, sys, tempfile
 
 ap = argparse.ArgumentParser()
@@ -15,7 +15,7 @@ def check(name, scene, golden, opts):
     out = os.path.join(tmp, name + '.png')
     exr = os.path.join(tmp, name + '.exr')
     for target in (out, exr):
-        p = subprocess.run([a.bin, '--quiet'] + opts + [scene, target], capture_output=True, text=True)
+        p = subprocess.run([a.bin, '--quiet', '--check-finite'] + opts + [scene, target], capture_output=True, text=True)
         if p.returncode != 0:
             print(f'{label}: render failed: {p.stderr.strip()}')
             return False

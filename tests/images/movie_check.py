@@ -12,7 +12,7 @@ tmp = tempfile.mkdtemp(prefix='movie-')
 eyes = ['0 -30 30', '10 -30 30', '20 -30 25']
 open(os.path.join(tmp, 'eyes.txt'), 'w').write('\n'.join(eyes) + '\n')
 lines = open(a.scene).read().split('\n')
-run = lambda *args: subprocess.run([a.bin, '--quiet', *args], cwd=tmp, capture_output=True, text=True)
+run = lambda *args: subprocess.run([a.bin, '--quiet', '--check-finite', *args], cwd=tmp, capture_output=True, text=True)
 
 failures = []
 p = run('w32', 'h32', 'Meeyes.txt', a.scene, 'movie.pic')

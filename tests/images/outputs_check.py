@@ -16,7 +16,7 @@ if not os.path.isdir(refs):
     sys.exit(77)
 tmp = tempfile.mkdtemp(prefix='outputs-')
 mask, raw, image = (os.path.join(tmp, n) for n in ('mask.msk', 'raw.pic', 'image.ppm'))
-subprocess.run([a.bin, '--quiet', 'w256', 'h256', 't2', 'p2', 'B' + mask, 'R' + raw, 'O1',
+subprocess.run([a.bin, '--quiet', '--check-finite', 'w256', 'h256', 't2', 'p2', 'B' + mask, 'R' + raw, 'O1',
                 'feat_opt_base.sff', image], cwd=features, check=True)
 
 def pgm_from_mask(path):

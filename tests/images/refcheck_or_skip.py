@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Runs the shared refcheck.py over manifest rows, or exits 77 (CTest: skipped) with a clear
-message when the shared folder with the reference pictures is not there."""
-import argparse, os, subprocess, sys
+message when the shared folder with the reference pictures is not there. sfftrace runs with
+--check-finite (through a wrapper, since refcheck.py passes only the manifest's rtrace words), so
+a NaN or infinite pixel fails the picture."""
+import argparse, os, shlex, subprocess, sys, tempfile
 
 ap = argparse.ArgumentParser()
 ap.add_argument('--shared', required=True)
@@ -17,7 +19,11 @@ manifest = os.path.join(a.shared, a.manifest)
 if not (os.path.isfile(tool) and os.path.isfile(manifest)):
     print(f'SKIPPED: reference pictures not found ({manifest}); put the shared folder beside the checkout')
     sys.exit(77)
-sys.exit(subprocess.call([sys.executable, tool, '--bin', a.bin, '--manifest', manifest,
+wrapper = os.path.join(tempfile.mkdtemp(prefix='refcheck-bin-'), 'sfftrace')
+with open(wrapper, 'w') as f:
+    f.write(f'#!/bin/sh\nexec {shlex.quote(os.path.abspath(a.bin))} --check-finite "$@"\n')
+os.chmod(wrapper, 0o755)
+sys.exit(subprocess.call([sys.executable, tool, '--bin', wrapper, '--manifest', manifest,
                           '--only', a.only, '--skip', a.skip] +
                          (['--scene-ext', a.scene_ext] if a.scene_ext else []) +
                          (['--scene-column', a.scene_column] if a.scene_column else [])))

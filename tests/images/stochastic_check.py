@@ -48,7 +48,7 @@ for row in lines[1:]:
     renders = []
     for seed in (1, 2):
         out = os.path.join(tmp, f'{png}.{seed}.png')
-        run(a.bin, '--quiet', '--seed', str(seed), *row[col['options']].split(),
+        run(a.bin, '--quiet', '--check-finite', '--seed', str(seed), *row[col['options']].split(),
             os.path.basename(scene), out, cwd=os.path.dirname(scene))
         renders.append(out)
     b1, b2, bref = blurred(renders[0]), blurred(renders[1]), blurred(ref)

@@ -61,6 +61,15 @@ TEST(Cli, ReferenceRules) {
     EXPECT_EQ(Parse({"s.sff", "-o", "o.png", "--patches", "tessellate=8"}).build.patchRate, 8);
 }
 
+TEST(Cli, CheckFiniteIsALongOptionAnywhere) {
+    EXPECT_FALSE(Parse({"w64", "s.sff", "o.pic"}).checkFinite);
+    // Among rtrace words too, as the image tests pass it.
+    const CliOptions o = Parse({"w64", "--check-finite", "p2", "s.sff", "o.pic"});
+    EXPECT_TRUE(o.checkFinite);
+    EXPECT_EQ(o.render.samplingLevels, 2);
+    EXPECT_EQ(o.scene, "s.sff");
+}
+
 TEST(Cli, Errors) {
     EXPECT_EQ(ErrorOf({"w8", "s.sff", "o.pic"}),
               "option w8: 8 must be a whole number from 16 to 65535");

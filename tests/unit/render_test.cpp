@@ -68,12 +68,30 @@ TEST(Render, SameImageForAnyThreadCount) {
 
 TEST(Render, NoNonFinitePixelsAndSomethingIsLit) {
     const Image img = Render(TestScene(0.0), 2);
+    EXPECT_EQ(FindNonFinitePixels(img).count, 0u);
     double sum = 0.0;
     for (float v : img.pixels) {
         ASSERT_TRUE(std::isfinite(v));
         sum += v;
     }
     EXPECT_GT(sum / img.pixels.size(), 0.1);
+}
+
+// The count behind --check-finite: one per pixel with any NaN or infinite channel.
+TEST(Render, NonFinitePixelsAreCountedAndLocated) {
+    Image img;
+    img.width = 4;
+    img.height = 3;
+    img.pixels.assign(4 * 3 * 3, 0.5f);
+    EXPECT_EQ(FindNonFinitePixels(img).count, 0u);
+    img.pixels[(1 * 4 + 2) * 3 + 1] = std::nanf("");  // pixel (2, 1), green
+    img.pixels[(2 * 4 + 0) * 3 + 0] = INFINITY;       // pixel (0, 2), red and blue
+    img.pixels[(2 * 4 + 0) * 3 + 2] = -INFINITY;
+    img.pixels[(0 * 4 + 3) * 3 + 2] = 1e30f;  // large but finite
+    const NonFinitePixels found = FindNonFinitePixels(img);
+    EXPECT_EQ(found.count, 2u);
+    EXPECT_EQ(found.x, 2);
+    EXPECT_EQ(found.y, 1);
 }
 
 // The same scene near the origin and 90000 away renders the same picture: no acne, no
