@@ -65,13 +65,18 @@ std::uint16_t Crc16(const unsigned char* bytes, std::size_t count) {
 
 // The lattice cell of a point. The reference adds MAXINT/2 before taking the integer part (by
 // truncation) and the fraction, which quantises the fraction and keeps both non-negative.
+// Lattice indices are used modulo 4096, so a coordinate too large for an integer (octaves of
+// a huge frequency) is first reduced by that period, which changes nothing; a non-finite one
+// (an infinite frequency) is taken as 0 rather than giving NaN noise.
 struct NoiseTables::Cell {
     std::int64_t base[3];
     double frac[3], smooth[3], rest[3];  // rest = 1 - smooth
 
     explicit Cell(const Vec3& p) {
         for (int k = 0; k < 3; ++k) {
-            const double shifted = p[k] + 1073741823.0;
+            double shifted = p[k] + 1073741823.0;
+            if (!(std::abs(shifted) < 0x1p62))
+                shifted = std::isfinite(shifted) ? std::fmod(shifted, 4096.0) : 0.0;
             base[k] = static_cast<std::int64_t>(shifted);
             frac[k] = Frac(shifted);
             smooth[k] = SCurve(frac[k]);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -198,6 +199,25 @@ TEST(Noise, RangeAndOctaves) {
             EXPECT_EQ(t.Fbm3(p, 0.5, 2.0, 2), t.Noise3(p) + 0.5 * t.Noise3(2.0 * p));
         }
     }
+}
+
+// Octaves of a huge frequency (FBM LAMBDA 1e5 over 100 octaves) reach coordinates beyond any
+// integer and then infinity; the noise stays finite (it gave NaN pixels) and, its lattice being
+// periodic, is unchanged by a shift of 4096 cells where the coordinate still has a fraction.
+TEST(Noise, HugeAndInfiniteCoordinatesGiveFiniteNoise) {
+    const NoiseTables& t = Tables();
+    const double inf = std::numeric_limits<double>::infinity();
+    for (const Vec3& p : {Vec3(1e300, 0.5, 0.25), Vec3(-1e19, 3.0, 1e30), Vec3(inf, 0.5, 0.25),
+                          Vec3(-inf, inf, 0.0), Vec3(std::nan(""), 1.0, 2.0)}) {
+        EXPECT_TRUE(std::isfinite(t.Noise(p))) << p.x;
+        const Vec3 v = t.Noise3(p);
+        EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) << p.x;
+    }
+    const Vec3 p(0.3, 0.6, 0.9);
+    EXPECT_TRUE(std::isfinite(t.Fbm(p, 1e-5, 1e5, 100)));
+    const Vec3 f = t.Fbm3(p, 1e-5, 1e5, 100);
+    EXPECT_TRUE(std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z));
+    EXPECT_EQ(t.Noise(Vec3(0.3 + 4096.0 * 3, 0.6, 0.9)), t.Noise(Vec3(0.3, 0.6, 0.9)));
 }
 
 TEST(Noise, CycloidalTable) {
