@@ -4,6 +4,7 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -23,6 +24,9 @@ struct QueryContext {
     // primitives that compute it with the hit (text).
     int normalPrim = -1;
     Vec3 normal{0.0};
+    // The exact distance of the last user-geometry hit recorded for a single ray (the hit
+    // itself carries it as a float).
+    double exactT = 0.0;
 };
 
 // A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
@@ -71,9 +75,14 @@ void CullBackfaces(const RTCFilterFunctionNArguments* args) {
 }
 
 // Moves a float ray origin off the surface it starts on, in units of float ulps, so it cannot
-// re-hit that surface (Waechter and Binder, Ray Tracing Gems ch. 6).
+// re-hit that surface (Waechter and Binder, Ray Tracing Gems ch. 6). Their fixed offset for
+// coordinates near zero (below 1/32, moved by 1/65536) is taken relative to the point's largest
+// coordinate instead: in the eye-centred render frame a whole scene may lie within 1/32 of the
+// eye (a scene of millimetre size), where a fixed 1/65536 opens gaps in contact shadows.
 glm::vec3 OffsetOrigin(const glm::vec3& p, const glm::vec3& n) {
-    constexpr float origin = 1.0f / 32.0f, floatScale = 1.0f / 65536.0f, intScale = 256.0f;
+    constexpr float intScale = 256.0f;
+    const float magnitude = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    const float origin = magnitude / 32.0f, floatScale = magnitude / 65536.0f;
     glm::vec3 out;
     for (int i = 0; i < 3; ++i) {
         const int offset = static_cast<int>(intScale * n[i]);
@@ -151,6 +160,7 @@ void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const
     RTCHitN_primID(hits, n, i) = args->primID;
     RTCHitN_geomID(hits, n, i) = args->geomID;
     RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
+    if (n == 1) reinterpret_cast<QueryContext*>(args->context)->exactT = hit.t;
 }
 
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
@@ -402,6 +412,7 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
             std::uint32_t prim;
             std::memcpy(&prim, &rh.hit.v, sizeof prim);
             *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
+            if (static_cast<float>(ctx.exactT) == rh.hit.u) hit->t = ctx.exactT;
             hit->top = impl_->Top(rh.hit.geomID, rh.hit.primID, hit->prim);
             if (ctx.normalPrim == hit->prim) hit->normal = ctx.normal;
             return true;

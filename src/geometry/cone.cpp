@@ -34,7 +34,12 @@ Bounds3 ConeBounds(const Cone& c) {
 
 Roots ConeRoots(const Cone& c, const Ray& ray) {
     Roots roots;
-    const Vec3 rel = ray.org - c.base;
+    // Solved from the point of the ray nearest the middle of the axis: from a far origin (a ray
+    // mapped through a near-singular transformation starts 1e10 away) the coefficients would
+    // cancel to nothing.
+    const double shift =
+        glm::dot(c.base + 0.5 * c.height * c.w - ray.org, ray.dir) / glm::dot(ray.dir, ray.dir);
+    const Vec3 rel = ray.org + shift * ray.dir - c.base;
     const Vec3 p(glm::dot(rel, c.u), glm::dot(rel, c.v), glm::dot(rel, c.w));
     const Vec3 d(glm::dot(ray.dir, c.u), glm::dot(ray.dir, c.v), glm::dot(ray.dir, c.w));
     // x^2 + y^2 = (r0 + s z)^2 along p + t d: a t^2 + 2 h t + k = 0.
@@ -58,7 +63,7 @@ Roots ConeRoots(const Cone& c, const Ray& ray) {
     }
     for (int i = 0; i < n; ++i) {
         const double z = p.z + t[i] * d.z;
-        if (z >= 0.0 && z <= c.height) roots.t[roots.count++] = t[i];
+        if (z >= 0.0 && z <= c.height) roots.t[roots.count++] = t[i] + shift;
     }
     return roots;
 }
