@@ -25,7 +25,14 @@ constexpr double kEps = 1e-12;
 constexpr int kMaxStack = 64;
 constexpr int kMaxLevels = 32;
 constexpr int kMaxDepth = 1000;
+// Facets of all the tori of one scene together, which bounds the memory a short file can ask
+// for (each facet costs a few kilobytes on its way through SFF text). Fuzzing builds take
+// fewer, so that every input stays quick under the sanitizers.
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+constexpr int kMaxTorusFacets = 2000;
+#else
 constexpr int kMaxTorusFacets = 1000000;
+#endif
 
 using Mat = std::array<double, 16>;  // row-major, column vectors
 
@@ -406,6 +413,7 @@ class ScnParser {
     std::vector<Tree> trees_;
     std::vector<std::string> modifiers_;
     bool dielectric_ = false;
+    double torusFacets_ = 0.0;  // so far, over every torus
     int depth_ =
         0;  // of Real() calls, to bound the recursion  // the last surface form set the refraction
     int levels_ = 0;  // groups and local attribute lists, for the view/light rule
@@ -1527,8 +1535,11 @@ void ScnParser::Torus(const Token& at) {
             if (no <= 4 || ni <= 4) Fail(nAt, "not enough TORUS SUBDIVISIONS");
         }
     }
-    if (static_cast<double>(no) * ni > kMaxTorusFacets)
-        Unsupported(at, "a torus of more than " + std::to_string(kMaxTorusFacets) + " facets");
+    torusFacets_ += static_cast<double>(no) * ni;
+    if (torusFacets_ > kMaxTorusFacets)
+        Unsupported(at, "tori of more than " + std::to_string(kMaxTorusFacets) +
+                            " facets in all (this one has " + std::to_string(no) + " x " +
+                            std::to_string(ni) + ")");
     if (a1 < a0) a1 += 360.0 * std::ceil((a0 - a1) / 360.0);
     if (std::fabs(a1 - a0) <= kEps) Fail(at, "no ANGLE");
     if (a1 - a0 > 360.0) Fail(at, "ANGLE more than 360 DEGREES");
