@@ -50,3 +50,9 @@ if(SFFTRACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# libFuzzer targets for the readers and the builder (clang only; see docs/robustness.md).
+option(SFFTRACE_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(SFFTRACE_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()

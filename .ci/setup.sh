@@ -2,13 +2,15 @@
 # One-step set-up on Debian 12.
 #   .ci/setup.sh demo   install what is missing, build, render scenes/logo.sff to out/logo.png
 #   .ci/setup.sh test   install what is missing, build, run the whole CTest suite, then again
-#                       under ASan and UBSan
+#                       under ASan and UBSan, then a short libFuzzer run of the scene readers
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
 packages=(cmake ninja-build g++ pkg-config python3 libembree-dev libopenimageio-dev
           openimageio-tools libglm-dev libosd-dev libtbb-dev libgtest-dev libbenchmark-dev)
+# The fuzz targets need clang and its libFuzzer runtime.
+if [ "$mode" = test ]; then packages+=(clang libclang-rt-14-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -41,6 +43,13 @@ case "$mode" in
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
     cmake --build build-asan --parallel "$(nproc)"
     (cd build-asan && ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
+    # libFuzzer on the SFF, NFF and SCN readers and the scene builder (with ASan and UBSan),
+    # 35 s per language: a crash, a sanitizer report or a hang fails CI.
+    cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCMAKE_CXX_COMPILER=clang++ -DSFFTRACE_BUILD_FUZZERS=ON -DSFFTRACE_BUILD_TESTS=OFF \
+      -DSFFTRACE_BUILD_BENCHMARKS=OFF
+    cmake --build build-fuzz --parallel "$(nproc)" --target sfftrace_fuzzers
+    python3 tests/fuzz/run_fuzzers.py --build build-fuzz --seconds 35
     ;;
   *)
     echo "usage: .ci/setup.sh demo|test" >&2

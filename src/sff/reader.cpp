@@ -20,7 +20,6 @@ constexpr double kCoordMax = 100000.0;  // the reference's X_MAX
 constexpr double kRoundoff = 1e-12;
 constexpr double kNearOne = 0.95;
 constexpr double kScaleMax = 2147483647.0;  // MAXINT
-constexpr double kUnbounded = 1e300;
 
 class SffReader {
   public:
