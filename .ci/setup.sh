@@ -43,13 +43,14 @@ case "$mode" in
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
     cmake --build build-asan --parallel "$(nproc)"
     (cd build-asan && ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
-    # libFuzzer on the SFF, NFF and SCN readers and the scene builder (with ASan and UBSan),
-    # 35 s per language: a crash, a sanitizer report or a hang fails CI.
+    # libFuzzer on the SFF, NFF and SCN readers and the scene builder, and on rendering SFF
+    # (with ASan and UBSan), 25 s per target: a crash, a sanitizer report, a non-finite pixel or
+    # a hang fails CI.
     cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_COMPILER=clang++ -DSFFTRACE_BUILD_FUZZERS=ON -DSFFTRACE_BUILD_TESTS=OFF \
       -DSFFTRACE_BUILD_BENCHMARKS=OFF
     cmake --build build-fuzz --parallel "$(nproc)" --target sfftrace_fuzzers
-    python3 tests/fuzz/run_fuzzers.py --build build-fuzz --seconds 35
+    python3 tests/fuzz/run_fuzzers.py --build build-fuzz --seconds 25
     ;;
   *)
     echo "usage: .ci/setup.sh demo|test" >&2

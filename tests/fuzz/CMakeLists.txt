@@ -1,8 +1,9 @@
-# libFuzzer targets for the scene readers and the scene builder (tests/fuzz/fuzz_scene.cpp), one
-# per language: sfftrace_fuzz_sff, sfftrace_fuzz_nff, sfftrace_fuzz_scn. clang only (libFuzzer is
-# clang's; on Debian 12: clang and libclang-rt-14-dev). The code they reach is compiled here
-# again, with libFuzzer's coverage and the sanitizers of SFFTRACE_FUZZ_SANITIZERS. Run them with
-# tests/fuzz/run_fuzzers.py (see docs/robustness.md).
+# libFuzzer targets (tests/fuzz/fuzz_scene.cpp): the scene readers and the scene builder, one
+# per language (sfftrace_fuzz_sff, sfftrace_fuzz_nff, sfftrace_fuzz_scn), and SFF scenes
+# rendered small (sfftrace_fuzz_render). clang only (libFuzzer is clang's; on Debian 12: clang
+# and libclang-rt-14-dev). The sources are compiled here again, with libFuzzer's coverage and
+# the sanitizers of SFFTRACE_FUZZ_SANITIZERS. Run them with tests/fuzz/run_fuzzers.py (see
+# docs/robustness.md).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SFFTRACE_BUILD_FUZZERS needs clang (libFuzzer): configure with "
                       "-DCMAKE_CXX_COMPILER=clang++; the compiler is ${CMAKE_CXX_COMPILER_ID}")
@@ -10,18 +11,13 @@ endif()
 set(SFFTRACE_FUZZ_SANITIZERS "address,undefined" CACHE STRING
     "Sanitizers the fuzz targets are built with (-fsanitize=...), besides libFuzzer's coverage")
 
-set(src ${PROJECT_SOURCE_DIR}/src)
-# The readers, the builder and what they call; nothing that renders or writes images.
-add_library(sfftrace_fuzz_core STATIC
-  ${src}/sff/lexer.cpp ${src}/sff/reader.cpp ${src}/sff/writer.cpp
-  ${src}/nff/nff_reader.cpp ${src}/scn/scn_reader.cpp ${src}/scn/scn_colors.cpp
-  ${src}/render/builder.cpp ${src}/render/primitives.cpp
-  ${src}/geometry/box.cpp ${src}/geometry/cone.cpp ${src}/geometry/csg.cpp
-  ${src}/geometry/patch.cpp ${src}/geometry/patch_tessellation.cpp ${src}/geometry/polygon.cpp
-  ${src}/geometry/sphere.cpp ${src}/geometry/text3d.cpp ${src}/geometry/triangle.cpp
-  ${src}/util/error.cpp ${src}/util/transform.cpp)
-target_include_directories(sfftrace_fuzz_core PUBLIC ${src})
-target_link_libraries(sfftrace_fuzz_core PUBLIC glm::glm OpenSubdiv::osdCPU)
+# Every module, compiled again with libFuzzer's coverage and the sanitizers.
+file(GLOB fuzz_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*/*.cpp)
+list(REMOVE_ITEM fuzz_sources ${PROJECT_SOURCE_DIR}/src/app/main.cpp)
+add_library(sfftrace_fuzz_core STATIC ${fuzz_sources})
+target_include_directories(sfftrace_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(sfftrace_fuzz_core PUBLIC embree TBB::tbb glm::glm OpenImageIO::OpenImageIO
+                                                OpenSubdiv::osdCPU)
 set(fuzz_flags -fsanitize=${SFFTRACE_FUZZ_SANITIZERS} -fno-sanitize-recover=all
                -fno-omit-frame-pointer -g)
 target_compile_options(sfftrace_fuzz_core PUBLIC ${fuzz_flags})
@@ -31,8 +27,8 @@ target_compile_definitions(sfftrace_fuzz_core PUBLIC FUZZING_BUILD_MODE_UNSAFE_F
 target_compile_options(sfftrace_fuzz_core PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(sfftrace_fuzz_core PUBLIC -fsanitize=${SFFTRACE_FUZZ_SANITIZERS})
 
-set(formats sff nff scn)
-foreach(index RANGE 2)
+set(formats sff nff scn render)
+foreach(index RANGE 3)
   list(GET formats ${index} format)
   add_executable(sfftrace_fuzz_${format} fuzz_scene.cpp)
   target_compile_definitions(sfftrace_fuzz_${format} PRIVATE
@@ -42,4 +38,5 @@ foreach(index RANGE 2)
   target_link_options(sfftrace_fuzz_${format} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(sfftrace_fuzz_${format} PRIVATE sfftrace_fuzz_core)
 endforeach()
-add_custom_target(sfftrace_fuzzers DEPENDS sfftrace_fuzz_sff sfftrace_fuzz_nff sfftrace_fuzz_scn)
+add_custom_target(sfftrace_fuzzers
+  DEPENDS sfftrace_fuzz_sff sfftrace_fuzz_nff sfftrace_fuzz_scn sfftrace_fuzz_render)

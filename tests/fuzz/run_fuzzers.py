@@ -10,10 +10,10 @@ grows is kept in --corpus (default BUILD/fuzz/corpus/LANGUAGE), so a later run g
 Artifacts (the inputs that failed) go to BUILD/fuzz/artifacts; reproduce one with
 `BUILD/tests/fuzz/sfftrace_fuzz_sff ARTIFACT`.
 
-  tests/fuzz/run_fuzzers.py --build build-fuzz --seconds 35          # what CI runs
+  tests/fuzz/run_fuzzers.py --build build-fuzz --seconds 25          # what CI runs
   nice -n 19 tests/fuzz/run_fuzzers.py --build build-fuzz --seconds 1200 --only sff
 """
-import argparse, glob, os, re, shutil, subprocess, sys, time
+import argparse, glob, os, re, resource, shutil, subprocess, sys, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SEEDS = {
@@ -22,6 +22,8 @@ SEEDS = {
     'nff': ['tests/nff/*.nff', '../shared/spd/1/*.nff'],
     'scn': ['tests/scn/*.scn', '../shared/scenes/*.scn', '../shared/scenes/*/*.scn'],
 }
+SEEDS['render'] = SEEDS['sff']  # SFF scenes, rendered
+DICT = {'sff': 'sff', 'nff': 'nff', 'scn': 'scn', 'render': 'sff'}
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument('--build', required=True, help='the build folder configured with SFFTRACE_BUILD_FUZZERS=ON')
@@ -57,22 +59,25 @@ for lang in a.only or sorted(SEEDS):
     os.makedirs(corpus, exist_ok=True)
     cmd = [binary, f'-max_total_time={a.seconds}', f'-timeout={a.timeout}',
            f'-rss_limit_mb={a.rss_limit_mb}', f'-max_len={a.max_len}',
-           '-dict=' + os.path.join(ROOT, 'tests', 'fuzz', lang + '.dict'),
+           '-dict=' + os.path.join(ROOT, 'tests', 'fuzz', DICT[lang] + '.dict'),
            '-artifact_prefix=' + os.path.join(artifacts, lang + '-'), '-print_final_stats=1',
            corpus, seeds]
     print(f'== {lang}: {count} seeds, corpus {corpus}', flush=True)
-    start = time.time()
+    start, used = time.time(), resource.getrusage(resource.RUSAGE_CHILDREN)
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                        errors='replace')
     wall = time.time() - start
+    now = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = now.ru_utime + now.ru_stime - used.ru_utime - used.ru_stime
     log = p.stdout
     with open(os.path.join(build, 'fuzz', lang + '.log'), 'w') as f:
         f.write(log)
     runs = re.search(r'stat::number_of_executed_units:\s*(\d+)', log)
     rate = re.search(r'stat::average_exec_per_sec:\s*(\d+)', log)
     cov = re.findall(r'cov: (\d+) ft: (\d+) corp: (\d+)', log)
-    summary = (f'{lang}: {runs.group(1) if runs else "?"} inputs in {wall:.0f} s, '
-               f'{rate.group(1) if rate else "?"} exec/s' +
+    summary = (f'{lang}: {runs.group(1) if runs else "?"} inputs in {wall:.0f} s '
+               f'({cpu:.0f} CPU-s, {int(runs.group(1)) / max(cpu, 1e-9) if runs else 0:.0f} '
+               f'per CPU-s), {rate.group(1) if rate else "?"} exec/s' +
                (f', coverage {cov[-1][0]} edges, {cov[-1][1]} features, corpus {cov[-1][2]}'
                 if cov else ''))
     if p.returncode != 0:
