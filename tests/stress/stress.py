@@ -159,7 +159,7 @@ def octahedron(center, r, halves=(1, -1)):
     return tris
 
 
-def all_primitives(xf=None, extra=None):
+def all_primitives(xf=None):
     """Every primitive, two lights with shadows, a reflective floor and a glass sphere."""
     s = Scene(xf)
     s.light((5, 10, 6), (1, 1, 1))
@@ -176,8 +176,6 @@ def all_primitives(xf=None, extra=None):
     s.csg(1, lambda: s.box(blue, (1.6, 0.6, 0.6), (0.6, 0.6, 0.6)),
           lambda: s.sphere(red, (1.6, 1.2, 0.6), 0.75))
     s.text(gold, (-1.6, 0.0, 4.6), 'AB', (0.7, 0.7, 0.3))
-    if extra:
-        extra(s)
     return s
 
 
@@ -250,6 +248,7 @@ class Renderer:
 
 def diff(a, b, limit=5):
     """(pixels where a channel differs by more than limit/256, largest difference)."""
+    check((a.w, a.h) == (b.w, b.h), f'pictures of {a.w}x{a.h} and {b.w}x{b.h}')
     over, worst = 0, 0
     for i in range(0, len(a.data), 3):
         d = max(abs(a.data[i + k] - b.data[i + k]) for k in range(3))
@@ -289,7 +288,7 @@ def far_case(offset):
     def run(r):
         near = r.render(all_primitives(), 'near', ['--samples', '1'])
         # The picture is worth comparing: shadows and reflections show in it.
-        flat = all_primitives(extra=None)
+        flat = all_primitives()
         flat.surfaces[1] = FLOOR.replace('0.8 0.8 0.8 0.7', '0.8 -0.8 0.8 0.7', 1)  # noshadow
         flat.surfaces[1] = flat.surfaces[1].replace('0.25 0.25 0.25 30', '0 0 0 30')  # no mirror
         unshadowed = r.render(flat, 'near_noshadow_nomirror', ['--samples', '1'])
