@@ -558,6 +558,10 @@ void SffWriter::WriteMatrix(const Mat4& m) {
 void SffWriter::FinishObject(const Object& object) {
     const int number = ++written_;
     if (object.transform) {
+        // The reader tests each record for invertibility; factors that pass may compose to a
+        // matrix that does not, which would not read back.
+        if (!object.transform->Inverse())
+            Fail("its transformations compose to a singular matrix (each alone is invertible)");
         Word("65");
         Int(number);
         WriteMatrix(*object.transform);

@@ -513,6 +513,16 @@ TEST_F(SffWriterTest, ValuesOutsideTheReferenceRangesNameTheObject) {
               std::string::npos)
         << ErrorOf(composed);
 
+    // Each record is invertible, their composition is not (to the reader's test); found by
+    // fuzzing, where the written file failed to read back.
+    const Scene singular = Read(
+        "Objects\n5 1 1 0 0 0 1 1 1 -\n3 1 2 3\n\n0 0 0\n1 0 0\n0 1 0\n\n"
+        "65 0 1e-7 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n65 0 1e-7 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n");
+    EXPECT_NE(ErrorOf(singular).find("OBJECT 1 (POLYGON) as SFF: its transformations compose to "
+                                     "a singular matrix"),
+              std::string::npos)
+        << ErrorOf(singular);
+
     Scene light = scene;
     light.lights[1].angle = 200;
     EXPECT_NE(ErrorOf(light).find("cannot write LIGHT 2 as SFF: ILLUMINATION Angle 200"),
