@@ -271,6 +271,10 @@ struct Parser {
             o.stats = true;
             return;
         }
+        if (name == "--check-finite") {
+            o.checkFinite = true;
+            return;
+        }
         if (name == "--jitter") {
             r.jitter = true;
             return;
@@ -596,7 +600,10 @@ Options (rtrace word in brackets):
   --no-scn-cpp               never preprocess: # lines are comments, as in scn2sff without C
   --to-sff FILE              write the scene (SFF or NFF) as SFF that rtrace reads (with t1
                              when it has textures; the title line names the words it needs)
-  --stats                    print rays by kind, Mrays/s, time per phase, peak memory
+  --stats                    print rays by kind, Mrays/s, time per phase, peak memory,
+                             and the number of pixels that are NaN or infinite
+  --check-finite             exit with status 3 when any pixel is NaN or infinite (the
+                             image is still written); such pixels are always warned about
   -q, --quiet                no progress bar, no warnings
   -h, --help, --version
 Also accepted: n0/n1, i0/i1, O0/O1, V, x, c, I (origin offsets: sfftrace always offsets

@@ -186,6 +186,8 @@ int Run(const sfft::CliOptions& cli) {
                                                  FormatForPath(cli.rawOutput, cli.defaultFormat));
     }
     RayStats stats;
+    std::uint64_t nonFinite = 0;  // pixels, over all frames
+    std::string firstNonFinite;   // where the first one is
     Clock::duration renderTime{}, writeTime{};
     for (size_t f = 0; f < frames.size(); ++f) {
         const auto frameStart = Clock::now();
@@ -195,6 +197,11 @@ int Run(const sfft::CliOptions& cli) {
         const RenderResult result = RenderImage(
             tracer, camera, cli.render, [&](double x) { bar.Update((f + x) / frames.size()); });
         stats.Add(result.stats);
+        if (result.nonFinite.count > 0 && nonFinite == 0)
+            firstNonFinite = "pixel " + std::to_string(result.nonFinite.x) + "," +
+                             std::to_string(result.nonFinite.y) +
+                             (frames.size() > 1 ? " of frame " + std::to_string(f + 1) : "");
+        nonFinite += result.nonFinite.count;
         const auto rendered = Clock::now();
         const int w = result.image.width, h = result.image.height;
         if (appendFrames) {
@@ -243,6 +250,15 @@ int Run(const sfft::CliOptions& cli) {
         std::fprintf(out, "time write     %.4f s\n",
                      std::chrono::duration<double>(writeTime).count());
         std::fprintf(out, "peak memory    %.1f MiB\n", PeakMemoryMiB());
+        std::fprintf(out, "non-finite     %llu pixel(s)\n",
+                     static_cast<unsigned long long>(nonFinite));
+    }
+    if (nonFinite > 0) {
+        if (!cli.quiet || cli.checkFinite)
+            std::cerr << (cli.checkFinite ? "sfftrace: error: " : "sfftrace: warning: ")
+                      << nonFinite << " pixel(s) are NaN or infinite, the first at "
+                      << firstNonFinite << "\n";
+        if (cli.checkFinite) return 3;
     }
     return 0;
 }

@@ -4,6 +4,7 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -79,9 +80,14 @@ void CullBackfaces(const RTCFilterFunctionNArguments* args) {
 }
 
 // Moves a float ray origin off the surface it starts on, in units of float ulps, so it cannot
-// re-hit that surface (Waechter and Binder, Ray Tracing Gems ch. 6).
+// re-hit that surface (Waechter and Binder, Ray Tracing Gems ch. 6). Their fixed offset for
+// coordinates near zero (below 1/32, moved by 1/65536) is taken relative to the point's largest
+// coordinate instead: in the eye-centred render frame a whole scene may lie within 1/32 of the
+// eye (a scene of millimetre size), where a fixed 1/65536 opens gaps in contact shadows.
 glm::vec3 OffsetOrigin(const glm::vec3& p, const glm::vec3& n) {
-    constexpr float origin = 1.0f / 32.0f, floatScale = 1.0f / 65536.0f, intScale = 256.0f;
+    constexpr float intScale = 256.0f;
+    const float magnitude = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    const float origin = magnitude / 32.0f, floatScale = magnitude / 65536.0f;
     glm::vec3 out;
     for (int i = 0; i < 3; ++i) {
         const int offset = static_cast<int>(intScale * n[i]);
