@@ -32,8 +32,7 @@ add_compile_options(-Wall -Wextra)
 add_compile_options(-ffp-contract=off)
 
 # OpenImageIO lives in a module loaded on first use (src/image/oiio_module.h says why). It is
-# built beside the sfftrace executable, where the loader looks first; other executables that
-# link the core (tests, benchmarks) find it through their build RPATH.
+# built beside the sfftrace executable, where the loader looks first.
 add_library(sfftrace_oiio MODULE src/image/oiio_module.cpp)
 target_include_directories(sfftrace_oiio PRIVATE src)
 target_link_libraries(sfftrace_oiio PRIVATE OpenImageIO::OpenImageIO)
@@ -50,10 +49,10 @@ target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenSubdiv::
 target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
 add_dependencies(sfftrace_core sfftrace_oiio)
 
-# For an executable outside the top build directory that links the core.
-function(sfftrace_find_oiio_module target)
-  set_property(TARGET ${target} APPEND PROPERTY BUILD_RPATH "$<TARGET_FILE_DIR:sfftrace_oiio>")
-endfunction()
+# Executables elsewhere in the build tree (tests, benchmarks) find the module in its build
+# directory, named at compile time (ASan's dlopen interceptor would defeat an RPATH).
+target_compile_definitions(sfftrace_core PRIVATE
+  SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>")
 
 add_executable(sfftrace src/app/main.cpp)
 target_link_libraries(sfftrace PRIVATE sfftrace_core)

@@ -3,7 +3,6 @@ find_package(benchmark REQUIRED)
 
 add_executable(raw_rays raw_rays.cpp)
 target_link_libraries(raw_rays PRIVATE sfftrace_core benchmark::benchmark)
-sfftrace_find_oiio_module(raw_rays)
 target_compile_definitions(raw_rays PRIVATE
   SFFTRACE_BENCH_DEFAULT_SCENE="${PROJECT_SOURCE_DIR}/scenes/logo.sff")
 

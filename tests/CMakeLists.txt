@@ -4,7 +4,6 @@ include(GoogleTest)
 file(GLOB SFFTRACE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(sfftrace_tests ${SFFTRACE_UNIT_TESTS})
 target_link_libraries(sfftrace_tests PRIVATE sfftrace_core GTest::gtest_main)
-sfftrace_find_oiio_module(sfftrace_tests)
 gtest_discover_tests(sfftrace_tests DISCOVERY_TIMEOUT 60)
 
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bad/CMakeLists.txt")

@@ -47,7 +47,7 @@ std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
 }
 
 // The OpenImageIO module, loaded on first use: from beside the executable, from the install
-// layout's lib/sfftrace, or through the dynamic linker's search path.
+// layout's lib/sfftrace, from the build tree, or through the dynamic linker's search path.
 const SfftOiioApi& Oiio() {
     static const SfftOiioApi* api = [] {
         namespace fs = std::filesystem;
@@ -56,6 +56,7 @@ const SfftOiioApi& Oiio() {
         std::string reasons;
         for (const fs::path& candidate : {exeDir / kSfftOiioModuleName,
                                           exeDir / ".." / "lib" / "sfftrace" / kSfftOiioModuleName,
+                                          fs::path(SFFTRACE_MODULE_BUILD_DIR) / kSfftOiioModuleName,
                                           fs::path(kSfftOiioModuleName)}) {
             if (candidate.has_parent_path() && !fs::exists(candidate, ec)) continue;
             void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
