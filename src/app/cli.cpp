@@ -76,13 +76,20 @@ struct Parser {
         preprocessorWord = word;
     }
 
+    // A word of the command line: rtrace's words also select rtrace's defaults (scn2sff's
+    // C, P and M leave them alone).
     void RtraceWord(const std::string& word) {
+        if (word != "C" && word != "P" && word != "M") rtraceWords = true;
+        ApplyWord(word);
+    }
+
+    // What a word sets, without selecting rtrace's defaults: long options with an rtrace
+    // equivalent go through here.
+    void ApplyWord(const std::string& word) {
         const std::string& w = word;
-        // scn2sff's words, not rtrace's: they leave rtrace's defaults alone. P alone is C;
-        // scn2sff's P<command> is --cpp=COMMAND here (P<number> is rtrace's aperture).
+        // P alone is C; scn2sff's P<command> is --cpp=COMMAND here (P<number> is the aperture).
         if (w == "C" || w == "P") return SetPreprocessor(ScnOptions::Preprocessor::Cpp, w);
         if (w == "M") return SetPreprocessor(ScnOptions::Preprocessor::M4, w);
-        rtraceWords = true;
         if (w.size() >= 2 && w[0] == '+') {
             // +O +L +S +C: the reference's fixed limits; sfftrace has none.
             if (std::string("OLSC").find(w[1]) == std::string::npos || w.size() < 3)
@@ -344,11 +351,11 @@ struct Parser {
             return;
         }
         if (name == "--threshold") {
-            RtraceWord("S" + value());
+            ApplyWord("S" + value());
             return;
         }
         if (name == "--alias-threshold") {
-            RtraceWord("A" + value());
+            ApplyWord("A" + value());
             return;
         }
         if (name == "--antialias") {
@@ -409,15 +416,15 @@ struct Parser {
             return;
         }
         if (name == "--ambient-depth") {
-            RtraceWord("d" + value());
+            ApplyWord("d" + value());
             return;
         }
         if (name == "--ambient-rays") {
-            RtraceWord("D" + value());
+            ApplyWord("D" + value());
             return;
         }
         if (name == "--ambient-cache") {
-            RtraceWord("T" + value());
+            ApplyWord("T" + value());
             return;
         }
         if (name == "--mask") {
@@ -429,11 +436,11 @@ struct Parser {
             return;
         }
         if (name == "--aperture") {
-            RtraceWord("P" + value());
+            ApplyWord("P" + value());
             return;
         }
         if (name == "--focal-distance") {
-            RtraceWord("F" + value());
+            ApplyWord("F" + value());
             return;
         }
         if (name == "--eye-separation") {

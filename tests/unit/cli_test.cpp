@@ -47,6 +47,17 @@ TEST(Cli, LongOptionsAndTheirDefaults) {
     EXPECT_FALSE(o.build.rtraceCompatible);
 }
 
+// Long options with an rtrace equivalent set the same value but keep the long-option defaults.
+TEST(Cli, LongOptionsWithRtraceEquivalentsKeepTheirDefaults) {
+    const CliOptions o =
+        Parse({"scene.sff", "-o", "out.png", "--alias-threshold", "0.02", "--threshold", "0.01",
+               "--ambient-rays", "4", "--aperture", "0.5", "--focal-distance", "3"});
+    EXPECT_DOUBLE_EQ(o.render.aliasThreshold, 0.02);
+    EXPECT_DOUBLE_EQ(o.render.shadingThreshold, 0.01);
+    EXPECT_EQ(o.reader.textures, TextureMode::Auto);
+    EXPECT_FALSE(o.build.rtraceCompatible);
+}
+
 TEST(Cli, ReferenceRules) {
     EXPECT_EQ(Parse({"A0.95", "p3", "s.sff", "o.pic"}).render.samplingLevels, 0);  // A > 0.9
     EXPECT_EQ(Parse({"b1", "l1", "s.sff", "o.pic"}).render.backfaceCulling, 0);    // l forces b0
