@@ -478,6 +478,17 @@ def markdown(report):
     return "\n".join(lines) + "\n"
 
 
+def resolve_tools(parser, args, tools):
+    """Replaces each given program option of args by its absolute path; an error if not found."""
+    for tool in tools:
+        path = getattr(args, tool)
+        if path:
+            found = shutil.which(path)
+            if not found:
+                parser.error(f"{tool} not found: {path}")
+            setattr(args, tool, str(Path(found).resolve()))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("scenes", nargs="*", type=Path, default=DEFAULT_SCENES,
@@ -506,13 +517,7 @@ def main():
     args = parser.parse_args()
     if not args.scenes:
         parser.error("no scenes given and none found under ../shared/spd/default")
-    for tool in ("sfftrace", "rtrace", "povray", "raw_rays"):
-        path = getattr(args, tool)
-        if path:
-            found = shutil.which(path)
-            if not found:
-                parser.error(f"{tool} not found: {path}")
-            setattr(args, tool, str(Path(found).resolve()))
+    resolve_tools(parser, args, ("sfftrace", "rtrace", "povray", "raw_rays"))
     args.out_dir = args.out_dir.resolve()
     args.out_dir.mkdir(parents=True, exist_ok=True)
     if args.rtrace and not shutil.which("idiff"):

@@ -43,7 +43,6 @@ import json
 import math
 import os
 import shlex
-import shutil
 import statistics
 import sys
 import tempfile
@@ -849,13 +848,7 @@ def main():
         write_outputs(report, args)
         return
 
-    for tool in ("sfftrace", "rtrace"):
-        path = getattr(args, tool)
-        if path:
-            found = shutil.which(path)
-            if not found:
-                parser.error(f"{tool} not found: {path}")
-            setattr(args, tool, str(Path(found).resolve()))
+    run_bench.resolve_tools(parser, args, ("sfftrace", "rtrace"))
     args.out_dir = args.out_dir.resolve()
     args.out_dir.mkdir(parents=True, exist_ok=True)
     args.gen_counts = sorted(set(args.gen_counts))

@@ -80,7 +80,8 @@ import numpy as np  # noqa: E402
 
 sys.dont_write_bytecode = True  # no __pycache__ in bench/
 sys.path.insert(0, str(HERE))
-from run_bench import machine_info, rtrace_limit_words, run_timed, wait_for_quiet  # noqa: E402
+from run_bench import (machine_info, resolve_tools, rtrace_limit_words,  # noqa: E402
+                       run_timed, wait_for_quiet)
 
 try:
     import OpenImageIO as oiio  # noqa: E402
@@ -845,13 +846,7 @@ def main():
         unknown = [n for n in names if n not in table]
         if unknown:
             parser.error(f"unknown scene(s) {', '.join(unknown)}; known: {', '.join(table)}")
-        for tool in ("sfftrace", "rtrace"):
-            path = getattr(args, tool)
-            if path:
-                found = shutil.which(path)
-                if not found:
-                    parser.error(f"{tool} not found: {path}")
-                setattr(args, tool, str(Path(found).resolve()))
+        resolve_tools(parser, args, ("sfftrace", "rtrace"))
         args.out_dir = args.out_dir.resolve()
         args.work = args.out_dir / "work"
         args.work.mkdir(parents=True, exist_ok=True)
