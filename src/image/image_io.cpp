@@ -117,22 +117,20 @@ std::string PngBytes(const Image& image, int channels) {
         throw InputError("cannot compress the PNG image");
     packed.resize(packedSize);
 
+    auto be32 = [](std::string* to, uint32_t v) {
+        for (int shift = 24; shift >= 0; shift -= 8) to->push_back(static_cast<char>(v >> shift));
+    };
     std::string out("\x89PNG\r\n\x1a\n", 8);
-    auto chunk = [&out](const char* type, const std::string& data) {
-        auto be32 = [&out](uint32_t v) {
-            for (int shift = 24; shift >= 0; shift -= 8)
-                out.push_back(static_cast<char>(v >> shift));
-        };
-        be32(static_cast<uint32_t>(data.size()));
+    auto chunk = [&](const char* type, const std::string& data) {
+        be32(&out, static_cast<uint32_t>(data.size()));
         const size_t start = out.size();
         out.append(type, 4).append(data);
-        be32(static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(&out[start]),
-                                         static_cast<uInt>(out.size() - start))));
+        be32(&out, static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(&out[start]),
+                                               static_cast<uInt>(out.size() - start))));
     };
     std::string header;
-    for (uint32_t v : {static_cast<uint32_t>(image.width), static_cast<uint32_t>(image.height)})
-        for (int shift = 24; shift >= 0; shift -= 8)
-            header.push_back(static_cast<char>(v >> shift));
+    be32(&header, static_cast<uint32_t>(image.width));
+    be32(&header, static_cast<uint32_t>(image.height));
     header += {8, static_cast<char>(channels == 1 ? 0 : 2), 0, 0, 0};  // depth, colour type
     chunk("IHDR", header);
     chunk("IDAT", packed);
