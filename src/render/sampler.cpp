@@ -56,10 +56,10 @@ class PixelSampler {
         return tracer_.TraceEye(eye.ray, eye.rng, tc);
     }
 
-    // The corner samples of image rows [y0, y1), walked serpentine as the reference walks the
-    // image. Consecutive rays are coherent: each chunk of them is intersected together, then
-    // shaded in order.
-    void CornerRows(int y0, int y1, Sample* corners, ThreadContext& tc) const {
+    // The corner samples of image rows [y0, y1) into `rows` (row y at (y - y0) * (width + 1)),
+    // walked serpentine as the reference walks the image. Consecutive rays are coherent: each
+    // chunk of them is intersected together, then shaded in order.
+    void CornerRows(int y0, int y1, Sample* rows, ThreadContext& tc) const {
         constexpr int kChunk = 64;
         EyeRay eyes[kChunk];
         Ray rays[kChunk];
@@ -75,11 +75,11 @@ class PixelSampler {
                 const int x = (y % 2 == 0) ? i : w - i;
                 eyes[k] = RayAt(x, y, 1.0);
                 rays[k] = eyes[k].ray;
-                where[k] = static_cast<size_t>(y) * pitch + x;
+                where[k] = static_cast<size_t>(y - y0) * pitch + x;
             }
             tracer_.FindEyeHits(rays, n, hits, found);
             for (int k = 0; k < n; ++k)
-                corners[where[k]] =
+                rows[where[k]] =
                     tracer_.ShadeEye(rays[k], found[k] ? &hits[k] : nullptr, eyes[k].rng, tc);
         }
     }
@@ -214,30 +214,50 @@ class PixelSampler {
 
 }  // namespace
 
+// Pixel rows per band. Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band
+// traces its inner corner rows into a buffer of its thread and takes the rows on its edges from
+// a shared array of band edges. Only the edges and one band per thread are ever held: a
+// full corner grid (32 MB at 1024x1024) costs more in first-touch page faults than jacks takes
+// to trace.
+constexpr int kBandRows = 16;
+
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                          const RenderOptions& options,
                          const std::function<void(double)>& progress) {
     const int w = options.width, h = options.height;
     const int pitch = w + 1;
+    const int bands = (h + kBandRows - 1) / kBandRows;
     PixelSampler sampler(tracer, camera, options);
     tbb::combinable<ThreadContext> contexts;
-    std::vector<Sample> corners(static_cast<size_t>(pitch) * (h + 1));
+    tbb::combinable<std::vector<Sample>> bandBuffers;
     std::atomic<int> rowsDone{0};
-    const int totalRows = 2 * (h + 1);
+    const int totalRows = (h + 1) + h;  // corner rows traced, pixel rows resolved
     auto report = [&](int rows) {
         const int done = rowsDone.fetch_add(rows) + rows;
         if (progress) progress(static_cast<double>(done) / totalRows);
     };
+    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h).
+    auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
+    // Row edgeRow(e) at e * pitch.
+    std::vector<Sample> edges(static_cast<size_t>(bands + 1) * pitch);
+    auto startTask = [&]() -> ThreadContext& {
+        EmbreeScene::PrepareThread();
+        ThreadContext& local = contexts.local();
+        tracer.StartRun(local);
+        return local;
+    };
 
-    // Fixed runs of rows (the simple partitioner splits the same way for any thread count),
-    // so what carries from sample to sample (the shadow cache) depends on the image alone.
+    // Each task is a fixed run of rows (the simple partitioner splits the same way for any
+    // thread count), so what carries from sample to sample (the shadow cache) depends on the
+    // image alone.
     tbb::parallel_for(
-        tbb::blocked_range<int>(0, h + 1, 4),
+        tbb::blocked_range<int>(0, bands + 1, 1),
         [&](const tbb::blocked_range<int>& r) {
-            EmbreeScene::PrepareThread();
-            ThreadContext& local = contexts.local();
-            tracer.StartRun(local);
-            sampler.CornerRows(r.begin(), r.end(), corners.data(), local);
+            ThreadContext& local = startTask();
+            for (int e = r.begin(); e < r.end(); ++e) {
+                const int y = edgeRow(e);
+                sampler.CornerRows(y, y + 1, &edges[static_cast<size_t>(e) * pitch], local);
+            }
             report(r.end() - r.begin());
         },
         tbb::simple_partitioner());
@@ -249,29 +269,39 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     if (options.wantRaw) result.raw = result.image;
     if (options.wantMask) result.mask.resize(static_cast<size_t>(w) * h);
     tbb::parallel_for(
-        tbb::blocked_range<int>(1, h + 1, 4),
+        tbb::blocked_range<int>(0, bands, 1),
         [&](const tbb::blocked_range<int>& r) {
-            EmbreeScene::PrepareThread();
-            ThreadContext& local = contexts.local();
-            tracer.StartRun(local);
-            for (int y = r.begin(); y < r.end(); ++y) {
-                const Sample* above = &corners[static_cast<size_t>(y - 1) * pitch];
-                const Sample* below = &corners[static_cast<size_t>(y) * pitch];
-                for (int x = 1; x <= w; ++x) {
-                    const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1],
-                                                    below[x], local);
-                    const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
-                    for (int c = 0; c < 3; ++c) {
-                        result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
-                        // The raw image holds each pixel's bottom-right corner, as the reference's.
-                        if (options.wantRaw)
-                            result.raw.pixels[index * 3 + c] =
-                                static_cast<float>(below[x].color[c]);
+            ThreadContext& local = startTask();
+            std::vector<Sample>& inner = bandBuffers.local();
+            for (int b = r.begin(); b < r.end(); ++b) {
+                const int top = edgeRow(b), bottom = edgeRow(b + 1);
+                inner.resize(static_cast<size_t>(kBandRows) * pitch);
+                sampler.CornerRows(top + 1, bottom, inner.data(), local);
+                auto row = [&](int y) -> const Sample* {
+                    if (y == top) return &edges[static_cast<size_t>(b) * pitch];
+                    if (y == bottom) return &edges[static_cast<size_t>(b + 1) * pitch];
+                    return &inner[static_cast<size_t>(y - top - 1) * pitch];
+                };
+                for (int y = top + 1; y <= bottom; ++y) {
+                    const Sample* above = row(y - 1);
+                    const Sample* below = row(y);
+                    for (int x = 1; x <= w; ++x) {
+                        const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x],
+                                                        below[x - 1], below[x], local);
+                        const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
+                        for (int c = 0; c < 3; ++c) {
+                            result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
+                            // The raw image holds each pixel's bottom-right corner, as the
+                            // reference's.
+                            if (options.wantRaw)
+                                result.raw.pixels[index * 3 + c] =
+                                    static_cast<float>(below[x].color[c]);
+                        }
+                        if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
                     }
-                    if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
                 }
+                report(2 * (bottom - top) - 1);
             }
-            report(r.end() - r.begin());
         },
         tbb::simple_partitioner());
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });

@@ -274,7 +274,7 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     Rgb phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
     // Strauss's geometric term at the view angle, from the normal before it faced the ray.
     double geometricIncidence = 0.0;
-    if (strauss) {
+    if (strauss && (Big(ks, kRoundoff) || Big(s.transparent, kRoundoff))) {  // else unused
         const double c = 0.5 * k;
         geometricIncidence = c > 1.0 - kRoundoff ? 1.0
                              : c < kRoundoff     ? 0.0
@@ -393,9 +393,11 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
                 tc.shadowCache[l * kShadowCacheLevels + q.depth] = -1;  // as the reference
             continue;
         }
-        const Rgb straussSpecular =
-            strauss ? StraussSpecular(ks, s, diffuse, geometricIncidence) : Rgb(0.0);
         const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, tc);
+        if (!Big(b, kRoundoff)) continue;
+        const Rgb straussSpecular = strauss && specular > kRoundoff
+                                        ? StraussSpecular(ks, s, diffuse, geometricIncidence)
+                                        : Rgb(0.0);
         for (int c = 0; c < 3; ++c) {
             if (b[c] <= kRoundoff) continue;
             if (strauss) {
