@@ -286,8 +286,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     const Sample* above = row(y - 1);
                     const Sample* below = row(y);
                     for (int x = 1; x <= w; ++x) {
-                        const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x],
-                                                        below[x - 1], below[x], local);
+                        const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1],
+                                                        below[x], local);
                         const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
                         for (int c = 0; c < 3; ++c) {
                             result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
