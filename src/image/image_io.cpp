@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <iterator>
 #include <sstream>
@@ -31,19 +32,23 @@ std::string PicHeader(int width, int height) {
             static_cast<char>(h >> 8)};
 }
 
-std::string PicOrPpmBytes(const Image& image, ImageFormat format) {
-    std::string out;
-    if (format == ImageFormat::Pic) {
-        out = PicHeader(image.width, image.height);
-    } else {
-        out =
-            "P6\n" + std::to_string(image.width) + "\n" + std::to_string(image.height) + "\n255\n";
+// Hands the PIC or PPM bytes of the image to `emit` in pieces of at most 64 KiB, so no
+// image-sized buffer is allocated (its first-touch page faults cost more than the quantising).
+void EmitPicOrPpm(const Image& image, ImageFormat format,
+                  const std::function<void(const char*, size_t)>& emit) {
+    const std::string header = format == ImageFormat::Pic
+                                   ? PicHeader(image.width, image.height)
+                                   : "P6\n" + std::to_string(image.width) + "\n" +
+                                         std::to_string(image.height) + "\n255\n";
+    emit(header.data(), header.size());
+    constexpr size_t kPiece = 64 * 1024;
+    char piece[kPiece];
+    for (size_t start = 0; start < image.pixels.size(); start += kPiece) {
+        const size_t n = std::min(kPiece, image.pixels.size() - start);
+        for (size_t i = 0; i < n; ++i)
+            piece[i] = static_cast<char>(QuantizeByte(image.pixels[start + i]));
+        emit(piece, n);
     }
-    const size_t header = out.size();
-    out.resize(header + image.pixels.size());
-    std::transform(image.pixels.begin(), image.pixels.end(), out.begin() + header,
-                   [](float v) { return static_cast<char>(QuantizeByte(v)); });
-    return out;
 }
 
 // The OpenImageIO module, loaded on first use: from beside the executable, from the install
@@ -110,10 +115,12 @@ std::string PngBytes(const Image& image, int channels) {
             previous[i % channels] = value;
         }
     }
+    // Level 3: against zlib's default 6, 2.4x faster on SPD rings at 1024x1024 (0.146 -> 0.060
+    // s) for files 5-14 % larger.
     uLongf packedSize = compressBound(filtered.size());
     std::string packed(packedSize, '\0');
     if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packedSize,
-                  reinterpret_cast<const Bytef*>(filtered.data()), filtered.size(), 6) != Z_OK)
+                  reinterpret_cast<const Bytef*>(filtered.data()), filtered.size(), 3) != Z_OK)
         throw InputError("cannot compress the PNG image");
     packed.resize(packedSize);
 
@@ -138,11 +145,19 @@ std::string PngBytes(const Image& image, int channels) {
     return out;
 }
 
-void WriteBytes(const std::string& path, const std::string& bytes) {
+// Writes to `path` what `produce` hands to the emitter it is given.
+template <class Produce>
+void WriteEmitted(const std::string& path, const Produce& produce) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    produce([&out](const char* data, size_t size) {
+        out.write(data, static_cast<std::streamsize>(size));
+    });
     out.close();
     if (!out) throw InputError("cannot write " + path);
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+    WriteEmitted(path, [&](const auto& emit) { emit(bytes.data(), bytes.size()); });
 }
 
 // Writes through `write` to a temporary name beside `path`, then renames it, so a failed
@@ -178,17 +193,12 @@ ImageFormat FormatForPath(const std::string& path, ImageFormat fallback) {
     return ImageFormat::Oiio;
 }
 
-unsigned char QuantizeByte(float v) {
-    const double scaled = 256.0 * static_cast<double>(v);
-    if (!(scaled > 0.0)) return 0;  // also NaN
-    return static_cast<unsigned char>(std::lround(std::min(255.0, scaled)));
-}
-
 void WriteImage(const std::string& path, const Image& image, ImageFormat format) {
     if (path == "-") {
         if (format == ImageFormat::Oiio || format == ImageFormat::Png) format = ImageFormat::Pic;
-        const std::string bytes = PicOrPpmBytes(image, format);
-        std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        EmitPicOrPpm(image, format, [](const char* data, size_t size) {
+            std::cout.write(data, static_cast<std::streamsize>(size));
+        });
         std::cout.flush();
         if (!std::cout) throw InputError("cannot write the image to standard output");
         return;
@@ -199,7 +209,7 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
         else if (format == ImageFormat::Png)
             WriteBytes(temp, PngBytes(image, 3));
         else
-            WriteBytes(temp, PicOrPpmBytes(image, format));
+            WriteEmitted(temp, [&](const auto& emit) { EmitPicOrPpm(image, format, emit); });
     });
 }
 
@@ -228,22 +238,22 @@ FrameWriter::~FrameWriter() {
     }
 }
 
-void FrameWriter::Append(const std::string& bytes) {
+void FrameWriter::Append(const char* data, size_t size) {
     if (path_ == "-") {
-        std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        std::cout.write(data, static_cast<std::streamsize>(size));
         if (!std::cout) throw InputError("cannot write the image to standard output");
         return;
     }
-    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
-        throw InputError("cannot write " + path_);
+    if (std::fwrite(data, 1, size, file_) != size) throw InputError("cannot write " + path_);
 }
 
 void FrameWriter::AddImage(const Image& image) {
-    Append(PicOrPpmBytes(image, format_));
+    EmitPicOrPpm(image, format_, [this](const char* data, size_t size) { Append(data, size); });
 }
 
 void FrameWriter::AddMask(int width, int height, const std::vector<float>& mask) {
-    Append(MaskBytes(width, height, mask));
+    const std::string bytes = MaskBytes(width, height, mask);
+    Append(bytes.data(), bytes.size());
 }
 
 void FrameWriter::Finish() {

@@ -2,6 +2,7 @@
 // reads and writes (through the module of oiio_module.h, loaded on first use).
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -17,8 +18,14 @@ enum class ImageFormat { Pic, Ppm, Png, Oiio };
 // without extension.
 ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
 
-// The reference's 8-bit quantisation: round(clamp(256 v, 0, 255)).
-unsigned char QuantizeByte(float v);
+// The reference's 8-bit quantisation: round(clamp(256 v, 0, 255)), halves away from zero.
+// 256 v and 256 v + 0.5 are exact in double for any float v, so truncating the sum rounds
+// exactly as lround does, without its call (three per pixel).
+inline unsigned char QuantizeByte(float v) {
+    const double scaled = 256.0 * static_cast<double>(v);
+    if (!(scaled > 0.0)) return 0;  // also NaN
+    return static_cast<unsigned char>(std::min(255.0, scaled) + 0.5);
+}
 
 // Writes the image. Files are written to a temporary name beside the target, then renamed,
 // so a failed write never leaves a partial image. "-" writes PIC or PPM bytes to stdout.
@@ -42,7 +49,7 @@ class FrameWriter {
     void Finish();
 
   private:
-    void Append(const std::string& bytes);
+    void Append(const char* data, size_t size);
 
     std::string path_, temp_;
     ImageFormat format_;

@@ -15,6 +15,12 @@ TEST(ImageIo, ReferenceQuantisation) {
     EXPECT_EQ(QuantizeByte(2.0f), 255);
     EXPECT_EQ(QuantizeByte(-1.0f), 0);
     EXPECT_EQ(QuantizeByte(std::nanf("")), 0);
+    // Every level's rounding boundary and the floats either side of it, as lround rounds them.
+    for (int level = 0; level < 256; ++level) {
+        const float boundary = (static_cast<float>(level) + 0.5f) / 256.0f;
+        for (float v : {std::nextafter(boundary, 0.0f), boundary, std::nextafter(boundary, 1.0f)})
+            EXPECT_EQ(QuantizeByte(v), std::lround(std::min(255.0, 256.0 * v))) << v;
+    }
 }
 
 TEST(ImageIo, PicRoundTripAndLayout) {
