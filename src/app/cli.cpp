@@ -64,7 +64,7 @@ std::vector<std::string> SplitWords(const std::string& s) {
 struct Parser {
     CliOptions o;
     bool widthSet = false, heightSet = false;
-    bool texturesSet = false, rtraceWords = false, compatSet = false;
+    bool texturesSet = false, rtraceWords = false, compatSet = false, scopeSet = false;
     std::string preprocessorWord;  // the option that chose the SCN preprocessor
 
     // scn2sff's C / M / P (only one may be given) and their long forms.
@@ -149,7 +149,9 @@ struct Parser {
                 r.jitter = integer(0, 1) == 1;
                 break;
             case 'i':
-                r.supersampleAllObjects = integer(0, 1) == 1;
+                r.supersampleScope = integer(0, 1) == 1 ? SupersampleScope::CornersThenScene
+                                                        : SupersampleScope::Corners;
+                scopeSet = true;
                 break;
             case 't':
                 o.reader.textures = static_cast<TextureMode>(integer(0, 2) + 1);
@@ -365,6 +367,15 @@ struct Parser {
                                                       {"fixed", AntialiasMode::Fixed}});
             return;
         }
+        if (name == "--supersample-scope") {
+            r.supersampleScope = ParseChoice<SupersampleScope>(
+                value(), name,
+                {{"corners", SupersampleScope::Corners},
+                 {"corners-then-scene", SupersampleScope::CornersThenScene},
+                 {"scene", SupersampleScope::Scene}});
+            scopeSet = true;
+            return;
+        }
         if (name == "--shading") {
             r.model = ParseChoice<ShadingModel>(
                 value(), name,
@@ -533,6 +544,9 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     // rtrace reads no textures unless told to; sfftrace's own default finds them.
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
     if (!p.compatSet) o.build.rtraceCompatible = p.rtraceWords;
+    if (!p.scopeSet)
+        o.render.supersampleScope =
+            p.rtraceWords ? SupersampleScope::Corners : SupersampleScope::Scene;
     o.render.rtraceCompatible = o.build.rtraceCompatible;
     // As in rtrace, culling is off with translucent shadows, which look through back faces.
     if (o.render.shadows != ShadowMode::Opaque) o.render.backfaceCulling = 0;
@@ -566,6 +580,10 @@ Options (rtrace word in brackets):
   --width W, --height H      one side; the other copies it when not given
   --samples N                supersampling levels 0..3 [pN], default 0 (mean of 4 corners)
   --antialias MODE           adaptive | semi | fixed [a0 a1 a2]
+  --supersample-scope S      what adaptive and semi supersampling rays test: corners (the
+                             objects seen at the pixel's corners) [i0], corners-then-scene
+                             (the whole scene when they meet none of those) [i1], or scene
+                             (default for long options; rtrace words default to corners)
   --alias-threshold X        colour difference that triggers supersampling [AX], 0.05
   --depth N                  ray-tree depth [sN], default 8
   --threshold X              least ray weight worth tracing [SX], default 0.01

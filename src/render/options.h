@@ -8,19 +8,24 @@ namespace sfft {
 enum class ShadingModel { Phong = 0, Strauss = 1 };
 enum class ShadowMode { Opaque = 0, Translucent = 1, Refractive = 2 };
 enum class AntialiasMode { Adaptive = 0, SemiAdaptive = 1, Fixed = 2 };
+// What the supersampling rays of adaptive and semi-adaptive antialiasing are tested against.
+// The reference tests only the objects seen at the pixel's corners (i0) and, with i1, retries
+// a ray that meets none of them against the whole scene; both miss an object that lies
+// between the corners in front of one they saw. sfftrace's own default tests the whole scene.
+enum class SupersampleScope { Corners = 0, CornersThenScene = 1, Scene = 2 };
 
 struct RenderOptions {
     int width = 256, height = 256;
     int samplingLevels = 0;  // p: 0 = mean of the 4 corner rays
     AntialiasMode antialias = AntialiasMode::Adaptive;
-    double aliasThreshold = 0.05;    // A; negative = contrast mode
-    int shadingLevels = 8;           // s: ray-tree depth
-    double shadingThreshold = 0.01;  // S
+    SupersampleScope supersampleScope = SupersampleScope::Corners;  // i0, i1
+    double aliasThreshold = 0.05;                                   // A; negative = contrast mode
+    int shadingLevels = 8;                                          // s: ray-tree depth
+    double shadingThreshold = 0.01;                                 // S
     ShadingModel model = ShadingModel::Strauss;
     ShadowMode shadows = ShadowMode::Opaque;
     bool flipNormalsOnlyInside = false;      // n1
     bool jitter = false;                     // j1
-    bool supersampleAllObjects = false;      // i1
     bool guardPerturbedNormals = false;      // z1
     bool rtraceCompatible = false;           // reproduce the reference's picture-changing defects
     int backfaceCulling = 0;                 // b: 1 cull while intersecting, 2 also when reading

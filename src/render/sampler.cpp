@@ -52,7 +52,8 @@ class PixelSampler {
     Sample At(double x, double y, double delta, const int* ids, int idCount,
               ThreadContext& tc) const {
         EyeRay eye = RayAt(x, y, delta);
-        if (ids) return tracer_.TraceEyeAmong(eye.ray, ids, idCount, eye.rng, tc);
+        if (ids && options_.supersampleScope != SupersampleScope::Scene)
+            return tracer_.TraceEyeAmong(eye.ray, ids, idCount, eye.rng, tc);
         return tracer_.TraceEye(eye.ray, eye.rng, tc);
     }
 

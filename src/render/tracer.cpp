@@ -226,7 +226,7 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
         }
     }
     if (!found) {
-        if (options_.supersampleAllObjects) {
+        if (options_.supersampleScope == SupersampleScope::CornersThenScene) {
             --tc.stats.eye;
             return TraceEye(ray, rng, tc);
         }

@@ -33,6 +33,9 @@ TEST(Cli, RtraceWordsAndItsDefaults) {
     // rtrace's own defaults apply to rtrace command lines: no textures, its defects reproduced.
     EXPECT_EQ(o.reader.textures, TextureMode::None);
     EXPECT_TRUE(o.build.rtraceCompatible);
+    EXPECT_EQ(o.render.supersampleScope, SupersampleScope::Corners);
+    EXPECT_EQ(Parse({"p2", "i1", "scene.sff", "out.pic"}).render.supersampleScope,
+              SupersampleScope::CornersThenScene);
 }
 
 TEST(Cli, LongOptionsAndTheirDefaults) {
@@ -45,6 +48,13 @@ TEST(Cli, LongOptionsAndTheirDefaults) {
     EXPECT_EQ(o.output, "out.png");
     EXPECT_EQ(o.reader.textures, TextureMode::Auto);
     EXPECT_FALSE(o.build.rtraceCompatible);
+    EXPECT_EQ(o.render.supersampleScope, SupersampleScope::Scene);
+    EXPECT_EQ(Parse({"scene.sff", "-o", "out.png", "--supersample-scope", "corners"})
+                  .render.supersampleScope,
+              SupersampleScope::Corners);
+    EXPECT_EQ(
+        Parse({"p2", "--supersample-scope=scene", "scene.sff", "out.pic"}).render.supersampleScope,
+        SupersampleScope::Scene);
 }
 
 // Long options with an rtrace equivalent set the same value but keep the long-option defaults.
@@ -89,6 +99,8 @@ TEST(Cli, Errors) {
     EXPECT_EQ(ErrorOf({"--bogus", "s.sff", "o.pic"}), "unknown option '--bogus' (see --help)");
     EXPECT_EQ(ErrorOf({"s.sff", "o.pic", "--shading", "gouraud"}),
               "option --shading: 'gouraud' is not one of phong, strauss");
+    EXPECT_EQ(ErrorOf({"s.sff", "o.pic", "--supersample-scope", "all"}),
+              "option --supersample-scope: 'all' is not one of corners, corners-then-scene, scene");
     EXPECT_EQ(ErrorOf({"S1.5", "s.sff", "o.pic"}),
               "option S1.5: the shading threshold must lie strictly between 0 and 1");
     EXPECT_EQ(ErrorOf({"d8", "s.sff", "o.pic"}),

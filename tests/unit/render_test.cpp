@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "embree/embree_scene.h"
+#include "render/camera.h"
 #include "render/primitives.h"
 #include "render/sampler.h"
 #include "sff/reader.h"
@@ -56,6 +57,60 @@ Image Render(const std::string& text, int threads, int samplingLevels = 0) {
     const TextureSet textures(scene);
     const Tracer tracer(rs, embree, &textures, options, camera);
     return RenderImage(tracer, camera, options).image;
+}
+
+// A red stick between two corner columns, in front of a blue back wall and just right of the
+// edge of a green wall: adaptive and semi-adaptive supersampling split the pixels on the green
+// wall's edge, and only rays tested against the whole scene can find the stick, which no
+// corner ray meets (retrying against the scene, i1, does not help: the rays meet the back wall,
+// which the corners saw).
+TEST(Render, SupersamplingRaysFindWhatTheCornersMissOnlyWithSceneScope) {
+    const std::string view =
+        "scope\n0 0 10\n0 0 0\n0 1 0\n11.42 11.42\nColors\n0 0 0\n0 0 0\nLights\n"
+        "1 0 0 10 1 1 1\n\nSurfaces\n1 0 1 0 0.8 0.8 0.8 0 0 0 1 0 0 0 0\n"
+        "1 1 0 0 0.8 0.8 0.8 0 0 0 1 0 0 0 0\n1 0 0 1 0.8 0.8 0.8 0 0 0 1 0 0 0 0\n\nObjects\n"
+        "2 3 1 0 0 -1 20 20 0.1\n";  // the back wall
+    Warnings warnings;
+    const Scene viewOnly = ReadSffText("scope.sff", view, "", ReaderOptions{}, &warnings);
+    RenderOptions options;
+    options.width = options.height = 16;
+    options.samplingLevels = 3;
+    const RenderScene frame = BuildRenderScene(viewOnly, BuildOptions{}, &warnings);
+    const CameraModel camera(frame.camera, options.width, options.height);
+    // Where the corner ray of a column (on the middle row) crosses the plane at depth z.
+    auto cornerX = [&](int column, double z) {
+        Rng rng(1);
+        const Ray r = camera.RayThrough(column, 8, rng);
+        const Vec3 org = r.org + frame.worldOrigin;
+        return org.x + (z - org.z) / r.dir.z * r.dir.x;
+    };
+    // Fractions of the way from corner column 8 to 9, at depth z.
+    auto between = [&](double f, double z) {
+        return cornerX(8, z) + f * (cornerX(9, z) - cornerX(8, z));
+    };
+    std::ostringstream objects;
+    objects << "2 1 1 " << between(0.3, 0.0) - 5.0 << " 0 0 5 5 0.1\n"  // green, up to 0.3
+            << "2 2 1 " << between(0.5, 0.5) << " 0 0.5 "
+            << 0.5 * (between(0.6, 0.5) - between(0.4, 0.5)) << " 5 0.1\n";  // red, 0.4 to 0.6
+    const Scene scene =
+        ReadSffText("scope.sff", view + objects.str(), "", ReaderOptions{}, &warnings);
+    const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
+    EmbreeScene embree(rs);
+    const TextureSet textures(scene);
+    auto redInColumn8 = [&](SupersampleScope scope, AntialiasMode mode) {
+        options.supersampleScope = scope;
+        options.antialias = mode;
+        const Tracer tracer(rs, embree, &textures, options, camera);
+        const Image image = RenderImage(tracer, camera, options).image;
+        double red = 0.0;
+        for (int y = 0; y < options.height; ++y) red += image.pixels[(y * options.width + 8) * 3];
+        return red;
+    };
+    for (AntialiasMode mode : {AntialiasMode::Adaptive, AntialiasMode::SemiAdaptive}) {
+        EXPECT_EQ(redInColumn8(SupersampleScope::Corners, mode), 0.0);
+        EXPECT_EQ(redInColumn8(SupersampleScope::CornersThenScene, mode), 0.0);
+        EXPECT_GT(redInColumn8(SupersampleScope::Scene, mode), 0.5);
+    }
 }
 
 TEST(Render, SameImageForAnyThreadCount) {
