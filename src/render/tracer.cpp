@@ -47,7 +47,8 @@ double StraussFactor(double cosine, double geometricIncidence, double* fresnel) 
 }
 
 // Strauss specular weight for a direction with the given cosine to the normal.
-Rgb StraussSpecular(const Rgb& ks, const Surface& s, double cosine, double geometricIncidence) {
+Rgb StraussSpecular(const Rgb& ks, const SurfaceShading& s, double cosine,
+                    double geometricIncidence) {
     double fresnel;
     const double k = StraussFactor(cosine, geometricIncidence, &fresnel);
     Rgb w;
@@ -82,7 +83,7 @@ struct Tracer::SurfacePoint {
     Vec3 geometricNormal;  // for mesh primitives: the face normal, for ray offsets
     int prim;
     int depth;  // of the ray that found it
-    Surface surface;
+    SurfaceShading surface;
 };
 
 Tracer::Tracer(const RenderScene& scene, const EmbreeScene& embree, const TextureSet* textures,
@@ -139,7 +140,7 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
             const Surface& a = scene_.surfaces[tri.surface[0]];
             const Surface& b = scene_.surfaces[tri.surface[1]];
             const Surface& c = scene_.surfaces[tri.surface[2]];
-            Surface s = a;
+            SurfaceShading s = a;
             s.color = w * a.color + u * b.color + v * c.color;
             s.diffuse = w * a.diffuse + u * b.diffuse + v * c.diffuse;
             s.specular = w * a.specular + u * b.specular + v * c.specular;
@@ -240,7 +241,7 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
 
 Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const {
     SurfacePoint sp = Evaluate(q, hit);
-    const Surface& s = sp.surface;
+    const SurfaceShading& s = sp.surface;
     const Vec3& d = q.trace.ray.dir;
     double k = -2.0 * glm::dot(d, sp.normal);
     Vec3 reflected = glm::normalize(k * sp.normal + d);
@@ -536,7 +537,7 @@ int SpecularRays(int n, double s, double phong) {
 Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec3& reflected,
                                const Vec3& facingNormal, const Rgb& ks, const Rgb& specularWeight,
                                Rng& rng, ThreadContext& tc) const {
-    const Surface& s = sp.surface;
+    const SurfaceShading& s = sp.surface;
     const Rgb kd = s.diffuse * s.color;
     double diffuse = (s.diffuse.r + s.diffuse.g + s.diffuse.b) / 3.0;
     double specular = (ks.r + ks.g + ks.b) / 3.0;

@@ -42,14 +42,19 @@ struct Light {
 };
 
 // A surface as the reference keeps it after reading (sff.md §10), plus the numbers as written.
-struct Surface {
+// What shading reads of a surface (and textures change per point): plain values, cheap to
+// copy for every shading point.
+struct SurfaceShading {
     int type = 1;
-    std::vector<double> written;  // the record's numbers after the type, as read
     Rgb color{1.0};
     bool emitter = false, noshadow = false;
     Rgb diffuse{0.0}, specular{0.0}, transparent{0.0};
     Rgb metalness{0.0}, diffuseFactor{1.0};
     double phong = 3.0;
+};
+
+struct Surface : SurfaceShading {
+    std::vector<double> written;  // the record's numbers after the type, as read
     FileLoc loc;
 };
 

@@ -278,7 +278,7 @@ double Clamp01(double v) {
 }
 
 // "×2f": the colour times 2f, clamped to [0, 1].
-void ScaleColor(const Rgb& f, Surface* s) {
+void ScaleColor(const Rgb& f, SurfaceShading* s) {
     for (int k = 0; k < 3; ++k) s->color[k] = Clamp01(s->color[k] * (2.0 * f[k]));
 }
 
@@ -295,7 +295,7 @@ Rgb MapColor(const std::vector<Rgb>& map, double t) {
 }
 
 // ×2 map(t) with a colour map, else ×2 plain.
-void Tint(const Layer& layer, double t, const Rgb& plain, Surface* s) {
+void Tint(const Layer& layer, double t, const Rgb& plain, SurfaceShading* s) {
     ScaleColor(layer.map.empty() ? plain : MapColor(layer.map, t), s);
 }
 
@@ -386,7 +386,7 @@ double Granite(const NoiseTables& noise, const Vec3& q) {
 
 // Bilinear texel/256 over axes u, v with u = (1 - frac(p_u))(W - 1), likewise v. Without
 // tiling, points outside 0..1 on either axis leave the surface alone.
-void ImageColor(const Layer& layer, const Vec3& q, Surface* s) {
+void ImageColor(const Layer& layer, const Vec3& q, SurfaceShading* s) {
     const Texels& image = *layer.image;
     auto coord = [&](int axis, int extent, double* out) {
         const double c = q[axis - 1];
@@ -445,7 +445,7 @@ struct TextureSet::Impl {
     std::vector<Surface> surfaces;  // what checker and blotch refer to
     std::unique_ptr<const NoiseTables> noise;
 
-    void Apply(const Layer& layer, Vec3* q, Vec3* n, Surface* s, Vec3* shading) const;
+    void Apply(const Layer& layer, Vec3* q, Vec3* n, SurfaceShading* s, Vec3* shading) const;
 };
 
 TextureSet::TextureSet(const Scene& scene) {
@@ -461,7 +461,8 @@ TextureSet::TextureSet(const Scene& scene) {
 
 TextureSet::~TextureSet() = default;
 
-void TextureSet::Apply(const std::vector<int>& chain, Vec3* p, Vec3* n, Surface* surface) const {
+void TextureSet::Apply(const std::vector<int>& chain, Vec3* p, Vec3* n,
+                       SurfaceShading* surface) const {
     if (chain.empty()) return;
     Vec3 q = *p;
     for (int index : chain) {
@@ -476,7 +477,7 @@ bool TextureSet::ModifiesNormal(const std::vector<int>& chain) const {
                        [&](int index) { return PerturbsNormal(impl_->layers[index].type); });
 }
 
-void TextureSet::Impl::Apply(const Layer& layer, Vec3* q, Vec3* n, Surface* s,
+void TextureSet::Impl::Apply(const Layer& layer, Vec3* q, Vec3* n, SurfaceShading* s,
                              Vec3* shading) const {
     const NoiseTables* nz = noise.get();
     switch (layer.type) {

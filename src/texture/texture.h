@@ -28,7 +28,7 @@ class TextureSet {
     // through the inverse of its matrix (transforms compound along the chain), then may
     // replace or modify *surface and perturb the unit normal *n (which faces the incoming
     // ray). bump3 also moves *p, the shading point.
-    void Apply(const std::vector<int>& chain, Vec3* p, Vec3* n, Surface* surface) const;
+    void Apply(const std::vector<int>& chain, Vec3* p, Vec3* n, SurfaceShading* surface) const;
 
     // True when a texture of the chain perturbs the normal (bump, fbmbump, round, ripples,
     // waves, dents, wrinkles, bump3): what the z1 guard applies to.
