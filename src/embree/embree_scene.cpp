@@ -31,7 +31,7 @@ struct QueryContext {
     RTCIntersectContext base;
     const TraceRay* queries;
     HitRecord* records;
-    int* occluder;  // where occlusion queries record the user-geometry primitive that occluded
+    int* occluders;  // by ray id: where occlusion queries record the user-geometry occluder
 };
 
 // A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
@@ -188,7 +188,7 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
         double t;
         if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, fromSurface, &t)) {
             tfar = -std::numeric_limits<float>::infinity();
-            if (ctx->occluder) *ctx->occluder = prim;
+            if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
         }
     }
 }
@@ -226,7 +226,7 @@ void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
         Hit hit;
         if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar, lane.source, &hit)) {
             tfar = -std::numeric_limits<float>::infinity();
-            if (ctx->occluder) *ctx->occluder = prim;
+            if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
         }
     }
 }
@@ -469,6 +469,25 @@ void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hit
                 impl_->Resolve(queries[start + i], rays[i], records[i], &hit, &again);
             if (again) found[start + i] = Intersect(queries[start + i], &hit);
         }
+    }
+}
+
+void EmbreeScene::OccludedCoherent(const TraceRay* queries, int count,
+                                   OcclusionResult* results) const {
+    constexpr int kStream = 64;
+    RTCRay rays[kStream];
+    int occluders[kStream];
+    for (int start = 0; start < count; start += kStream) {
+        const int n = std::min(kStream, count - start);
+        QueryContext ctx{{}, queries + start, nullptr, occluders};
+        rtcInitIntersectContext(&ctx.base);
+        ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        for (int i = 0; i < n; ++i) {
+            FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i]);
+            occluders[i] = -1;
+        }
+        rtcOccluded1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRay));
+        for (int i = 0; i < n; ++i) results[start + i] = {rays[i].tfar < 0.0f, occluders[i]};
     }
 }
 

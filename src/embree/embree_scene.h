@@ -22,6 +22,11 @@ struct TraceRay {
     Vec3 offsetNormal{0.0};
 };
 
+struct OcclusionResult {
+    bool blocked = false;
+    int occluder = -1;  // as Occluded's `occluder`
+};
+
 class EmbreeScene {
   public:
     // `cullBackfaces`: rays never hit polygons and triangles from behind (rtrace b1, b2): a
@@ -38,6 +43,9 @@ class EmbreeScene {
     // Whether anything lies on the ray; a quadric or complex primitive found in the way is
     // stored in `occluder` (meshes leave it unchanged).
     bool Occluded(const TraceRay& ray, int* occluder = nullptr) const;
+    // Occluded for `count` coherent rays (the samples of an area light from one point), traced
+    // as Embree streams.
+    void OccludedCoherent(const TraceRay* rays, int count, OcclusionResult* results) const;
 
     // Sets the flush-to-zero and denormals-are-zero modes Embree wants; call in every thread.
     static void PrepareThread();

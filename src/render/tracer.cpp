@@ -414,15 +414,16 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     return color;
 }
 
-Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, double distance,
-                            ThreadContext& tc) const {
+Rgb Tracer::Unshadowed(int l, double distance) const {
     const Light& light = scene_.lights[l];
     Rgb attenuated;
     const double a = Attenuation(distance);
     for (int c = 0; c < 3; ++c)
         attenuated[c] = light.attenuated[c] ? a * light.brightness[c] : light.brightness[c];
-    if (sp.surface.noshadow) return attenuated;
+    return attenuated;
+}
 
+TraceRay Tracer::ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const {
     TraceRay shadow;
     shadow.ray = {sp.p, dir};
     shadow.tMin = threshold_;
@@ -432,11 +433,62 @@ Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, doub
     if (sp.geometricNormal != Vec3(0.0))
         shadow.offsetNormal =
             glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
+    return shadow;
+}
+
+Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, double distance,
+                            ThreadContext& tc) const {
+    const Rgb attenuated = Unshadowed(l, distance);
+    if (sp.surface.noshadow) return attenuated;
+    const TraceRay shadow = ShadowRay(sp, dir, distance);
     ++tc.stats.shadow;
     if (options_.shadows == ShadowMode::Opaque)
         return Blocked(l, sp.depth, shadow, tc) ? Rgb(0.0) : attenuated;
-
     return TranslucentShadow(l, sp, shadow, attenuated, tc);
+}
+
+// The sum of PointBrightness over the directions in tc.lightDirections, in order. With opaque
+// shadows the samples share their origin, so those the light's last occluder does not block
+// are traced together as one coherent stream.
+Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
+                              ThreadContext& tc) const {
+    const std::vector<Vec3>& dirs = tc.lightDirections;
+    if (sp.surface.noshadow || options_.shadows != ShadowMode::Opaque) {
+        Rgb sum(0.0);
+        for (const Vec3& dir : dirs) sum += PointBrightness(l, sp, dir, distance, tc);
+        return sum;
+    }
+    const Rgb attenuated = Unshadowed(l, distance);
+    tc.stats.shadow += dirs.size();
+    int unused = -1;
+    int& last = sp.depth < kShadowCacheLevels
+                    ? tc.occluderCache[static_cast<size_t>(l) * kShadowCacheLevels + sp.depth]
+                    : unused;
+    tc.shadowBatch.clear();
+    tc.batchSlots.clear();
+    tc.sampleBlocked.assign(dirs.size(), 0);
+    for (size_t i = 0; i < dirs.size(); ++i) {
+        const TraceRay shadow = ShadowRay(sp, dirs[i], distance);
+        if (last >= 0 && !(last == shadow.source && shadow.sourceSkipped) &&
+            PrimBlocks(scene_, last, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
+                       shadow.source)) {
+            tc.sampleBlocked[i] = 1;
+            continue;
+        }
+        tc.shadowBatch.push_back(shadow);
+        tc.batchSlots.push_back(static_cast<int>(i));
+    }
+    tc.batchResults.resize(tc.shadowBatch.size());
+    embree_.OccludedCoherent(tc.shadowBatch.data(), static_cast<int>(tc.shadowBatch.size()),
+                             tc.batchResults.data());
+    for (size_t k = 0; k < tc.batchResults.size(); ++k) {
+        const OcclusionResult& r = tc.batchResults[k];
+        tc.sampleBlocked[tc.batchSlots[k]] = r.blocked;
+        if (r.blocked) last = r.occluder;
+    }
+    Rgb sum(0.0);
+    for (char blocked : tc.sampleBlocked) sum += blocked ? Rgb(0.0) : attenuated;
+    return sum;
 }
 
 // An opaque shadow test. Neighbouring shadow rays towards a light tend to meet the same
@@ -627,6 +679,7 @@ Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, 
     if (light.type != LightType::Extended && light.type != LightType::Planar)
         return PointBrightness(l, sp, toLight, distance, tc);
     const Vec3 lightVector = light.position - sp.p;
+    std::vector<Vec3>& dirs = tc.lightDirections;
     Rgb sum(0.0);
     if (light.type == LightType::Extended) {
         const double diameter = 2.0 * light.radius;
@@ -638,16 +691,16 @@ Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, 
         const Vec3 lu = glm::normalize(glm::cross(toLight, helper));
         const Vec3 lv = glm::cross(toLight, lu);
         const double step = 1.0 / samples;
+        dirs.clear();
         for (int i = 0; i <= samples; ++i) {
             const double u = ((i + rng.Uniform() - 0.5) * step - 0.5) * diameter;
             for (int j = 0; j <= samples; ++j) {
                 if ((i == 0 || i == samples) && (j == 0 || j == samples)) continue;
                 const double v = ((j + rng.Uniform() - 0.5) * step - 0.5) * diameter;
-                const Vec3 dir = glm::normalize(lightVector + u * lu + v * lv);
-                sum += PointBrightness(l, sp, dir, distance, tc);
+                dirs.push_back(glm::normalize(lightVector + u * lu + v * lv));
             }
         }
-        sum /= (samples + 1.0) * (samples + 1.0) - 4.0;
+        sum = SampledBrightness(l, sp, distance, tc) / ((samples + 1.0) * (samples + 1.0) - 4.0);
     } else {
         const double size = std::max(glm::length(light.vector1), glm::length(light.vector2));
         const int samples = static_cast<int>(Attenuation(size) * size / pixelDistance_);
@@ -656,21 +709,22 @@ Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, 
         const int s1 = std::max(1, std::min(samples, light.samples1 - 1));
         const int s2 = std::min(samples, light.samples2 - 1);
         const double k1 = 1.0 / s1;
+        dirs.clear();
         for (int i = 0; i <= s1; ++i) {
             const double u = i * k1 + (rng.Uniform() - 0.5) * k1 - 0.5;
             const Vec3 along = lightVector + u * light.vector1;
             if (s2 <= 0) {
-                sum += PointBrightness(l, sp, glm::normalize(along), distance, tc);
+                dirs.push_back(glm::normalize(along));
                 continue;
             }
             const double k2 = 1.0 / s2;
             for (int j = 0; j <= s2; ++j) {
                 const double v = j * k2 + (rng.Uniform() - 0.5) * k2 - 0.5;
-                sum +=
-                    PointBrightness(l, sp, glm::normalize(along + v * light.vector2), distance, tc);
+                dirs.push_back(glm::normalize(along + v * light.vector2));
             }
         }
-        sum /= s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0);
+        sum = SampledBrightness(l, sp, distance, tc) /
+              (s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0));
     }
     return Big(sum, kRoundoff) ? sum : Rgb(0.0);
 }

@@ -45,6 +45,12 @@ struct ThreadContext {
     std::vector<int> shadowCache;
     std::vector<int> occluderCache;  // per light and depth: the last opaque occluder met
     AmbientCache ambientCache;
+    // Scratch for the samples of an area light: directions, shadow rays and their answers.
+    std::vector<Vec3> lightDirections;
+    std::vector<TraceRay> shadowBatch;
+    std::vector<int> batchSlots;
+    std::vector<OcclusionResult> batchResults;
+    std::vector<char> sampleBlocked;
 };
 
 // The result of tracing one eye ray.
@@ -85,6 +91,10 @@ class Tracer {
     bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
                         ThreadContext& tc) const;
+    Rgb Unshadowed(int light, double distance) const;
+    TraceRay ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const;
+    Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
+                          ThreadContext& tc) const;
     Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
                           ThreadContext& tc) const;
     double Attenuation(double distance) const {
