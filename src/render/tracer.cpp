@@ -467,14 +467,16 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
     tc.shadowBatch.clear();
     tc.batchSlots.clear();
     tc.sampleBlocked.assign(dirs.size(), 0);
+    int cached = last;
     for (size_t i = 0; i < dirs.size(); ++i) {
         const TraceRay shadow = ShadowRay(sp, dirs[i], distance);
-        if (last >= 0 && !(last == shadow.source && shadow.sourceSkipped) &&
-            PrimBlocks(scene_, last, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
+        if (cached >= 0 && !(cached == shadow.source && shadow.sourceSkipped) &&
+            PrimBlocks(scene_, cached, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
                        shadow.source)) {
             tc.sampleBlocked[i] = 1;
             continue;
         }
+        cached = -1;  // as in Blocked, a sample the cached occluder misses ends its turn
         tc.shadowBatch.push_back(shadow);
         tc.batchSlots.push_back(static_cast<int>(i));
     }
