@@ -460,19 +460,15 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
     }
     const Rgb attenuated = Unshadowed(l, distance);
     tc.stats.shadow += dirs.size();
-    int unused = -1;
-    int& last = sp.depth < kShadowCacheLevels
-                    ? tc.occluderCache[static_cast<size_t>(l) * kShadowCacheLevels + sp.depth]
-                    : unused;
+    int uncached = -1;
+    int& last = LastOccluder(l, sp.depth, tc, &uncached);
     tc.shadowBatch.clear();
     tc.batchSlots.clear();
     tc.sampleBlocked.assign(dirs.size(), 0);
     int cached = last;
     for (size_t i = 0; i < dirs.size(); ++i) {
         const TraceRay shadow = ShadowRay(sp, dirs[i], distance);
-        if (cached >= 0 && !(cached == shadow.source && shadow.sourceSkipped) &&
-            PrimBlocks(scene_, cached, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
-                       shadow.source)) {
+        if (OccluderBlocks(cached, shadow)) {
             tc.sampleBlocked[i] = 1;
             continue;
         }
@@ -497,16 +493,26 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
 // occluder, so the last quadric or complex one met (per light and depth) is tested first, on its
 // own; it answers as Embree's test of it would, so the cache changes no result.
 bool Tracer::Blocked(int l, int depth, const TraceRay& shadow, ThreadContext& tc) const {
-    int unused = -1;
-    int& last = depth < kShadowCacheLevels
-                    ? tc.occluderCache[static_cast<size_t>(l) * kShadowCacheLevels + depth]
-                    : unused;
-    if (last >= 0 && !(last == shadow.source && shadow.sourceSkipped) &&
-        PrimBlocks(scene_, last, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
-                   shadow.source))
-        return true;
+    int uncached = -1;
+    int& last = LastOccluder(l, depth, tc, &uncached);
+    if (OccluderBlocks(last, shadow)) return true;
     last = -1;
     return embree_.Occluded(shadow, &last);
+}
+
+// The slot of the last opaque occluder met towards light l at this depth, or `uncached` for
+// depths the cache does not keep.
+int& Tracer::LastOccluder(int l, int depth, ThreadContext& tc, int* uncached) const {
+    return depth < kShadowCacheLevels
+               ? tc.occluderCache[static_cast<size_t>(l) * kShadowCacheLevels + depth]
+               : *uncached;
+}
+
+// Whether primitive `prim` (none when negative) blocks the shadow ray, tested on its own.
+bool Tracer::OccluderBlocks(int prim, const TraceRay& shadow) const {
+    return prim >= 0 && !(prim == shadow.source && shadow.sourceSkipped) &&
+           PrimBlocks(scene_, prim, shadow.ray, shadow.tMin, static_cast<float>(shadow.tMax),
+                      shadow.source);
 }
 
 // Translucent shadows: every distinct occluder up to the light filters by its raw Kt.

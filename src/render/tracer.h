@@ -89,6 +89,8 @@ class Tracer {
     Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
                         Rng& rng, ThreadContext& tc) const;
     bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;
+    int& LastOccluder(int light, int depth, ThreadContext& tc, int* uncached) const;
+    bool OccluderBlocks(int prim, const TraceRay& shadow) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
                         ThreadContext& tc) const;
     Rgb Unshadowed(int light, double distance) const;
