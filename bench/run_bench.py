@@ -47,6 +47,13 @@ def busy_cpu_seconds():
     return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
 
 
+def add_max_other_load_argument(parser):
+    """The --max-other-load option of every bench script, which wait_for_quiet serves."""
+    parser.add_argument("--max-other-load", type=float, metavar="CORES",
+                        help="before each run, wait (up to 5 min) until other work keeps "
+                             "fewer than CORES cores busy")
+
+
 def wait_for_quiet(max_other_cores, timeout_s=300.0):
     """Waits until other work keeps less than max_other_cores busy over a second."""
     deadline = time.monotonic() + timeout_s
@@ -506,9 +513,7 @@ def main():
                         help="runs per renderer; the median is reported (default 3)")
     parser.add_argument("--threads", type=int, default=os.cpu_count(),
                         help="threads of the multi-threaded runs (default: all cores)")
-    parser.add_argument("--max-other-load", type=float, metavar="CORES",
-                        help="before each run, wait (up to 5 min) until other work keeps "
-                             "fewer than CORES cores busy")
+    add_max_other_load_argument(parser)
     parser.add_argument("--out-dir", type=Path,
                         default=Path(tempfile.gettempdir()) / "sfftrace-bench",
                         help="images and logs")

@@ -825,9 +825,7 @@ def main():
     parser.add_argument("--rtrace-max-triangles", type=count_arg, default=10000,
                         help="largest N of triangles given to rtrace (default 1e4: its "
                              "polygon reader is quadratic in a block's vertices)")
-    parser.add_argument("--max-other-load", type=float, metavar="CORES",
-                        help="before each run, wait (up to 5 min) until other work keeps "
-                             "fewer than CORES cores busy")
+    run_bench.add_max_other_load_argument(parser)
     parser.add_argument("--out-dir", type=Path,
                         default=Path(tempfile.gettempdir()) / "sfftrace-scaling",
                         help="generated scenes, images and logs")

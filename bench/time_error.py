@@ -80,8 +80,8 @@ import numpy as np  # noqa: E402
 
 sys.dont_write_bytecode = True  # no __pycache__ in bench/
 sys.path.insert(0, str(HERE))
-from run_bench import (machine_info, resolve_tools, rtrace_limit_words,  # noqa: E402
-                       run_timed, wait_for_quiet)
+from run_bench import (add_max_other_load_argument, machine_info, resolve_tools,  # noqa: E402
+                       rtrace_limit_words, run_timed, wait_for_quiet)
 
 try:
     import OpenImageIO as oiio  # noqa: E402
@@ -822,9 +822,7 @@ def main():
     parser.add_argument("--max-point-seconds", type=float, default=30.0,
                         help="a setting whose runs took longer than this in all is not run "
                              "again (default 30)")
-    parser.add_argument("--max-other-load", type=float, metavar="CORES",
-                        help="before each run, wait (up to 5 min) until other work keeps "
-                             "fewer than CORES cores busy")
+    add_max_other_load_argument(parser)
     parser.add_argument("--no-check", action="store_true",
                         help="skip the second reference that checks convergence")
     parser.add_argument("--out-dir", type=Path,

@@ -217,9 +217,8 @@ class PixelSampler {
 
 // Pixel rows per band. Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band
 // traces its inner corner rows into a buffer of its thread and takes the rows on its edges from
-// a shared array of band edges. Only the edges and one band per thread are ever held: a
-// full corner grid (32 MB at 1024x1024) costs more in first-touch page faults than jacks takes
-// to trace.
+// a shared array of band edges. Only the edges and one band per thread are ever held, not the
+// full corner grid (32 B per pixel: 32 MB at 1024x1024, 2 GB at 8192x8192).
 constexpr int kBandRows = 16;
 
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,

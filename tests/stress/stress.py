@@ -133,6 +133,22 @@ def floor_quad(scene, surf, half=8.0, y=0.0):
                    [(-half, y, -half), (-half, y, half), (half, y, half), (half, y, -half)])
 
 
+def huge_floor(scene, surf, kind, radius=50000.0):
+    """A floor of `kind` whose top is the plane y = 0, of half-size or radius `radius`: a square
+    polygon, or a sphere, box or cylinder below the plane. Returns whether it knew `kind`."""
+    if kind == 'polygon':
+        floor_quad(scene, surf, half=radius)
+    elif kind == 'sphere':
+        scene.sphere(surf, (0, -radius, 0), radius)
+    elif kind == 'box':
+        scene.box(surf, (0, -radius, 0), (radius, radius, radius))
+    elif kind == 'cylinder':
+        scene.cone(surf, (-radius, -radius, 0), radius, (radius, -radius, 0), radius)
+    else:
+        return False
+    return True
+
+
 def dome_patch(center, size, height):
     """One patch of 12 points on a sphere cap: corners at +-size/2, tangent points at +-1.5 size."""
     r = 3.0
@@ -349,15 +365,7 @@ def huge_floor_case(kind):
         s = Scene(eye=(0, 8, 8), look=(0, 0, 0))
         s.light((5, 10, 6), (1, 1, 1))
         red, floor = s.surface(RED), s.surface(FLOOR)
-        R = 50000.0
-        if floor_kind == 'polygon':
-            floor_quad(s, floor, half=R)
-        elif floor_kind == 'sphere':
-            s.sphere(floor, (0, -R, 0), R)
-        elif floor_kind == 'box':
-            s.box(floor, (0, -R, 0), (R, R, R))
-        elif floor_kind == 'cylinder':
-            s.cone(floor, (-R, -R, 0), R, (R, -R, 0), R)
+        huge_floor(s, floor, floor_kind)
         s.sphere(red, (-1.5, 1, 0), 1)
         s.box(red, (1.8, 0.6, -0.5), (0.6, 0.6, 0.6))
         return s
@@ -379,18 +387,12 @@ def grazing_floor(kind, height):
     s.light((0, 1000, 0), (1, 1, 1))
     floor = s.surface(FLOOR)
     R = 50000.0
-    if kind == 'polygon':
-        s.polygons(floor, [(1, 2, 3, 4)], [(-R, 0, -R), (-R, 0, R), (R, 0, R), (R, 0, -R)])
-    elif kind == 'triangle':
+    if huge_floor(s, floor, kind, R):
+        return s
+    if kind == 'triangle':
         n = (0, 1, 0)
         s.triangles(floor, [(((-R, 0, -R), n), ((-R, 0, R), n), ((R, 0, R), n)),
                             (((-R, 0, -R), n), ((R, 0, R), n), ((R, 0, -R), n))])
-    elif kind == 'sphere':
-        s.sphere(floor, (0, -R, 0), R)
-    elif kind == 'box':
-        s.box(floor, (0, -R, 0), (R, R, R))
-    elif kind == 'cylinder':
-        s.cone(floor, (-R, -R, 0), R, (R, -R, 0), R)
     elif kind == 'patch':
         # A flat patch of 12 points (its tangent points continue the plane), corners at +-R/3.
         verts = [(gx * R / 1.5, 0, gz * R / 1.5) for gx, gz in
