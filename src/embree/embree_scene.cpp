@@ -153,7 +153,18 @@ void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const
     record.exactT = hit.t;
 }
 
+// The nearest root of a shape in (tMin, tMax), as NearestRoot defines it.
+template <class Shape>
+using NearestRootFn = bool (*)(const Shape&, const Ray&, double tMin, double tMax, bool fromSurface,
+                               double* t);
+
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
+bool NearestOfRoots(const Shape& shape, const Ray& ray, double tMin, double tMax, bool fromSurface,
+                    double* t) {
+    return NearestRoot(RootsFn(shape, ray), tMin, tMax, fromSurface, t);
+}
+
+template <class Shape, NearestRootFn<Shape> NearestFn>
 void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
@@ -167,13 +178,12 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
         if (fromSurface && lane.sourceSkipped) continue;
         const double tfar = RTCRayN_tfar(rays, args->N, i);
         double t;
-        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar + TieTolerance(tfar), fromSurface,
-                        &t))
+        if (NearestFn(shape, lane.ray, lane.tMin, tfar + TieTolerance(tfar), fromSurface, &t))
             RecordUserHit(args, i, lane, Hit{t, prim, 0.0f, 0.0f, false});
     }
 }
 
-template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
+template <class Shape, NearestRootFn<Shape> NearestFn>
 void UserOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
@@ -186,7 +196,7 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
         if (fromSurface && lane.sourceSkipped) continue;
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
         double t;
-        if (NearestRoot(RootsFn(shape, lane.ray), lane.tMin, tfar, fromSurface, &t)) {
+        if (NearestFn(shape, lane.ray, lane.tMin, tfar, fromSurface, &t)) {
             tfar = -std::numeric_limits<float>::infinity();
             if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
         }
@@ -255,8 +265,7 @@ struct EmbreeScene::Impl {
         return rs->prims[prim].group < 0 && rs->prims[prim].transform < 0;
     }
 
-    template <class Shape, Bounds3 (*BoundsFn)(const Shape&),
-              Roots (*RootsFn)(const Shape&, const Ray&)>
+    template <class Shape, Bounds3 (*BoundsFn)(const Shape&), NearestRootFn<Shape> NearestFn>
     void AddUser(UserGeometryData<Shape>* data, const std::vector<Shape>& shapes,
                  const std::vector<int>& prims) {
         data->shapes = &shapes;
@@ -276,8 +285,8 @@ struct EmbreeScene::Impl {
                 SetBounds(BoundsFn((*d->shapes)[d->shapeIndex[args->primID]]), args->bounds_o);
             },
             nullptr);
-        rtcSetGeometryIntersectFunction(geom, &UserIntersect<Shape, RootsFn>);
-        rtcSetGeometryOccludedFunction(geom, &UserOccluded<Shape, RootsFn>);
+        rtcSetGeometryIntersectFunction(geom, &UserIntersect<Shape, NearestFn>);
+        rtcSetGeometryOccludedFunction(geom, &UserOccluded<Shape, NearestFn>);
         Attach(geom, nullptr);
     }
 
@@ -387,9 +396,12 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     impl_->scene = rtcNewScene(impl_->device);
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-    impl_->AddUser<Sphere, SphereBounds, SphereRoots>(&impl_->spheres, rs.spheres, rs.spherePrim);
-    impl_->AddUser<Box, BoxBounds, BoxRoots>(&impl_->boxes, rs.boxes, rs.boxPrim);
-    impl_->AddUser<Cone, ConeBounds, ConeRoots>(&impl_->cones, rs.cones, rs.conePrim);
+    impl_->AddUser<Sphere, SphereBounds, SphereNearestRoot>(&impl_->spheres, rs.spheres,
+                                                            rs.spherePrim);
+    impl_->AddUser<Box, BoxBounds, NearestOfRoots<Box, BoxRoots>>(&impl_->boxes, rs.boxes,
+                                                                  rs.boxPrim);
+    impl_->AddUser<Cone, ConeBounds, NearestOfRoots<Cone, ConeRoots>>(&impl_->cones, rs.cones,
+                                                                      rs.conePrim);
     impl_->AddComplex();
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);

@@ -51,6 +51,29 @@ TEST(Sphere, RayFromSurfaceSkipsItsOwnRoot) {
     }
 }
 
+TEST(Sphere, NearestRootMatchesTheRoots) {
+    // The callbacks' shortcut must choose exactly what NearestRoot chooses from both roots,
+    // for spheres ahead, behind and around the origin and bounds cutting them anywhere.
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const Sphere s{Vec3(u(gen), u(gen), u(gen)) * 10.0, 0.1 + 5.0 * (u(gen) + 1.0)};
+        const Ray ray{Vec3(u(gen), u(gen), u(gen)), glm::normalize(Vec3(u(gen), u(gen), u(gen)))};
+        const double tMin = i % 3 == 0 ? 0.0 : 1e-9;
+        const double tMax = i % 4 == 0 ? 1e300 : 20.0 * (u(gen) + 1.0);
+        const bool fromSurface = i % 5 == 0;
+        double expected = -1.0, got = -1.0;
+        const bool want = NearestRoot(SphereRoots(s, ray), tMin, tMax, fromSurface, &expected);
+        ASSERT_EQ(SphereNearestRoot(s, ray, tMin, tMax, fromSurface, &got), want) << i;
+        if (want) {
+            EXPECT_EQ(got, expected) << i;
+        }
+        hits += want;
+    }
+    EXPECT_GT(hits, 10000);
+}
+
 TEST(Box, SlabsAndNormals) {
     const Box b{Vec3(0, 0, 0), Vec3(1, 2, 3)};
     const Roots r = BoxRoots(b, {Vec3(-5, 0, 0), Vec3(1, 0, 0)});
