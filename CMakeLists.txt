@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(sfftrace VERSION 0.1.0 LANGUAGES CXX)
+project(sfftrace VERSION 0.1.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -54,11 +54,15 @@ add_dependencies(sfftrace_core sfftrace_oiio)
 target_compile_definitions(sfftrace_core PRIVATE
   SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>")
 
-add_executable(sfftrace src/app/main.cpp)
-target_link_libraries(sfftrace PRIVATE sfftrace_core)
+# The renderer, and the sfftrace command that starts it with huge pages (launcher.c says why);
+# the two stay side by side, in the build tree and installed.
+add_executable(sfftrace-render src/app/main.cpp)
+target_link_libraries(sfftrace-render PRIVATE sfftrace_core)
+add_executable(sfftrace src/app/launcher.c)
+add_dependencies(sfftrace sfftrace-render)
 
 include(GNUInstallDirs)
-install(TARGETS sfftrace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sfftrace sfftrace-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sfftrace_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sfftrace)
 
 option(SFFTRACE_BUILD_BENCHMARKS "Build the Google Benchmark targets in bench/" ON)

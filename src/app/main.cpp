@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -263,34 +262,10 @@ int Run(const sfft::CliOptions& cli) {
     return 0;
 }
 
-// On virtual machines page faults are the largest cost of a simple render: 25 us per 4 KiB
-// page on the KVM guests the benchmarks ran on, and a 1024x1024 render touches some 60 MB.
-// glibc backs its large blocks with transparent huge pages only when its tunable is set at
-// start-up, so where the kernel offers them on request sfftrace restarts itself once with
-// glibc.malloc.hugetlb=1 (halving the wall time of a 1024x1024 SPD tetra). A GLIBC_TUNABLES
-// that already names the tunable, with any value, prevents the restart.
-void RestartWithHugePages(char** argv) {
-    const char* tunables = std::getenv("GLIBC_TUNABLES");
-    if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;
-    std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
-    std::string modes((std::istreambuf_iterator<char>(thp)), std::istreambuf_iterator<char>());
-    if (modes.find("[madvise]") == std::string::npos) return;  // "always" needs no request
-    const std::string original = tunables ? tunables : "";
-    const std::string value =
-        original.empty() ? "glibc.malloc.hugetlb=1" : original + ":glibc.malloc.hugetlb=1";
-    if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-    execv("/proc/self/exe", argv);
-    // Not restarted: go on as started.
-    if (tunables)
-        setenv("GLIBC_TUNABLES", original.c_str(), 1);
-    else
-        unsetenv("GLIBC_TUNABLES");
-}
-
 }  // namespace
 
+// Started through the sfftrace launcher (launcher.c), which turns on glibc's huge pages.
 int main(int argc, char** argv) {
-    RestartWithHugePages(argv);
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
         const sfft::CliOptions cli = sfft::ParseCommandLine(args);

@@ -83,3 +83,7 @@ add_test(NAME golden.bundled
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/golden_check.py
           --bin $<TARGET_FILE:sfftrace> --scenes ${PROJECT_SOURCE_DIR}/scenes)
 set_tests_properties(golden.bundled PROPERTIES TIMEOUT 300)
+
+# The sfftrace launcher: arguments passed on, huge pages requested, a missing renderer reported.
+add_test(NAME cli.launcher
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/launcher_check.py --bin $<TARGET_FILE:sfftrace>)

@@ -1,0 +1,61 @@
+/* sfftrace's command: starts the renderer, sfftrace-render beside it, with glibc's huge pages.
+ *
+ * On virtual machines first-touch page faults are the largest cost of a simple render (25 us
+ * per 4 KiB page on the KVM guests the benchmarks ran on, and a 1024x1024 render touches some
+ * 30 MB). glibc backs its large blocks with transparent huge pages only when its tunable
+ * glibc.malloc.hugetlb is set as the process starts, so where the kernel gives them on request
+ * ("[madvise]") this launcher sets it. It is C and needs only libc: the renderer restarting
+ * itself cost 5 ms more per run, its libraries being loaded twice. A GLIBC_TUNABLES that
+ * already names the tunable, with any value, is left as it is. */
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static const char kRenderer[] = "sfftrace-render";
+static const char kTunable[] = "glibc.malloc.hugetlb";
+
+/* Whether the kernel gives transparent huge pages to memory that asks for them only. */
+static int HugePagesOnRequest(void) {
+    char modes[128] = "";
+    FILE* f = fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r");
+    if (!f) return 0;
+    const size_t n = fread(modes, 1, sizeof modes - 1, f);
+    fclose(f);
+    modes[n] = '\0';
+    return strstr(modes, "[madvise]") != NULL;
+}
+
+static void RequestHugePages(void) {
+    const char* tunables = getenv("GLIBC_TUNABLES");
+    if ((tunables && strstr(tunables, kTunable)) || !HugePagesOnRequest()) return;
+    char value[4096];
+    const int n = tunables ? snprintf(value, sizeof value, "%s:%s=1", tunables, kTunable)
+                           : snprintf(value, sizeof value, "%s=1", kTunable);
+    if (n > 0 && (size_t)n < sizeof value) setenv("GLIBC_TUNABLES", value, 1);
+}
+
+int main(int argc, char** argv) {
+    (void)argc;
+    char path[PATH_MAX];
+    const ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
+    if (n < 0) {
+        fprintf(stderr, "sfftrace: cannot find the directory of this program: %s\n",
+                strerror(errno));
+        return 127;
+    }
+    path[n] = '\0';
+    char* slash = strrchr(path, '/');
+    const size_t dir = slash ? (size_t)(slash - path + 1) : 0;
+    if (dir + sizeof kRenderer > sizeof path) {
+        fprintf(stderr, "sfftrace: the path of this program is too long\n");
+        return 127;
+    }
+    memcpy(path + dir, kRenderer, sizeof kRenderer);
+    RequestHugePages();
+    execv(path, argv);
+    fprintf(stderr, "sfftrace: cannot start %s: %s\n", path, strerror(errno));
+    return 127;
+}
