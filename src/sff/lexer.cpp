@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -83,12 +84,33 @@ std::string FieldName::str() const {
     return joined;
 }
 
+// The number strtod reads at `start` (the reference reads numbers with scanf's %lf), through
+// std::from_chars, several times faster and rounding identically, for the plain decimal
+// numbers that make up scenes. strtod takes the rest: a leading '+', hexadecimal, a value out of
+// range (from_chars reports an error where strtod gives infinity or a subnormal) and any number
+// followed by a character that strtod could read on.
+static double ParseNumber(const char* start, const char* last, const char** end) {
+    double value = 0.0;
+    const std::from_chars_result r = std::from_chars(start, last, value);
+    const bool simple =
+        r.ec == std::errc() &&
+        (r.ptr == last || (!std::isalnum(static_cast<unsigned char>(*r.ptr)) && *r.ptr != '.'));
+    if (simple) {
+        *end = r.ptr;
+        return value;
+    }
+    char* strtodEnd = nullptr;
+    value = std::strtod(start, &strtodEnd);
+    *end = strtodEnd;
+    return value;
+}
+
 double SffLexer::Number(const FieldName& what, double lo, double hi) {
     SkipWhitespace();
     if (AtEof()) FailAtEnd("unexpected end of file: expected " + what.str());
     const char* start = text_.c_str() + pos_;
-    char* end = nullptr;
-    const double value = std::strtod(start, &end);
+    const char* end = nullptr;
+    const double value = ParseNumber(start, text_.c_str() + text_.size(), &end);
     if (end == start)
         Fail("bad " + what.str() + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
     const std::string_view written(start, static_cast<size_t>(end - start));

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 namespace sfft {
 namespace {
 
@@ -160,6 +162,21 @@ TEST(Reader, TexturesSectionAutoDetectedAndEndLineIgnored) {
     const Scene none =
         Read(objects + "Textures\n1 1 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n", TextureMode::None);
     EXPECT_TRUE(none.textures.empty());
+}
+
+TEST(Reader, NumbersReadAsStrtodReadsThem) {
+    // The fast path (from_chars) and strtod's fallback must agree with strtod on every form.
+    for (const char* number : {"1.5", "-0.25", "+1.5", "0x1p3", "1e-310", "4.9e-324",
+                               "1.000000000000000055511151231257827", "12345.678901234567890123",
+                               ".5", "5.", "-.5e+2", "0.1E-2", "007", "2.2250738585072011e-308"}) {
+        const Scene s =
+            Read(std::string(kLightsAndSurfaces) + "Objects\n1 1 1 " + number + " 0 0 2\n");
+        EXPECT_EQ(std::get<SphereShape>(s.objects[0].shape).center.x, std::strtod(number, nullptr))
+            << number;
+    }
+    EXPECT_NE(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n1 1 1 1e400 0 0 2\n")
+                  .find("'1e400' is not a finite number"),
+              std::string::npos);
 }
 
 TEST(Reader, ErrorsNameFileLineAndField) {
