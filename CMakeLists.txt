@@ -30,6 +30,8 @@ find_package(ZLIB REQUIRED)
 add_compile_options(-Wall -Wextra)
 # Keep double-precision results independent of the compiler's FMA contraction choices.
 add_compile_options(-ffp-contract=off)
+# Nothing reads errno after a maths function; without it sqrt is one instruction and vectorises.
+add_compile_options(-fno-math-errno)
 
 # OpenImageIO lives in a module loaded on first use (src/image/oiio_module.h says why). It is
 # built beside the sfftrace executable, where the loader looks first.
