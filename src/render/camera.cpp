@@ -58,4 +58,13 @@ Ray CameraModel::RayThrough(double x, double y, Rng& rng) const {
     return {eye_ + offset, glm::normalize(gazeDistance_ * dir - offset)};
 }
 
+bool CameraModel::Project(const Vec3& p, double* x, double* y) const {
+    const Vec3 v = p - eye_;
+    const double depth = glm::dot(v, gaze_);
+    if (!(depth > 0.0)) return false;
+    *x = (glm::dot(v, screenX_) / depth + tanX_) / openingX_;
+    *y = (glm::dot(v, screenY_) / depth + tanY_) / openingY_;
+    return true;
+}
+
 }  // namespace sfft

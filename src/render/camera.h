@@ -27,6 +27,10 @@ class CameraModel {
     // from the left, y in [0, height] from the top. With an aperture it draws from `rng`.
     Ray RayThrough(double x, double y, Rng& rng) const;
 
+    // The image-plane position, in the same units, whose eye ray passes through p (without an
+    // aperture); false for a point not in front of the eye, which no eye ray reaches.
+    bool Project(const Vec3& p, double* x, double* y) const;
+
     bool HasAperture() const { return aperture_ > 1e-12; }
     // The distance the reference attenuates by: the focal distance.
     double GazeDistance() const { return gazeDistance_; }

@@ -8,6 +8,8 @@
 #include <atomic>
 #include <cmath>
 
+#include "render/coverage.h"
+
 namespace sfft {
 
 namespace {
@@ -22,7 +24,10 @@ struct Pixel {
 class PixelSampler {
   public:
     PixelSampler(const Tracer& tracer, const CameraModel& camera, const RenderOptions& options)
-        : tracer_(tracer), camera_(camera), options_(options) {
+        : tracer_(tracer),
+          camera_(camera),
+          options_(options),
+          coverage_(tracer.Scene(), camera, options.width, options.height) {
         divisions_ = 1 << options.samplingLevels;
         threshold_ = 3.0 * options.aliasThreshold * options.aliasThreshold;
         contrast_ = options.aliasThreshold < 0.0;
@@ -59,7 +64,8 @@ class PixelSampler {
 
     // The corner samples of image rows [y0, y1) into `rows` (row y at (y - y0) * (width + 1)),
     // walked serpentine as the reference walks the image. Consecutive rays are coherent: each
-    // chunk of them is intersected together, then shaded in order.
+    // chunk of them is intersected together, then shaded in order. Corners no primitive
+    // covers are background at once.
     void CornerRows(int y0, int y1, Sample* rows, ThreadContext& tc) const {
         constexpr int kChunk = 64;
         EyeRay eyes[kChunk];
@@ -67,22 +73,29 @@ class PixelSampler {
         Hit hits[kChunk];
         bool found[kChunk];
         size_t where[kChunk];
-        const int w = options_.width, pitch = w + 1;
-        const int count = (y1 - y0) * pitch;
-        for (int start = 0; start < count; start += kChunk) {
-            const int n = std::min(kChunk, count - start);
-            for (int k = 0; k < n; ++k) {
-                const int y = y0 + (start + k) / pitch, i = (start + k) % pitch;
-                const int x = (y % 2 == 0) ? i : w - i;
-                eyes[k] = RayAt(x, y, 1.0);
-                rays[k] = eyes[k].ray;
-                where[k] = static_cast<size_t>(y - y0) * pitch + x;
-            }
+        int n = 0;
+        auto flush = [&]() {
             tracer_.FindEyeHits(rays, n, hits, found);
             for (int k = 0; k < n; ++k)
                 rows[where[k]] =
                     tracer_.ShadeEye(rays[k], found[k] ? &hits[k] : nullptr, eyes[k].rng, tc);
-        }
+            n = 0;
+        };
+        const int w = options_.width, pitch = w + 1;
+        for (int y = y0; y < y1; ++y)
+            for (int i = 0; i <= w; ++i) {
+                const int x = (y % 2 == 0) ? i : w - i;
+                const size_t at = static_cast<size_t>(y - y0) * pitch + x;
+                if (!coverage_.MayHit(x, y)) {
+                    rows[at] = tracer_.MissedEye(tc);
+                    continue;
+                }
+                eyes[n] = RayAt(x, y, 1.0);
+                rays[n] = eyes[n].ray;
+                where[n] = at;
+                if (++n == kChunk) flush();
+            }
+        if (n > 0) flush();
     }
 
     // A pixel from its four corner samples: its colour and the share of its samples that
@@ -208,6 +221,7 @@ class PixelSampler {
     const Tracer& tracer_;
     const CameraModel& camera_;
     const RenderOptions& options_;
+    EyeCoverage coverage_;
     int divisions_;
     double threshold_;
     bool contrast_;

@@ -187,9 +187,14 @@ void Tracer::FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) con
     }
 }
 
-Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const {
+Sample Tracer::MissedEye(ThreadContext& tc) const {
     ++tc.stats.eye;
-    if (!hit) return {scene_.background, -1};
+    return {scene_.background, -1};
+}
+
+Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const {
+    if (!hit) return MissedEye(tc);
+    ++tc.stats.eye;
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;

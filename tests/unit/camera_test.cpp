@@ -27,6 +27,26 @@ TEST(Camera, CornerRaysSpanTheHalfAngles) {
     EXPECT_NEAR(cam.PixelDistance(), std::hypot(kx, ky), 1e-12);
 }
 
+TEST(Camera, ProjectFindsThePositionWhoseRayPassesThroughAPoint) {
+    Camera c;
+    c.eye = Vec3(1, 2, 3);
+    c.look = Vec3(-4, 0.5, -7);
+    c.up = Vec3(0.1, 1, 0);
+    c.halfAngleX = 40.0;
+    c.halfAngleY = 25.0;
+    const CameraModel cam(c, 320, 200);
+    Rng rng(3);
+    for (int i = 0; i < 100; ++i) {
+        const double x = 400.0 * rng.Uniform() - 40.0, y = 260.0 * rng.Uniform() - 30.0;
+        const Ray ray = cam.RayThrough(x, y, rng);
+        double px, py;
+        ASSERT_TRUE(cam.Project(ray.org + (0.5 + 100.0 * rng.Uniform()) * ray.dir, &px, &py));
+        EXPECT_NEAR(px, x, 1e-9);
+        EXPECT_NEAR(py, y, 1e-9);
+        EXPECT_FALSE(cam.Project(ray.org - 2.0 * ray.dir, &px, &py));  // behind the eye
+    }
+}
+
 TEST(Camera, FocalDistanceSetsAttenuationAndApertureKeepsTheFocalPlane) {
     Camera c;
     c.eye = Vec3(0, 0, 0);

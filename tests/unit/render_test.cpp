@@ -2,10 +2,12 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "embree/embree_scene.h"
 #include "render/camera.h"
+#include "render/coverage.h"
 #include "render/primitives.h"
 #include "render/sampler.h"
 #include "sff/reader.h"
@@ -42,6 +44,12 @@ std::string TestScene(double offset, const char* extraObject = "") {
     p(0, 0, 0);
     s << " 1 1 1 -\n4 1 2 3 4\n\n-6 0 -6\n6 0 -6\n6 0 6\n-6 0 6\n\n" << extraObject;
     return s.str();
+}
+
+RenderScene BuildScene(const std::string& text) {
+    Warnings warnings;
+    const Scene scene = ReadSffText("test.sff", text, "", ReaderOptions{}, &warnings);
+    return BuildRenderScene(scene, BuildOptions{}, &warnings);
 }
 
 Image Render(const std::string& text, int threads, int samplingLevels = 0) {
@@ -242,6 +250,53 @@ TEST(Render, CsgShadingFollowsTheReferencePathOnlyInRtraceCompatibility) {
     // The box's face, found first: its whole path, the difference's surface.
     EXPECT_EQ(surfaceSeen(false, Vec3(0.8, 0.8, -5)), 1);
     EXPECT_EQ(surfaceSeen(true, Vec3(0.8, 0.8, -5)), 1);
+}
+
+// A few small objects far from each other in front of the eye.
+const char* kSparseScene =
+    "sparse\n0 0 20\n0 0 0\n0 1 0\n30 30\nColors\n0.2 0.3 0.4\n0.1 0.1 0.1\n"
+    "Lights\n1 5 10 20 1 1 1\n\nSurfaces\n1 0.9 0.3 0.2 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\n"
+    "Objects\n1 1 1 -6 -5 0 0.7\n1 1 1 3 2 -4 1.2\n4 1 1 0 0 0 0.5 1 3 0 0.3\n\n";
+
+TEST(EyeCoverage, CoversEveryCornerWhoseRayHitsAndCullsTheRest) {
+    const RenderScene rs = BuildScene(kSparseScene);
+    EmbreeScene embree(rs);
+    const int size = 200;
+    const CameraModel camera(rs.camera, size, size);
+    const EyeCoverage coverage(rs, camera, size, size);
+    Rng rng(0);
+    int hits = 0, culled = 0;
+    for (int y = 0; y <= size; ++y)
+        for (int x = 0; x <= size; ++x) {
+            TraceRay ray;
+            ray.ray = camera.RayThrough(x, y, rng);
+            Hit hit;
+            const bool found = embree.Intersect(ray, &hit);
+            hits += found;
+            if (!coverage.MayHit(x, y)) {
+                ++culled;
+                EXPECT_FALSE(found) << x << "," << y;
+            }
+        }
+    EXPECT_GT(hits, 300);
+    EXPECT_GT(culled, size * size / 2);  // the objects cover a small part of the image
+}
+
+TEST(EyeCoverage, EverythingWithAnApertureOrAnObjectAroundTheEye) {
+    const RenderScene rs = BuildScene(kSparseScene);
+    Lens lens;
+    lens.aperture = 0.1;
+    const CameraModel withLens(rs.camera, 64, 64, lens);
+    const EyeCoverage lensCoverage(rs, withLens, 64, 64);
+    const RenderScene around =
+        BuildScene(std::string(kSparseScene, strlen(kSparseScene) - 1) + "1 1 1 0 0 20 100\n\n");
+    const CameraModel pinhole(around.camera, 64, 64);
+    const EyeCoverage aroundCoverage(around, pinhole, 64, 64);
+    for (int y = 0; y <= 64; y += 8)
+        for (int x = 0; x <= 64; x += 8) {
+            EXPECT_TRUE(lensCoverage.MayHit(x, y));
+            EXPECT_TRUE(aroundCoverage.MayHit(x, y));
+        }
 }
 
 }  // namespace

@@ -1,0 +1,34 @@
+// Where on the image eye rays can meet anything: the screen rectangles of the top-level
+// primitives' bounding boxes, kept as tiles of pixel corners. The corner rays outside them are
+// background without being traced, which is most of the image in scenes of a few objects.
+#pragma once
+
+#include <vector>
+
+#include "render/camera.h"
+#include "render/render_scene.h"
+
+namespace sfft {
+
+class EyeCoverage {
+  public:
+    // For a width x height image. With an aperture (eye rays leave from all over the lens),
+    // a primitive around the eye plane, or more primitives than are worth projecting, every
+    // corner counts as covered.
+    EyeCoverage(const RenderScene& scene, const CameraModel& camera, int width, int height);
+
+    // Whether the eye ray through corner (x, y), 0 <= x <= width, 0 <= y <= height, or any
+    // ray within a pixel of it (jitter), may hit a primitive.
+    bool MayHit(int x, int y) const {
+        return everything_ || tiles_[static_cast<size_t>(y >> kTileShift) * tilesX_ +
+                                     static_cast<size_t>(x >> kTileShift)];
+    }
+
+  private:
+    static constexpr int kTileShift = 3;  // tiles of 8 x 8 corners
+    bool everything_ = true;
+    int tilesX_ = 0;
+    std::vector<char> tiles_;
+};
+
+}  // namespace sfft
