@@ -27,6 +27,9 @@ inline unsigned char QuantizeByte(float v) {
     return static_cast<unsigned char>(std::min(255.0, scaled) + 0.5);
 }
 
+// QuantizeByte of `count` values, four at a time in the vector unit.
+void QuantizeBytes(const float* values, size_t count, unsigned char* bytes);
+
 // Writes the image. Files are written to a temporary name beside the target, then renamed,
 // so a failed write never leaves a partial image. "-" writes PIC or PPM bytes to stdout.
 // Throws InputError on failure.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace sfft {
 namespace {
@@ -21,6 +22,29 @@ TEST(ImageIo, ReferenceQuantisation) {
         for (float v : {std::nextafter(boundary, 0.0f), boundary, std::nextafter(boundary, 1.0f)})
             EXPECT_EQ(QuantizeByte(v), std::lround(std::min(255.0, 256.0 * v))) << v;
     }
+}
+
+TEST(ImageIo, QuantizeBytesIsQuantizeByteOnEveryValue) {
+    std::vector<float> values = {0.0f,
+                                 -0.0f,
+                                 -1.0f,
+                                 2.0f,
+                                 1e30f,
+                                 -1e30f,
+                                 std::nanf(""),
+                                 std::numeric_limits<float>::infinity(),
+                                 -std::numeric_limits<float>::infinity(),
+                                 std::numeric_limits<float>::denorm_min()};
+    for (int level = 0; level < 256; ++level) {
+        const float boundary = (static_cast<float>(level) + 0.5f) / 256.0f;
+        values.insert(values.end(), {std::nextafter(boundary, 0.0f), boundary,
+                                     std::nextafter(boundary, 1.0f), level / 255.0f});
+    }
+    values.push_back(0.3f);  // a count that leaves a tail after the groups of four
+    std::vector<unsigned char> bytes(values.size());
+    QuantizeBytes(values.data(), values.size(), bytes.data());
+    for (size_t i = 0; i < values.size(); ++i)
+        EXPECT_EQ(bytes[i], QuantizeByte(values[i])) << values[i];
 }
 
 TEST(ImageIo, PicRoundTripAndLayout) {
