@@ -296,12 +296,16 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     const bool reference = ext.empty() || ext == ".pic" || ext == ".msk";
     WriteAtomically(path, [&](const std::string& temp) {
-        if (reference)
+        if (reference) {
             WriteBytes(temp, MaskBytes(width, height, mask));
-        else if (ext == ".png")
-            WriteBytes(temp, PngBytes(Image{width, height, mask}, 1));
+            return;
+        }
+        Image image{width, height, {}};
+        image.pixels.assign(mask.begin(), mask.end());
+        if (ext == ".png")
+            WriteBytes(temp, PngBytes(image, 1));
         else
-            WriteWithOiio(temp, Image{width, height, mask}, 1);
+            WriteWithOiio(temp, image, 1);
     });
 }
 

@@ -250,10 +250,10 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         const int done = rowsDone.fetch_add(rows) + rows;
         if (progress) progress(static_cast<double>(done) / totalRows);
     };
-    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h).
+    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h); row
+    // edgeRow(e) is edges[e], allocated by the task that traces it.
     auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
-    // Row edgeRow(e) at e * pitch.
-    std::vector<Sample> edges(static_cast<size_t>(bands + 1) * pitch);
+    std::vector<std::vector<Sample>> edges(static_cast<size_t>(bands + 1));
     auto startTask = [&]() -> ThreadContext& {
         EmbreeScene::PrepareThread();
         ThreadContext& local = contexts.local();
@@ -270,7 +270,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
             ThreadContext& local = startTask();
             for (int e = r.begin(); e < r.end(); ++e) {
                 const int y = edgeRow(e);
-                sampler.CornerRows(y, y + 1, &edges[static_cast<size_t>(e) * pitch], local);
+                edges[e].resize(pitch);
+                sampler.CornerRows(y, y + 1, edges[e].data(), local);
             }
             report(r.end() - r.begin());
         },
@@ -282,6 +283,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
     if (options.wantRaw) result.raw = result.image;
     if (options.wantMask) result.mask.resize(static_cast<size_t>(w) * h);
+    std::vector<NonFinitePixels> bandNonFinite(static_cast<size_t>(bands));
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands, 1),
         [&](const tbb::blocked_range<int>& r) {
@@ -292,8 +294,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                 inner.resize(static_cast<size_t>(kBandRows) * pitch);
                 sampler.CornerRows(top + 1, bottom, inner.data(), local);
                 auto row = [&](int y) -> const Sample* {
-                    if (y == top) return &edges[static_cast<size_t>(b) * pitch];
-                    if (y == bottom) return &edges[static_cast<size_t>(b + 1) * pitch];
+                    if (y == top) return edges[b].data();
+                    if (y == bottom) return edges[b + 1].data();
                     return &inner[static_cast<size_t>(y - top - 1) * pitch];
                 };
                 for (int y = top + 1; y <= bottom; ++y) {
@@ -314,19 +316,26 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                         if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
                     }
                 }
+                bandNonFinite[b] = FindNonFinitePixels(result.image, top, bottom);
                 report(2 * (bottom - top) - 1);
             }
         },
         tbb::simple_partitioner());
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
-    result.nonFinite = FindNonFinitePixels(result.image);
+    for (const NonFinitePixels& bad : bandNonFinite) {  // in image order: the first is first
+        if (bad.count > 0 && result.nonFinite.count == 0)
+            result.nonFinite = bad;
+        else
+            result.nonFinite.count += bad.count;
+    }
     return result;
 }
 
-NonFinitePixels FindNonFinitePixels(const Image& image) {
+NonFinitePixels FindNonFinitePixels(const Image& image, int y0, int y1) {
     NonFinitePixels found;
-    const size_t count = static_cast<size_t>(image.width) * image.height;
-    for (size_t p = 0; p < count; ++p) {
+    if (y1 < 0) y1 = image.height;
+    const size_t end = static_cast<size_t>(image.width) * y1;
+    for (size_t p = static_cast<size_t>(image.width) * y0; p < end; ++p) {
         const float* c = &image.pixels[p * 3];
         if (std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])) continue;
         if (found.count++ == 0) {

@@ -5,15 +5,40 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "render/tracer.h"
 
 namespace sfft {
 
+// An allocator that leaves the elements a vector grows by uninitialised (`resize` without
+// zeroing): the renderer writes every pixel of its image, from several threads, and zeroing it
+// first cost one thread the first touch of every page (4 ms for 1024 x 1024 RGB floats).
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitializedAllocator<U>;
+    };
+    UninitializedAllocator() = default;
+    template <class U>
+    UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
 struct Image {
+    using Pixels = std::vector<float, UninitializedAllocator<float>>;
     int width = 0, height = 0;
-    std::vector<float> pixels;  // RGB, row 0 at the top
+    Pixels pixels;  // RGB, row 0 at the top
 };
 
 // Pixels with a NaN or infinite channel: how many, and where the first one (row-major) is.
@@ -22,7 +47,8 @@ struct NonFinitePixels {
     int x = -1, y = -1;
 };
 
-NonFinitePixels FindNonFinitePixels(const Image& image);
+// Of pixel rows [y0, y1) (y1 < 0: to the bottom).
+NonFinitePixels FindNonFinitePixels(const Image& image, int y0 = 0, int y1 = -1);
 
 struct RenderResult {
     Image image;

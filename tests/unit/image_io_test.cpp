@@ -77,7 +77,7 @@ TEST(ImageIo, PpmHeaderAndFormats) {
     EXPECT_EQ(FormatForPath("a.png", ImageFormat::Pic), ImageFormat::Png);
     EXPECT_EQ(FormatForPath("a.tif", ImageFormat::Pic), ImageFormat::Oiio);
     EXPECT_EQ(FormatForPath("-", ImageFormat::Ppm), ImageFormat::Ppm);
-    Image img{16, 16, std::vector<float>(16 * 16 * 3, 0.5f)};
+    Image img{16, 16, Image::Pixels(16 * 16 * 3, 0.5f)};
     const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.ppm").string();
     WriteImage(path, img, ImageFormat::Ppm);
     std::ifstream in(path, std::ios::binary);
@@ -88,7 +88,7 @@ TEST(ImageIo, PpmHeaderAndFormats) {
 }
 
 TEST(ImageIo, ExrKeepsUnclampedFloats) {
-    Image img{16, 16, std::vector<float>(16 * 16 * 3, 3.5f)};
+    Image img{16, 16, Image::Pixels(16 * 16 * 3, 3.5f)};
     const auto path = (std::filesystem::temp_directory_path() / "sfftrace_test.exr").string();
     WriteImage(path, img, ImageFormat::Oiio);
     const Image back = ReadImage(path);
@@ -117,7 +117,7 @@ TEST(ImageIo, PngRoundTripsThroughOpenImageIo) {
 }
 
 TEST(ImageIo, FailedWriteLeavesNoFile) {
-    Image img{16, 16, std::vector<float>(16 * 16 * 3, 0.5f)};
+    Image img{16, 16, Image::Pixels(16 * 16 * 3, 0.5f)};
     for (const char* path : {"/nonexistent-dir/x.png", "/nonexistent-dir/x.tif"}) {
         EXPECT_THROW(WriteImage(path, img, FormatForPath(path, ImageFormat::Pic)), InputError);
         EXPECT_FALSE(std::filesystem::exists(path));

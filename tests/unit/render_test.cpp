@@ -156,6 +156,12 @@ TEST(Render, NonFinitePixelsAreCountedAndLocated) {
     EXPECT_EQ(found.count, 2u);
     EXPECT_EQ(found.x, 2);
     EXPECT_EQ(found.y, 1);
+    // A band of rows, as each band of a render is checked.
+    const NonFinitePixels lastRow = FindNonFinitePixels(img, 2, 3);
+    EXPECT_EQ(lastRow.count, 1u);
+    EXPECT_EQ(lastRow.x, 0);
+    EXPECT_EQ(lastRow.y, 2);
+    EXPECT_EQ(FindNonFinitePixels(img, 0, 1).count, 0u);
 }
 
 // The same scene near the origin and 90000 away renders the same picture: no acne, no
