@@ -96,7 +96,9 @@ glm::vec3 OffsetOrigin(const glm::vec3& p, const glm::vec3& n) {
         bits += (p[i] < 0.0f) ? -offset : offset;
         float moved;
         std::memcpy(&moved, &bits, sizeof moved);
-        out[i] = std::fabs(p[i]) < origin ? p[i] + floatScale * n[i] : moved;
+        // At the eye itself (every coordinate 0) both scales are 0 and p stays where it is:
+        // the integer step would turn 0 into a NaN for a negative direction.
+        out[i] = std::fabs(p[i]) <= origin ? p[i] + floatScale * n[i] : moved;
     }
     return out;
 }

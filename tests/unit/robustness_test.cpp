@@ -290,6 +290,24 @@ TEST(Robustness, RaysLeavingConvexSurfacesNeverReturn) {
 
 // A ray leaving a transparent sphere's surface inwards finds its far side at the chord's
 // length (the start root dropped, the far one kept), for 1000 random chords, near and far.
+// A polygon through the eye (the render frame's origin): the shading point of a hit there is
+// the origin itself, whose origin offset for the rays leaving it once came out NaN (the fuzzer's
+// find: Embree rejected the ray and aborted).
+TEST(Robustness, RaysLeavingAPointAtTheEye) {
+    const auto b = Build("5 1 1 0 0 0 1 1 1 -\n3 1 2 3\n\n0 0 20\n0 0.1 0\n1 1 0\n\n");
+    for (const Vec3& normal : {Vec3(0, 0, -1), Vec3(0.6, -0.8, 0), Vec3(-1, 0, 0)}) {
+        TraceRay q = WorldRay(*b, Vec3(0, 0, 20), Vec3(0.01, -0.011, -1));
+        EXPECT_EQ(q.ray.org, Vec3(0.0));
+        q.tMin = 1e-6;
+        q.source = 0;
+        q.sourceSkipped = true;
+        q.offsetNormal = normal;
+        Hit hit;
+        b->embree->Intersect(q, &hit);  // no abort
+        b->embree->Occluded(q);
+    }
+}
+
 TEST(Robustness, RaysIntoATransparentSphereFindTheFarSide) {
     for (double c : {0.0, 9000.0}) {
         std::ostringstream record;
