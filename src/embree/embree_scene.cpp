@@ -435,6 +435,20 @@ static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
     r->mask = 0xFFFFFFFFu;
     r->id = id;
     r->flags = 0;
+    // Embree rejects (and its Debian build aborts on) a ray with a coordinate beyond 1.8e18 or
+    // not a number. A degenerate shading point can make one; it meets nothing instead: its
+    // interval is empty (not blocked either, since tfar stays >= 0).
+    constexpr float kLargest = 1.844e18f;  // Embree's FLT_LARGE
+    const bool valid = std::fabs(r->org_x) <= kLargest && std::fabs(r->org_y) <= kLargest &&
+                       std::fabs(r->org_z) <= kLargest && std::fabs(r->dir_x) <= kLargest &&
+                       std::fabs(r->dir_y) <= kLargest && std::fabs(r->dir_z) <= kLargest &&
+                       !std::isnan(r->tnear) && !std::isnan(r->tfar);
+    if (!valid) {
+        r->org_x = r->org_y = r->org_z = r->dir_x = r->dir_y = 0.0f;
+        r->dir_z = 1.0f;
+        r->tnear = std::numeric_limits<float>::infinity();
+        r->tfar = 0.0f;
+    }
 }
 
 bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {

@@ -308,6 +308,23 @@ TEST(Robustness, RaysLeavingAPointAtTheEye) {
     }
 }
 
+// A ray Embree cannot take (NaN or enormous) meets nothing and blocks nothing.
+TEST(Robustness, InvalidRaysMeetNothing) {
+    const auto b = Build("1 1 1 0 0 0 5\n");
+    for (const Vec3& org : {Vec3(NAN, 0, 0), Vec3(0, 0, 1e30), Vec3(0, 0, 20)})
+        for (const Vec3& dir : {Vec3(0, 0, -1), Vec3(0, NAN, -1)}) {
+            if (org == Vec3(0, 0, 20) && dir == Vec3(0, 0, -1)) continue;  // the valid one
+            TraceRay q;
+            q.ray = {b->ToRender(org), dir};
+            Hit hit;
+            EXPECT_FALSE(b->embree->Intersect(q, &hit));
+            EXPECT_FALSE(b->embree->Occluded(q));
+            bool found = true;
+            b->embree->IntersectCoherent(&q, 1, &hit, &found);
+            EXPECT_FALSE(found);
+        }
+}
+
 TEST(Robustness, RaysIntoATransparentSphereFindTheFarSide) {
     for (double c : {0.0, 9000.0}) {
         std::ostringstream record;
