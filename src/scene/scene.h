@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "util/error.h"
+#include "util/heap_optional.h"
 #include "util/transform.h"
 
 namespace sfft {
@@ -149,7 +150,7 @@ struct Object {
     int surface = 0;          // 0-based; -1 means inherit (CSG, list) or per vertex (triangles)
     double refraction = 1.0;  // < 1 on CSG and lists means inherit
     Shape shape;
-    std::optional<Mat4> transform;  // composed transformation records (65), object to world
+    HeapOptional<Mat4> transform;  // composed transformation records (65), object to world
     std::vector<FileLoc> transformLocs;
     std::vector<int> textures;  // indices into Scene::textures, in application order
     int parent = -1;            // enclosing CSG or list, or -1 at top level

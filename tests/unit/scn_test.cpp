@@ -118,8 +118,8 @@ class Comparer {
     void Near(const Vec3& x, const Vec3& y, const std::string& what) {
         for (int k = 0; k < 3; ++k) Near(x[k], y[k], what);
     }
-    void Matrix(const std::optional<Mat4>& x, const std::optional<Mat4>& y,
-                const std::string& what) {
+    template <class OptionalMatrix>  // std::optional or HeapOptional
+    void Matrix(const OptionalMatrix& x, const OptionalMatrix& y, const std::string& what) {
         Eq(x.has_value(), y.has_value(), what + " presence");
         if (x && y)
             for (int r = 0; r < 4; ++r)

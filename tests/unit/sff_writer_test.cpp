@@ -54,7 +54,8 @@ class SceneDiff {
     void Vec(const Vec3& a, const Vec3& b, const std::string& what, double tolerance = 0.0) {
         for (int c = 0; c < 3; ++c) Num(a[c], b[c], what + "." + "xyz"[c], tolerance);
     }
-    void Mat(const std::optional<Mat4>& a, const std::optional<Mat4>& b, const std::string& what) {
+    template <class OptionalMatrix>  // std::optional or HeapOptional
+    void Mat(const OptionalMatrix& a, const OptionalMatrix& b, const std::string& what) {
         Same(a.has_value() == b.has_value(), what + " present in one scene only");
         if (a && b)
             for (int r = 0; r < 4; ++r)
