@@ -281,7 +281,11 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     result.image.width = w;
     result.image.height = h;
     result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
-    if (options.wantRaw) result.raw = result.image;
+    if (options.wantRaw) {  // allocated alike (not copied: the image holds nothing yet)
+        result.raw.width = w;
+        result.raw.height = h;
+        result.raw.pixels.resize(result.image.pixels.size());
+    }
     if (options.wantMask) result.mask.resize(static_cast<size_t>(w) * h);
     std::vector<NonFinitePixels> bandNonFinite(static_cast<size_t>(bands));
     tbb::parallel_for(
