@@ -305,6 +305,13 @@ def geometric_mean(values):
     return math.exp(sum(map(math.log, values)) / len(values)) if values else None
 
 
+def renderer_file(sfftrace):
+    """The file that holds the renderer: the sfftrace command is a launcher that starts the
+    sfftrace-render beside it, whose build is the one that matters (times, cache keys)."""
+    beside = Path(sfftrace).with_name("sfftrace-render")
+    return str(beside) if Path(sfftrace).name == "sfftrace" and beside.is_file() else sfftrace
+
+
 def machine_info(sfftrace):
     cpu = re.search(r"^model name\s*:\s*(.*)$", Path("/proc/cpuinfo").read_text(), re.M)
     mem = number(r"^MemTotal:\s+(\d+)", Path("/proc/meminfo").read_text())
@@ -312,7 +319,7 @@ def machine_info(sfftrace):
                          capture_output=True, text=True, check=False).stdout.strip()
     version = subprocess.run([sfftrace, "--version"], capture_output=True, text=True,
                              check=False).stdout.strip()
-    built = datetime.datetime.fromtimestamp(os.path.getmtime(sfftrace))
+    built = datetime.datetime.fromtimestamp(os.path.getmtime(renderer_file(sfftrace)))
     return {"cpu": cpu.group(1) if cpu else "?", "cpus": os.cpu_count(),
             "memory_gib": round(mem / 2**20, 1) if mem else None, "harness_git": git,
             "sfftrace": sfftrace, "sfftrace_version": version,

@@ -80,8 +80,8 @@ import numpy as np  # noqa: E402
 
 sys.dont_write_bytecode = True  # no __pycache__ in bench/
 sys.path.insert(0, str(HERE))
-from run_bench import (add_max_other_load_argument, machine_info, resolve_tools,  # noqa: E402
-                       rtrace_limit_words, run_timed, wait_for_quiet)
+from run_bench import (add_max_other_load_argument, machine_info, renderer_file,  # noqa: E402
+                       resolve_tools, rtrace_limit_words, run_timed, wait_for_quiet)
 
 try:
     import OpenImageIO as oiio  # noqa: E402
@@ -388,8 +388,9 @@ def render_reference(args, name, scene, settings, tag):
                "--compat", "fixed", "--samples", str(settings["samples"]),
                "--antialias", "adaptive", "--alias-threshold", str(settings["threshold"]),
                "--jitter", "--seed", str(settings["seed"]), "i1"]
+    renderer = file_key(renderer_file(args.sfftrace))
     key = hashlib.sha1(json.dumps([Path(path).read_text(encoding="latin-1"), command[2:],
-                                   file_key(args.sfftrace)]).encode()).hexdigest()[:12]
+                                   renderer]).encode()).hexdigest()[:12]
     cache = args.out_dir / "refs" / f"{name}_{size}_{tag}_{key}.npy"
     meta_path = cache.with_suffix(".json")
     if cache.exists() and meta_path.exists():
