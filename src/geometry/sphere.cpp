@@ -10,11 +10,11 @@ Bounds3 SphereBounds(const Sphere& s) {
 
 namespace {
 
-// The parts of the quadratic both entry points share: b = f.d (half the linear coefficient,
-// |dir| = 1), c = |f|^2 - r^2, and the discriminant, computed as r^2 - |f - b d|^2 so that it
-// does not cancel for small spheres far away. False when the line misses.
+// What both entry points share: b = f.d (half the linear coefficient, |dir| = 1),
+// c = |f|^2 - r^2 and q = -b - sign(b) sqrt(disc), the discriminant computed as r^2 - |f - b d|^2
+// so that it does not cancel for small spheres far away. False when the line misses.
 struct SphereQuadratic {
-    double b, c, disc;
+    double b, c, q;
 };
 
 bool SolveSphere(const Sphere& s, const Ray& ray, SphereQuadratic* out) {
@@ -24,41 +24,36 @@ bool SolveSphere(const Sphere& s, const Ray& ray, SphereQuadratic* out) {
     const double r2 = s.radius * s.radius;
     const double disc = r2 - glm::dot(g, g);
     if (!(disc >= 0.0)) return false;
-    *out = {b, glm::dot(f, f) - r2, disc};
+    *out = {b, glm::dot(f, f) - r2, -b - std::copysign(std::sqrt(disc), b)};
     return true;
+}
+
+// The stable roots q and c / q, in order.
+Roots RootsOf(const SphereQuadratic& quad) {
+    Roots roots;
+    roots.count = 2;
+    roots.t[0] = quad.q;
+    roots.t[1] = (quad.q != 0.0) ? quad.c / quad.q : 0.0;
+    if (roots.t[0] > roots.t[1]) std::swap(roots.t[0], roots.t[1]);
+    return roots;
 }
 
 }  // namespace
 
 Roots SphereRoots(const Sphere& s, const Ray& ray) {
-    Roots roots;
     SphereQuadratic quad;
-    if (!SolveSphere(s, ray, &quad)) return roots;
-    // Stable roots q and c / q.
-    const double q = -quad.b - std::copysign(std::sqrt(quad.disc), quad.b);
-    double t0 = q, t1 = (q != 0.0) ? quad.c / q : 0.0;
-    if (t0 > t1) std::swap(t0, t1);
-    roots.count = 2;
-    roots.t[0] = t0;
-    roots.t[1] = t1;
-    return roots;
+    return SolveSphere(s, ray, &quad) ? RootsOf(quad) : Roots{};
 }
 
 bool SphereNearestRoot(const Sphere& s, const Ray& ray, double tMin, double tMax, bool fromSurface,
                        double* t) {
     SphereQuadratic quad;
     if (!SolveSphere(s, ray, &quad)) return false;
-    const double q = -quad.b - std::copysign(std::sqrt(quad.disc), quad.b);
     // With the centre ahead (b < 0) q > 0 is the far root and c / q the near one. Both lie at or
     // beyond tMax when c >= tMax q, with a margin far above the rounding of the division.
-    if (!fromSurface && quad.b < 0.0 && (q <= tMin || quad.c >= tMax * q * (1.0 + 1e-12)))
+    if (!fromSurface && quad.b < 0.0 && (quad.q <= tMin || quad.c >= tMax * quad.q * (1.0 + 1e-12)))
         return false;
-    Roots roots;
-    roots.count = 2;
-    roots.t[0] = q;
-    roots.t[1] = (q != 0.0) ? quad.c / q : 0.0;
-    if (roots.t[0] > roots.t[1]) std::swap(roots.t[0], roots.t[1]);
-    return NearestRoot(roots, tMin, tMax, fromSurface, t);
+    return NearestRoot(RootsOf(quad), tMin, tMax, fromSurface, t);
 }
 
 Vec3 SphereNormal(const Sphere& s, const Vec3& p) {
