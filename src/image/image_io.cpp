@@ -236,7 +236,9 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
 
 std::string MaskBytes(int width, int height, const std::vector<float>& mask) {
     std::string bytes = PicHeader(width, height);
-    for (float v : mask) bytes.push_back(static_cast<char>(QuantizeByte(v)));
+    const size_t header = bytes.size();
+    bytes.resize(header + mask.size());
+    QuantizeBytes(mask.data(), mask.size(), reinterpret_cast<unsigned char*>(&bytes[header]));
     return bytes;
 }
 
