@@ -53,14 +53,15 @@ TEST(Sphere, RayFromSurfaceSkipsItsOwnRoot) {
 
 TEST(Sphere, NearestRootMatchesTheRoots) {
     // The callbacks' shortcut must choose exactly what NearestRoot chooses from both roots,
-    // for spheres ahead, behind and around the origin and bounds cutting them anywhere.
+    // for spheres ahead, behind and around the origin and bounds cutting them anywhere (the
+    // square-root-free rejections at either bound included).
     std::mt19937 gen(11);
     std::uniform_real_distribution<double> u(-1, 1);
     int hits = 0;
     for (int i = 0; i < 100000; ++i) {
         const Sphere s{Vec3(u(gen), u(gen), u(gen)) * 10.0, 0.1 + 5.0 * (u(gen) + 1.0)};
         const Ray ray{Vec3(u(gen), u(gen), u(gen)), glm::normalize(Vec3(u(gen), u(gen), u(gen)))};
-        const double tMin = i % 3 == 0 ? 0.0 : 1e-9;
+        const double tMin = i % 3 == 0 ? 0.0 : i % 3 == 1 ? 1e-9 : 5.0 * (u(gen) + 1.0);
         const double tMax = i % 4 == 0 ? 1e300 : 20.0 * (u(gen) + 1.0);
         const bool fromSurface = i % 5 == 0;
         double expected = -1.0, got = -1.0;
