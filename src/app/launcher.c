@@ -1,12 +1,16 @@
-/* sfftrace's command: starts the renderer, sfftrace-render beside it, with glibc's huge pages.
+/* sfftrace's command: starts the renderer, sfftrace-render beside it, with glibc's malloc tuned
+ * for few page faults.
  *
  * On virtual machines first-touch page faults are the largest cost of a simple render (25 us
  * per 4 KiB page on the KVM guests the benchmarks ran on, and a 1024x1024 render touches some
  * 30 MB). glibc backs its large blocks with transparent huge pages only when its tunable
  * glibc.malloc.hugetlb is set as the process starts, so where the kernel gives them on request
- * ("[madvise]") this launcher sets it. It is C and needs only libc: the renderer restarting
- * itself cost 5 ms more per run, its libraries being loaded twice. A GLIBC_TUNABLES that
- * already names the tunable, with any value, is left as it is. */
+ * ("[madvise]") this launcher sets it. It also has the heap grow 32 MiB at a time
+ * (glibc.malloc.top_pad; the default 128 KiB steps left the heap's huge pages 4 KiB pages at
+ * their first touch, and the reader's growing vectors faulted page by page: reading lattice took
+ * 35 ms, 15 ms so). Only touched pages become resident. It is C and needs only libc: the
+ * renderer restarting itself cost 5 ms more per run, its libraries being loaded twice. A
+ * GLIBC_TUNABLES that already names a tunable, with any value, keeps it. */
 #include <errno.h>
 #include <limits.h>
 #include <stdio.h>
@@ -15,7 +19,6 @@
 #include <unistd.h>
 
 static const char kRenderer[] = "sfftrace-render";
-static const char kTunable[] = "glibc.malloc.hugetlb";
 
 /* Whether the kernel gives transparent huge pages to memory that asks for them only. */
 static int HugePagesOnRequest(void) {
@@ -28,13 +31,14 @@ static int HugePagesOnRequest(void) {
     return strstr(modes, "[madvise]") != NULL;
 }
 
-static void RequestHugePages(void) {
+/* Appends name=value to GLIBC_TUNABLES unless it names the tunable already. */
+static void AddTunable(const char* name, const char* value) {
     const char* tunables = getenv("GLIBC_TUNABLES");
-    if ((tunables && strstr(tunables, kTunable)) || !HugePagesOnRequest()) return;
-    char value[4096];
-    const int n = tunables ? snprintf(value, sizeof value, "%s:%s=1", tunables, kTunable)
-                           : snprintf(value, sizeof value, "%s=1", kTunable);
-    if (n > 0 && (size_t)n < sizeof value) setenv("GLIBC_TUNABLES", value, 1);
+    if (tunables && strstr(tunables, name)) return;
+    char joined[4096];
+    const int n = tunables ? snprintf(joined, sizeof joined, "%s:%s=%s", tunables, name, value)
+                           : snprintf(joined, sizeof joined, "%s=%s", name, value);
+    if (n > 0 && (size_t)n < sizeof joined) setenv("GLIBC_TUNABLES", joined, 1);
 }
 
 int main(int argc, char** argv) {
@@ -54,7 +58,8 @@ int main(int argc, char** argv) {
         return 127;
     }
     memcpy(path + dir, kRenderer, sizeof kRenderer);
-    RequestHugePages();
+    if (HugePagesOnRequest()) AddTunable("glibc.malloc.hugetlb", "1");
+    AddTunable("glibc.malloc.top_pad", "33554432");
     execv(path, argv);
     fprintf(stderr, "sfftrace: cannot start %s: %s\n", path, strerror(errno));
     return 127;

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -231,8 +232,8 @@ class PixelSampler {
 
 // Pixel rows per band. Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band
 // traces its inner corner rows into a buffer of its thread and takes the rows on its edges from
-// a shared array of band edges. Only the edges and one band per thread are ever held, not the
-// full corner grid (32 B per pixel: 32 MB at 1024x1024, 2 GB at 8192x8192).
+// the band edges. Only the edges and one band per thread are ever held, not the full corner
+// grid (32 B per pixel: 32 MB at 1024x1024, 2 GB at 8192x8192).
 constexpr int kBandRows = 16;
 
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
@@ -243,17 +244,25 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     const int bands = (h + kBandRows - 1) / kBandRows;
     PixelSampler sampler(tracer, camera, options);
     tbb::combinable<ThreadContext> contexts;
-    tbb::combinable<std::vector<Sample>> bandBuffers;
     std::atomic<int> rowsDone{0};
     const int totalRows = (h + 1) + h;  // corner rows traced, pixel rows resolved
     auto report = [&](int rows) {
         const int done = rowsDone.fetch_add(rows) + rows;
         if (progress) progress(static_cast<double>(done) / totalRows);
     };
-    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h); row
-    // edgeRow(e) is edges[e], allocated by the task that traces it.
+    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h). All corner
+    // rows live in one uninitialised block, large enough for transparent huge pages and first
+    // touched by the tasks that trace them (a vector per row took ~800 page faults at
+    // 1024x1024): row edgeRow(e) at edges(e), then kBandRows inner rows per thread slot.
     auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
-    std::vector<std::vector<Sample>> edges(static_cast<size_t>(bands + 1));
+    const int slots = tbb::this_task_arena::max_concurrency();
+    std::vector<Sample, UninitializedAllocator<Sample>> corners(
+        static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch);
+    auto edges = [&](int edge) { return &corners[static_cast<size_t>(edge) * pitch]; };
+    auto innerRows = [&]() {
+        const int slot = tbb::this_task_arena::current_thread_index();
+        return &corners[static_cast<size_t>(bands + 1 + slot * kBandRows) * pitch];
+    };
     auto startTask = [&]() -> ThreadContext& {
         EmbreeScene::PrepareThread();
         ThreadContext& local = contexts.local();
@@ -270,8 +279,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
             ThreadContext& local = startTask();
             for (int e = r.begin(); e < r.end(); ++e) {
                 const int y = edgeRow(e);
-                edges[e].resize(pitch);
-                sampler.CornerRows(y, y + 1, edges[e].data(), local);
+                sampler.CornerRows(y, y + 1, edges(e), local);
             }
             report(r.end() - r.begin());
         },
@@ -292,15 +300,14 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         tbb::blocked_range<int>(0, bands, 1),
         [&](const tbb::blocked_range<int>& r) {
             ThreadContext& local = startTask();
-            std::vector<Sample>& inner = bandBuffers.local();
+            Sample* inner = innerRows();
             for (int b = r.begin(); b < r.end(); ++b) {
                 const int top = edgeRow(b), bottom = edgeRow(b + 1);
-                inner.resize(static_cast<size_t>(kBandRows) * pitch);
-                sampler.CornerRows(top + 1, bottom, inner.data(), local);
+                sampler.CornerRows(top + 1, bottom, inner, local);
                 auto row = [&](int y) -> const Sample* {
-                    if (y == top) return edges[b].data();
-                    if (y == bottom) return edges[b + 1].data();
-                    return &inner[static_cast<size_t>(y - top - 1) * pitch];
+                    if (y == top) return edges(b);
+                    if (y == bottom) return edges(b + 1);
+                    return inner + static_cast<size_t>(y - top - 1) * pitch;
                 };
                 for (int y = top + 1; y <= bottom; ++y) {
                     const Sample* above = row(y - 1);

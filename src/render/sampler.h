@@ -10,30 +10,9 @@
 #include <vector>
 
 #include "render/tracer.h"
+#include "util/uninitialized_allocator.h"
 
 namespace sfft {
-
-// An allocator that leaves the elements a vector grows by uninitialised (`resize` without
-// zeroing): the renderer writes every pixel of its image, from several threads, and zeroing it
-// first cost one thread the first touch of every page (4 ms for 1024 x 1024 RGB floats).
-template <class T>
-struct UninitializedAllocator : std::allocator<T> {
-    template <class U>
-    struct rebind {
-        using other = UninitializedAllocator<U>;
-    };
-    UninitializedAllocator() = default;
-    template <class U>
-    UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
-    template <class U>
-    void construct(U* p) noexcept {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
 
 struct Image {
     using Pixels = std::vector<float, UninitializedAllocator<float>>;
