@@ -83,12 +83,15 @@ class PixelSampler {
             n = 0;
         };
         const int w = options_.width, pitch = w + 1;
+        const Sample background = tracer_.Background();
+        std::uint64_t culled = 0;
         for (int y = y0; y < y1; ++y)
             for (int i = 0; i <= w; ++i) {
                 const int x = (y % 2 == 0) ? i : w - i;
                 const size_t at = static_cast<size_t>(y - y0) * pitch + x;
                 if (!coverage_.MayHit(x, y)) {
-                    rows[at] = tracer_.MissedEye(tc);
+                    rows[at] = background;
+                    ++culled;
                     continue;
                 }
                 eyes[n] = RayAt(x, y, 1.0);
@@ -97,6 +100,7 @@ class PixelSampler {
                 if (++n == kChunk) flush();
             }
         if (n > 0) flush();
+        tracer_.CountMissedEyes(culled, tc);
     }
 
     // A pixel from its four corner samples: its colour and the share of its samples that

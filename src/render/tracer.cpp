@@ -187,13 +187,15 @@ void Tracer::FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) con
     }
 }
 
-Sample Tracer::MissedEye(ThreadContext& tc) const {
-    ++tc.stats.eye;
-    return {scene_.background, -1};
+void Tracer::CountMissedEyes(std::uint64_t count, ThreadContext& tc) const {
+    tc.stats.eye += count;
 }
 
 Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const {
-    if (!hit) return MissedEye(tc);
+    if (!hit) {
+        CountMissedEyes(1, tc);
+        return Background();
+    }
     ++tc.stats.eye;
     Query q;
     q.trace.ray = ray;

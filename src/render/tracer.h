@@ -71,8 +71,10 @@ class Tracer {
     // as one coherent batch, then each shaded (`hit` null for a ray that found nothing).
     void FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) const;
     Sample ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const;
-    // The sample of an eye ray known to meet nothing.
-    Sample MissedEye(ThreadContext& tc) const;
+    // The sample of eye rays known to meet nothing, and the count of such rays, which are
+    // counted as traced.
+    Sample Background() const { return {scene_.background, -1}; }
+    void CountMissedEyes(std::uint64_t count, ThreadContext& tc) const;
 
     const RenderScene& Scene() const { return scene_; }
     // Starts a run of neighbouring samples: the reference's shadow cache begins empty.
