@@ -156,18 +156,22 @@ int Run(const sfft::CliOptions& cli) {
         renderScene = BuildRenderScene(scene, build, &warnings);
     }
 
+    // The textures copy what they need from the scene description, which is then released
+    // before Embree builds (184 B per object: 1.8 GB at 10^7 spheres, once the peak).
+    const TextureSet textures(scene);
+    const Camera sceneCamera = scene.camera;
+    scene = Scene{};
     const int threads =
         cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     EmbreeScene embree(renderScene, cli.render.backfaceCulling != 0);
-    const TextureSet textures(scene);
     const auto tBuild = Clock::now();
 
     // One frame, or one per movie camera; frames share the scene and its acceleration
     // structure, and only the camera moves (relative to the render frame's origin).
     std::vector<Camera> frames{renderScene.camera};
     if (cli.movie.Active()) {
-        frames = ReadMovieCameras(cli.movie, scene.camera);
+        frames = ReadMovieCameras(cli.movie, sceneCamera);
         for (Camera& c : frames) {
             c.eye -= renderScene.worldOrigin;
             c.look -= renderScene.worldOrigin;
