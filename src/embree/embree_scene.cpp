@@ -384,6 +384,37 @@ struct EmbreeScene::Impl {
     }
 };
 
+double UserBoxDepth(const RenderScene& rs) {
+    Bounds3 all;
+    double volume = 0.0;
+    for (size_t i = 0; i < rs.prims.size(); ++i) {
+        const Prim& prim = rs.prims[i];
+        if (prim.group >= 0 || prim.kind == PrimKind::Polygon || prim.kind == PrimKind::Triangle)
+            continue;
+        const Bounds3 b = PrimBounds(rs, static_cast<int>(i));
+        const Vec3 extent = b.upper - b.lower;
+        if (!(extent.x >= 0.0 && extent.y >= 0.0 && extent.z >= 0.0)) continue;
+        volume += extent.x * extent.y * extent.z;
+        all.Extend(b.lower);
+        all.Extend(b.upper);
+    }
+    const Vec3 extent = all.upper - all.lower;
+    const double union_ = extent.x * extent.y * extent.z;
+    return union_ > 0.0 && std::isfinite(union_ + volume) ? volume / union_ : 0.0;
+}
+
+// Embree's default leaves hold one user primitive each. Where the primitives' boxes pile up
+// (shells: spheres on a spiral, each overlapping its neighbours almost wholly; a box depth of
+// 70, against 0.6 or less in every other SPD scene) a leaf's child box is nearly each member's
+// own box, and leaves of 4 to 8 primitives spare the box tests that decide nothing: shells
+// renders 25 % faster. Where boxes are apart, larger leaves only add intersection calls
+// (lattice +30 %, jacks +25 %), so they stay single.
+const char* DeviceConfig(const RenderScene& rs) {
+    constexpr double kPiledUp = 8.0;
+    return UserBoxDepth(rs) > kPiledUp ? "object_accel_min_leaf_size=4,object_accel_max_leaf_size=8"
+                                       : nullptr;
+}
+
 static void ErrorCallback(void*, RTCError code, const char* message) {
     throw std::runtime_error("Embree error " + std::to_string(static_cast<int>(code)) + ": " +
                              (message ? message : ""));
@@ -392,7 +423,7 @@ static void ErrorCallback(void*, RTCError code, const char* message) {
 EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
-    impl_->device = rtcNewDevice(nullptr);
+    impl_->device = rtcNewDevice(DeviceConfig(rs));
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
     rtcSetDeviceErrorFunction(impl_->device, &ErrorCallback, nullptr);
     impl_->scene = rtcNewScene(impl_->device);

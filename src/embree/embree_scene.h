@@ -27,6 +27,11 @@ struct OcclusionResult {
     int occluder = -1;  // as Occluded's `occluder`
 };
 
+// How many of the user-geometry primitives' boxes (top level, meshes aside) cover a point of
+// their union box on average: the sum of their volumes over the union's (0 for a flat union).
+// Where it is high, Embree's leaves hold several primitives (embree_scene.cpp says why).
+double UserBoxDepth(const RenderScene& rs);
+
 class EmbreeScene {
   public:
     // `cullBackfaces`: rays never hit polygons and triangles from behind (rtrace b1, b2): a

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "embree/embree_scene.h"
+#include "geometry/sphere.h"
 #include "render/camera.h"
 #include "render/coverage.h"
 #include "render/primitives.h"
@@ -263,6 +264,56 @@ const char* kSparseScene =
     "sparse\n0 0 20\n0 0 0\n0 1 0\n30 30\nColors\n0.2 0.3 0.4\n0.1 0.1 0.1\n"
     "Lights\n1 5 10 20 1 1 1\n\nSurfaces\n1 0.9 0.3 0.2 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\n"
     "Objects\n1 1 1 -6 -5 0 0.7\n1 1 1 3 2 -4 1.2\n4 1 1 0 0 0 0.5 1 3 0 0.3\n\n";
+
+// `count` unit-sized spheres along x, `step` apart (a pile of nearly coincident ones for a small
+// step), before the eye of kSparseScene.
+std::string SphereRow(int count, double step) {
+    std::ostringstream s;
+    s << std::string(kSparseScene, strstr(kSparseScene, "Objects\n") + 8 - kSparseScene);
+    for (int i = 0; i < count; ++i) s << "1 1 1 " << step * i << " 0 0 " << 1.0 + 0.002 * i << "\n";
+    s << "\n";
+    return s.str();
+}
+
+TEST(EmbreeScene, UserBoxDepthCountsTheBoxesOverAPoint) {
+    EXPECT_LT(UserBoxDepth(BuildScene(kSparseScene)), 0.1);
+    EXPECT_LT(UserBoxDepth(BuildScene(SphereRow(20, 3.0))), 1.0);  // apart
+    // Concentric: the sum of the spheres' cubes over the largest one's.
+    double cubes = 0.0;
+    for (int i = 0; i < 20; ++i) cubes += std::pow(1.0 + 0.002 * i, 3);
+    EXPECT_NEAR(UserBoxDepth(BuildScene(SphereRow(20, 0.0))), cubes / std::pow(1.038, 3), 1e-3);
+}
+
+TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
+    // Deep enough for leaves of several spheres; every ray's hit must be the nearest root of
+    // all the spheres, found by testing each.
+    const std::string text = SphereRow(120, 0.01);
+    const RenderScene rs = BuildScene(text);
+    ASSERT_GT(UserBoxDepth(rs), 8.0);
+    EmbreeScene embree(rs);
+    const int size = 128;
+    const CameraModel camera(rs.camera, size, size);
+    Rng rng(0);
+    int hits = 0;
+    for (int y = 0; y <= size; ++y)
+        for (int x = 0; x <= size; ++x) {
+            TraceRay ray;
+            ray.ray = camera.RayThrough(x, y, rng);
+            double nearest = INFINITY;
+            for (const Sphere& s : rs.spheres) {
+                double t;
+                if (NearestRoot(SphereRoots(s, ray.ray), 0.0, nearest, false, &t)) nearest = t;
+            }
+            Hit hit;
+            const bool found = embree.Intersect(ray, &hit);
+            ASSERT_EQ(found, std::isfinite(nearest)) << x << "," << y;
+            if (found) {
+                EXPECT_NEAR(hit.t, nearest, 1e-5 * nearest) << x << "," << y;
+            }
+            hits += found;
+        }
+    EXPECT_GT(hits, 150);
+}
 
 TEST(EyeCoverage, CoversEveryCornerWhoseRayHitsAndCullsTheRest) {
     const RenderScene rs = BuildScene(kSparseScene);
