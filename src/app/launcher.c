@@ -8,10 +8,7 @@
  * ("[madvise]") this launcher sets it. It also has the heap grow 32 MiB at a time
  * (glibc.malloc.top_pad; the default 128 KiB steps left the heap's huge pages 4 KiB pages at
  * their first touch, and the reader's growing vectors faulted page by page: reading lattice took
- * 35 ms, 15 ms so) and keeps blocks below 32 MiB in the heap (glibc.malloc.mmap_threshold:
- * setting top_pad stops glibc from raising the threshold itself, and every larger vector then
- * had fresh, faulting pages from mmap: 10^6 spheres 1.12 -> 0.95 s). Only touched pages become
- * resident. It is C and needs only libc: the
+ * 35 ms, 15 ms so). Only touched pages become resident. It is C and needs only libc: the
  * renderer restarting itself cost 5 ms more per run, its libraries being loaded twice. A
  * GLIBC_TUNABLES that already names a tunable, with any value, keeps it. */
 #include <errno.h>
@@ -63,7 +60,6 @@ int main(int argc, char** argv) {
     memcpy(path + dir, kRenderer, sizeof kRenderer);
     if (HugePagesOnRequest()) AddTunable("glibc.malloc.hugetlb", "1");
     AddTunable("glibc.malloc.top_pad", "33554432");
-    AddTunable("glibc.malloc.mmap_threshold", "33554432");
     execv(path, argv);
     fprintf(stderr, "sfftrace: cannot start %s: %s\n", path, strerror(errno));
     return 127;

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """The sfftrace launcher: it starts sfftrace-render from its own directory with the arguments
 unchanged, adds glibc.malloc.hugetlb=1 to GLIBC_TUNABLES where the kernel gives huge pages on
-request (and only there) and glibc.malloc.top_pad and mmap_threshold (32 MiB) everywhere, keeps
-each tunable that GLIBC_TUNABLES already names, and without the renderer beside it fails with
-exit 127 and the path it looked for."""
+request (and only there) and glibc.malloc.top_pad=33554432 everywhere, keeps each tunable that
+GLIBC_TUNABLES already names, and without the renderer beside it fails with exit 127 and the path
+it looked for."""
 import argparse, os, shutil, stat, subprocess, sys, tempfile
 
 ap = argparse.ArgumentParser()
@@ -40,13 +40,11 @@ with open(fake, 'w') as f:
 os.chmod(fake, os.stat(fake).st_mode | stat.S_IXUSR)
 huge = ':glibc.malloc.hugetlb=1' if on_request else ''
 pad = ':glibc.malloc.top_pad=33554432'
-threshold = ':glibc.malloc.mmap_threshold=33554432'
 cases = [
-    (None, (huge + pad + threshold)[1:]),
-    ('glibc.malloc.check=0', 'glibc.malloc.check=0' + huge + pad + threshold),
-    ('glibc.malloc.hugetlb=0', 'glibc.malloc.hugetlb=0' + pad + threshold),
-    ('glibc.malloc.top_pad=0', 'glibc.malloc.top_pad=0' + huge + threshold),
-    ('glibc.malloc.mmap_threshold=0', 'glibc.malloc.mmap_threshold=0' + huge + pad),
+    (None, (huge + pad)[1:]),
+    ('glibc.malloc.check=0', 'glibc.malloc.check=0' + huge + pad),
+    ('glibc.malloc.hugetlb=0', 'glibc.malloc.hugetlb=0' + pad),
+    ('glibc.malloc.top_pad=0', 'glibc.malloc.top_pad=0' + huge),
 ]
 for given, expected in cases:
     p = run(given)
@@ -58,6 +56,6 @@ for given, expected in cases:
 shutil.rmtree(tmp)
 for f in failures:
     print(f)
-print(f'{6 - min(6, len(failures))} passed, {len(failures)} failed '
+print(f'{5 - min(5, len(failures))} passed, {len(failures)} failed '
       f'(huge pages on request: {on_request})')
 sys.exit(1 if failures else 0)
