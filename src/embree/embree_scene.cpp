@@ -319,17 +319,29 @@ struct EmbreeScene::Impl {
                 data->triangle.push_back(static_cast<std::uint32_t>(i));
         if (data->triangle.empty()) return;
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        // One spare element: Embree reads vertices with 16-byte loads.
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                              RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                              mesh.vertices.size() + 1));
-        std::memcpy(v, mesh.vertices.data(), mesh.vertices.size() * 3 * sizeof(float));
-        auto* idx = static_cast<std::uint32_t*>(
-            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                    3 * sizeof(std::uint32_t), data->triangle.size()));
-        for (size_t i = 0; i < data->triangle.size(); ++i)
-            std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(),
-                        3 * sizeof(std::uint32_t));
+        // The mesh's own buffers where Embree can read them as they are (48 B per triangle not
+        // copied): the vertices when their vector has the spare element Embree's 16-byte loads
+        // read past the last one, the indices when no triangle belongs to a group.
+        constexpr size_t kVertex = 3 * sizeof(float), kTriangle = 3 * sizeof(std::uint32_t);
+        if (mesh.vertices.capacity() > mesh.vertices.size()) {
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                       mesh.vertices.data(), 0, kVertex, mesh.vertices.size());
+        } else {
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                                  RTC_FORMAT_FLOAT3, kVertex,
+                                                                  mesh.vertices.size() + 1));
+            std::memcpy(v, mesh.vertices.data(), mesh.vertices.size() * kVertex);
+        }
+        if (data->triangle.size() == mesh.indices.size()) {
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                       mesh.indices.data(), 0, kTriangle, mesh.indices.size());
+        } else {
+            auto* idx = static_cast<std::uint32_t*>(
+                rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, kTriangle,
+                                        data->triangle.size()));
+            for (size_t i = 0; i < data->triangle.size(); ++i)
+                std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(), kTriangle);
+        }
         if (cull) {
             rtcSetGeometryUserData(geom, data);
             rtcSetGeometryIntersectFilterFunction(geom, &CullBackfaces);

@@ -129,6 +129,8 @@ RenderScene Builder::Build() {
         const Rgb& kt = out_.surfaces[p.surface].transparent;
         if (kt.r > 1e-12 || kt.g > 1e-12 || kt.b > 1e-12) out_.hasTransparency = true;
     }
+    for (TriangleMesh* mesh : {&out_.polygonMesh, &out_.triangleMesh})
+        mesh->vertices.reserve(mesh->vertices.size() + 1);
     return std::move(out_);
 }
 

@@ -72,6 +72,8 @@ struct Group {
 
 // Triangles for Embree's native meshes, in float, with the primitive each belongs to.
 struct TriangleMesh {
+    // Built with room for one more (capacity > size): Embree shares this buffer and reads its
+    // last vertex with a 16-byte load.
     std::vector<glm::vec3> vertices;
     std::vector<std::array<std::uint32_t, 3>> indices;
     std::vector<int> prim;

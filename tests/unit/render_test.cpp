@@ -315,6 +315,34 @@ TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
     EXPECT_GT(hits, 150);
 }
 
+TEST(EmbreeScene, SharedAndCopiedMeshBuffersFindTheSameHits) {
+    // The builder leaves room for Embree's 16-byte vertex loads, so Embree shares the mesh;
+    // without that room the vertices are copied. Both must give the same hits.
+    const RenderScene shared = BuildScene(TestScene(0.0));
+    ASSERT_FALSE(shared.polygonMesh.indices.empty());
+    EXPECT_GT(shared.polygonMesh.vertices.capacity(), shared.polygonMesh.vertices.size());
+    RenderScene copied = shared;
+    copied.polygonMesh.vertices.shrink_to_fit();
+    ASSERT_EQ(copied.polygonMesh.vertices.capacity(), copied.polygonMesh.vertices.size());
+    const EmbreeScene a(shared), b(copied);
+    const CameraModel camera(shared.camera, 48, 48);
+    Rng rng(0);
+    int floorHits = 0;
+    for (int y = 0; y <= 48; ++y)
+        for (int x = 0; x <= 48; ++x) {
+            TraceRay ray;
+            ray.ray = camera.RayThrough(x, y, rng);
+            Hit ha, hb;
+            const bool fa = a.Intersect(ray, &ha), fb = b.Intersect(ray, &hb);
+            ASSERT_EQ(fa, fb) << x << "," << y;
+            if (!fa) continue;
+            EXPECT_EQ(ha.prim, hb.prim);
+            EXPECT_EQ(ha.t, hb.t);
+            floorHits += shared.prims[ha.prim].kind == PrimKind::Polygon;
+        }
+    EXPECT_GT(floorHits, 100);
+}
+
 TEST(EyeCoverage, CoversEveryCornerWhoseRayHitsAndCullsTheRest) {
     const RenderScene rs = BuildScene(kSparseScene);
     EmbreeScene embree(rs);
