@@ -411,9 +411,11 @@ double UserBoxDepth(const RenderScene& rs) {
         all.Extend(b.upper);
     }
     const Vec3 extent = all.upper - all.lower;
-    const double union_ = extent.x * extent.y * extent.z;
-    return union_ > 0.0 && std::isfinite(union_ + volume) ? volume / union_ : 0.0;
+    const double unionVolume = extent.x * extent.y * extent.z;
+    return unionVolume > 0.0 && std::isfinite(unionVolume + volume) ? volume / unionVolume : 0.0;
 }
+
+namespace {
 
 // Embree's default leaves hold one user primitive each. Where the primitives' boxes pile up
 // (shells: spheres on a spiral, each overlapping its neighbours almost wholly; a box depth of
@@ -427,10 +429,12 @@ const char* DeviceConfig(const RenderScene& rs) {
                                        : nullptr;
 }
 
-static void ErrorCallback(void*, RTCError code, const char* message) {
+void ErrorCallback(void*, RTCError code, const char* message) {
     throw std::runtime_error("Embree error " + std::to_string(static_cast<int>(code)) + ": " +
                              (message ? message : ""));
 }
+
+}  // namespace
 
 EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     : impl_(std::make_unique<Impl>()) {
