@@ -192,11 +192,8 @@ void Tracer::CountMissedEyes(std::uint64_t count, ThreadContext& tc) const {
 }
 
 Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const {
-    if (!hit) {
-        CountMissedEyes(1, tc);
-        return Background();
-    }
     ++tc.stats.eye;
+    if (!hit) return Background();
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
