@@ -104,36 +104,43 @@ class PixelSampler {
     }
 
     // A pixel from its four corner samples: its colour and the share of its samples that
-    // missed every object (the reference's background mask).
+    // missed every object (the reference's background mask). The mean of the corners is
+    // inlined into the row loop; refinement is not.
     Pixel Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
                   const Sample& p8, ThreadContext& tc) const {
         Pixel pixel;
-        int ids[4];
-        int idCount = 0;
         if (options_.samplingLevels == 0) {
             Average(p0, p2, p6, p8, 4, &pixel);
             return pixel;
         }
-        switch (options_.antialias) {
-            case AntialiasMode::Adaptive: {
-                Cache cache;
-                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, &pixel, tc);
-                break;
-            }
-            case AntialiasMode::SemiAdaptive:
-                if (BigChange(4, p0, p2, p6, p8, ids, &idCount))
-                    Fixed(x, y, ids, idCount, p0, p2, p6, p8, &pixel, tc);
-                else
-                    Average(p0, p2, p6, p8, 4, &pixel);
-                break;
-            case AntialiasMode::Fixed:
-                Fixed(x, y, nullptr, 0, p0, p2, p6, p8, &pixel, tc);
-                break;
-        }
+        Refine(x, y, p0, p2, p6, p8, &pixel, tc);
         return pixel;
     }
 
   private:
+    [[gnu::noinline]] void Refine(int x, int y, const Sample& p0, const Sample& p2,
+                                  const Sample& p6, const Sample& p8, Pixel* pixel,
+                                  ThreadContext& tc) const {
+        int ids[4];
+        int idCount = 0;
+        switch (options_.antialias) {
+            case AntialiasMode::Adaptive: {
+                Cache cache;
+                Adaptive(x, y, x, y, 1.0, p0, p2, p6, p8, 4, &cache, pixel, tc);
+                break;
+            }
+            case AntialiasMode::SemiAdaptive:
+                if (BigChange(4, p0, p2, p6, p8, ids, &idCount))
+                    Fixed(x, y, ids, idCount, p0, p2, p6, p8, pixel, tc);
+                else
+                    Average(p0, p2, p6, p8, 4, pixel);
+                break;
+            case AntialiasMode::Fixed:
+                Fixed(x, y, nullptr, 0, p0, p2, p6, p8, pixel, tc);
+                break;
+        }
+    }
+
     static constexpr int kMaxInterior = 7;  // 2^3 - 1
     struct Cache {
         Sample sample[kMaxInterior][kMaxInterior];
