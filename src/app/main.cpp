@@ -285,6 +285,9 @@ int main(int argc, char** argv) {
     } catch (const sfft::InputError& e) {
         std::cerr << e.what() << "\n";
         return 1;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "sfftrace: out of memory\n";
+        return 1;
     } catch (const std::exception& e) {
         std::cerr << "sfftrace: " << e.what() << "\n";
         return 1;

@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <new>
+#include <stdexcept>
 
 #include "render/coverage.h"
 
@@ -267,8 +270,25 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     // 1024x1024): row edgeRow(e) at edges(e), then kBandRows inner rows per thread slot.
     auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
     const int slots = tbb::this_task_arena::max_concurrency();
-    std::vector<Sample, UninitializedAllocator<Sample>> corners(
-        static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch);
+    const size_t cornerCount = static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch;
+    const size_t pixelCount = static_cast<size_t>(w) * h;
+    RenderResult result;
+    std::vector<Sample, UninitializedAllocator<Sample>> corners;
+    try {
+        corners.resize(cornerCount);
+        result.image.pixels.resize(pixelCount * 3);
+        if (options.wantRaw) result.raw.pixels.resize(pixelCount * 3);
+        if (options.wantMask) result.mask.resize(pixelCount);
+    } catch (const std::bad_alloc&) {
+        const double bytes =
+            static_cast<double>(cornerCount * sizeof(Sample)) +
+            static_cast<double>(pixelCount) * sizeof(float) *
+                (3.0 + (options.wantRaw ? 3.0 : 0.0) + (options.wantMask ? 1.0 : 0.0));
+        char message[160];
+        std::snprintf(message, sizeof message,
+                      "not enough memory for a %dx%d image: it needs %.1f GB", w, h, bytes / 1e9);
+        throw std::runtime_error(message);
+    }
     auto edges = [&](int edge) { return &corners[static_cast<size_t>(edge) * pitch]; };
     auto innerRows = [&]() {
         const int slot = tbb::this_task_arena::current_thread_index();
@@ -296,16 +316,12 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         },
         tbb::simple_partitioner());
 
-    RenderResult result;
     result.image.width = w;
     result.image.height = h;
-    result.image.pixels.resize(static_cast<size_t>(w) * h * 3);
-    if (options.wantRaw) {  // allocated alike (not copied: the image holds nothing yet)
+    if (options.wantRaw) {
         result.raw.width = w;
         result.raw.height = h;
-        result.raw.pixels.resize(result.image.pixels.size());
     }
-    if (options.wantMask) result.mask.resize(static_cast<size_t>(w) * h);
     std::vector<NonFinitePixels> bandNonFinite(static_cast<size_t>(bands));
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands, 1),

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -66,6 +68,40 @@ Image Render(const std::string& text, int threads, int samplingLevels = 0) {
     const TextureSet textures(scene);
     const Tracer tracer(rs, embree, &textures, options, camera);
     return RenderImage(tracer, camera, options).image;
+}
+
+// An image larger than memory allows fails with a message that names it and what it needs,
+// not a bare std::bad_alloc. The address space is capped so that it fails on any machine (its
+// buffers are not touched, so with room it would start rendering 60000x60000).
+TEST(Render, TooLargeAnImageSaysWhatItNeeds) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer reserves more address space than the cap allows";
+#else
+    Warnings warnings;
+    const Scene scene = ReadSffText("test.sff", TestScene(0.0), "", ReaderOptions{}, &warnings);
+    const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
+    const EmbreeScene embree(rs);
+    RenderOptions options;
+    options.width = options.height = 60000;  // 43 GB of float pixels
+    const CameraModel camera(rs.camera, options.width, options.height);
+    const TextureSet textures(scene);
+    const Tracer tracer(rs, embree, &textures, options, camera);
+    rlimit saved;
+    ASSERT_EQ(getrlimit(RLIMIT_AS, &saved), 0);
+    rlimit capped = saved;
+    capped.rlim_cur = std::min<rlim_t>(saved.rlim_cur, rlim_t{16} << 30);
+    ASSERT_EQ(setrlimit(RLIMIT_AS, &capped), 0);
+    std::string message;
+    try {
+        RenderImage(tracer, camera, options);
+    } catch (const std::runtime_error& e) {
+        message = e.what();
+    }
+    setrlimit(RLIMIT_AS, &saved);
+    EXPECT_EQ(message.rfind("not enough memory for a 60000x60000 image: it needs ", 0), 0u)
+        << message;
+    EXPECT_EQ(message.substr(message.size() - 3), " GB") << message;
+#endif
 }
 
 // A red stick between two corner columns, in front of a blue back wall and just right of the
