@@ -116,6 +116,21 @@ RenderScene Builder::Build() {
         light.position -= origin_;
         out_.lights.push_back(light);
     }
+    // Room for a primitive per object and the quadrics' shapes, so that these vectors do not
+    // double as they fill (blocks of polygons or triangles add more primitives).
+    size_t spheres = 0, boxes = 0, cones = 0;
+    for (const Object& object : scene_.objects) {
+        spheres += std::holds_alternative<SphereShape>(object.shape);
+        boxes += std::holds_alternative<BoxShape>(object.shape);
+        cones += std::holds_alternative<ConeShape>(object.shape);
+    }
+    out_.prims.reserve(scene_.objects.size());
+    out_.spheres.reserve(spheres);
+    out_.spherePrim.reserve(spheres);
+    out_.boxes.reserve(boxes);
+    out_.boxPrim.reserve(boxes);
+    out_.cones.reserve(cones);
+    out_.conePrim.reserve(cones);
     for (int root : scene_.roots) AddObject(scene_.objects[root], Context{});
     for (Group& g : out_.groups) g.bounds = NodeBounds(g, g.root);
     if (options_.rtraceCompatible)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 namespace sfft {
 
@@ -72,6 +73,15 @@ int SffLexer::LastLine() const {
     while (end > 0 && std::isspace(static_cast<unsigned char>(text_[end - 1]))) --end;
     return 1 + static_cast<int>(
                    std::count(text_.begin(), text_.begin() + static_cast<long>(end), '\n'));
+}
+
+size_t SffLexer::LinesLeft() const {
+    size_t lines = 1;
+    for (const char *p = text_.data() + std::min(pos_, text_.size()),
+                    *end = text_.data() + text_.size();
+         (p = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)))); ++p)
+        ++lines;
+    return lines;
 }
 
 void FieldName::Add(std::string_view piece) {

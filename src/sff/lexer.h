@@ -65,6 +65,8 @@ class SffLexer {
     const std::string& FileName() const { return *name_; }
     Warnings* GetWarnings() const { return warnings_; }
     int LastLine() const;
+    // How many lines start at or after the read position: a bound on the records left.
+    size_t LinesLeft() const;
 
     [[noreturn]] void Fail(const std::string& message) const;
     [[noreturn]] void FailAt(int line, const std::string& message) const;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
+#include <new>
 #include <sstream>
 
 #include "sff/lexer.h"
@@ -262,6 +263,13 @@ int SffReader::AddObject(Object object) {
 }
 
 void SffReader::ReadObjects() {
+    // Each object takes a line at least: room for them all, so that the vector never doubles
+    // (at 10^7 spheres its last doubling, 1.5 GB copied into 3 GB, was the run's peak). Only
+    // the part that is filled becomes resident.
+    try {
+        scene_.objects.reserve(scene_.objects.size() + lex_.LinesLeft());
+    } catch (const std::bad_alloc&) {
+    }
     while (!lex_.AtListEnd()) {
         const FileLoc loc = lex_.Loc();
         const int id = lex_.Integer("OBJECT ID", 1, 255);

@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 
+#include "sff/lexer.h"
+
 namespace sfft {
 namespace {
 
@@ -36,6 +38,20 @@ std::string ErrorOf(const std::string& body, TextureMode mode = TextureMode::Aut
 const char* kLightsAndSurfaces =
     "Lights\n1 0 10 10 1 1 1\n\n"
     "Surfaces\n1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\n";
+
+// The reader reserves room for an object per line left when the Objects section starts.
+TEST(Reader, LinesLeftCountsTheLinesFromTheReadPosition) {
+    Warnings warnings;
+    SffLexer lex("t.sff", "1 2\n3\n\n4", &warnings);
+    EXPECT_EQ(lex.LinesLeft(), 4u);
+    lex.Number("A", 0, 9);
+    lex.Number("B", 0, 9);
+    EXPECT_EQ(lex.LinesLeft(), 4u);  // still on the first line
+    lex.Number("C", 0, 9);
+    EXPECT_EQ(lex.LinesLeft(), 3u);
+    lex.Number("D", 0, 9);
+    EXPECT_EQ(lex.LinesLeft(), 1u);
+}
 
 TEST(Reader, ViewColoursLightsSurfaces) {
     const Scene s = Read(std::string(kLightsAndSurfaces) + "Objects\n1 1 1 0 0 0 2\n");
