@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace sfft {
 
@@ -34,13 +36,42 @@ struct QueryContext {
     int* occluders;  // by ray id: where occlusion queries record the user-geometry occluder
 };
 
-// A user geometry over some of the shapes of one kind: Embree's primID indexes `shapeIndex`
-// and `prims` alike.
+// A user geometry over some of the shapes of one kind. Its members (`shapeIndex`, `prims`)
+// are Embree's primitives one each, or, where boxes pile up (see ClusterSize), in clusters of
+// spatial neighbours: primitive k then holds members [first[k], first[k + 1]).
+//
+// What a cluster can rule out for a ray before its members are tested one by one: nothing in
+// general, and for spheres those wholly outside the ray's interval, tested side by side.
+template <class Shape>
+struct ClusterFilter {
+    void Add(const Shape&, bool) {}
+    unsigned Candidates(unsigned, const Ray&, double, double) const { return ~0u; }
+};
+template <>
+struct ClusterFilter<Sphere> {
+    std::vector<SphereBlock> blocks;
+    void Add(const Sphere& s, bool startsCluster) {
+        if (startsCluster) blocks.emplace_back();
+        AddToBlock(s, &blocks.back());
+    }
+    unsigned Candidates(unsigned cluster, const Ray& ray, double tMin, double tMax) const {
+        return SphereBlockCandidates(blocks[cluster], ray, tMin, tMax);
+    }
+};
+
 template <class Shape>
 struct UserGeometryData {
     const std::vector<Shape>* shapes = nullptr;
     std::vector<int> shapeIndex;
     std::vector<int> prims;
+    std::vector<unsigned> first;  // empty: one member per primitive
+    ClusterFilter<Shape> filter;
+
+    unsigned Begin(unsigned primID) const { return first.empty() ? primID : first[primID]; }
+    unsigned End(unsigned primID) const { return first.empty() ? primID + 1 : first[primID + 1]; }
+    unsigned Primitives() const {
+        return static_cast<unsigned>(first.empty() ? prims.size() : first.size() - 1);
+    }
 };
 
 // Transformed quadrics and groups: one user primitive each.
@@ -166,43 +197,79 @@ bool NearestOfRoots(const Shape& shape, const Ray& ray, double tMin, double tMax
     return NearestRoot(RootsFn(shape, ray), tMin, tMax, fromSurface, t);
 }
 
-template <class Shape, NearestRootFn<Shape> NearestFn>
+// Each member is tested in turn, as Embree would test them as primitives of their own: a hit
+// narrows the interval of the members after it.
+template <class Shape, NearestRootFn<Shape> NearestFn, bool kClustered>
 void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
-    const Shape& shape = (*data->shapes)[data->shapeIndex[args->primID]];
-    const int prim = data->prims[args->primID];
+    const unsigned begin = kClustered ? data->first[args->primID] : args->primID;
+    const unsigned end = kClustered ? data->first[args->primID + 1] : args->primID + 1;
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
         const TraceRay& lane = QueryOf(ctx, rays, args->N, i);
-        const bool fromSurface = lane.source == prim;
-        if (fromSurface && lane.sourceSkipped) continue;
-        const double tfar = RTCRayN_tfar(rays, args->N, i);
-        double t;
-        if (NearestFn(shape, lane.ray, lane.tMin, tfar + TieTolerance(tfar), fromSurface, &t))
-            RecordUserHit(args, i, lane, Hit{t, prim, 0.0f, 0.0f, false});
+        unsigned candidates = ~0u;
+        if constexpr (kClustered) {
+            const double tfar = RTCRayN_tfar(rays, args->N, i);
+            candidates = data->filter.Candidates(args->primID, lane.ray, lane.tMin,
+                                                 tfar + TieTolerance(tfar));
+        }
+        for (unsigned m = begin; m < end; ++m) {
+            const int prim = data->prims[m];
+            const bool fromSurface = lane.source == prim;
+            if (!((candidates >> (m - begin)) & 1u) && !fromSurface) continue;
+            if (fromSurface && lane.sourceSkipped) continue;
+            const double tfar = RTCRayN_tfar(rays, args->N, i);
+            double t;
+            if (NearestFn((*data->shapes)[data->shapeIndex[m]], lane.ray, lane.tMin,
+                          tfar + TieTolerance(tfar), fromSurface, &t))
+                RecordUserHit(args, i, lane, Hit{t, prim, 0.0f, 0.0f, false});
+        }
     }
 }
 
-template <class Shape, NearestRootFn<Shape> NearestFn>
+template <class Shape, NearestRootFn<Shape> NearestFn, bool kClustered>
 void UserOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
-    const Shape& shape = (*data->shapes)[data->shapeIndex[args->primID]];
-    const int prim = data->prims[args->primID];
+    const unsigned begin = kClustered ? data->first[args->primID] : args->primID;
+    const unsigned end = kClustered ? data->first[args->primID + 1] : args->primID + 1;
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
         const TraceRay& lane = QueryOf(ctx, args->ray, args->N, i);
-        const bool fromSurface = lane.source == prim;
-        if (fromSurface && lane.sourceSkipped) continue;
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
-        double t;
-        if (NearestFn(shape, lane.ray, lane.tMin, tfar, fromSurface, &t)) {
-            tfar = -std::numeric_limits<float>::infinity();
-            if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
+        unsigned candidates = ~0u;
+        if constexpr (kClustered)
+            candidates = data->filter.Candidates(args->primID, lane.ray, lane.tMin, tfar);
+        for (unsigned m = begin; m < end; ++m) {
+            const int prim = data->prims[m];
+            const bool fromSurface = lane.source == prim;
+            if (!((candidates >> (m - begin)) & 1u) && !fromSurface) continue;
+            if (fromSurface && lane.sourceSkipped) continue;
+            double t;
+            if (NearestFn((*data->shapes)[data->shapeIndex[m]], lane.ray, lane.tMin, tfar,
+                          fromSurface, &t)) {
+                tfar = -std::numeric_limits<float>::infinity();
+                if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
+                break;
+            }
         }
     }
+}
+
+// The order of a point's cell in a 2^10 per axis grid over `all`, along a Morton curve.
+std::uint32_t MortonCode(const Vec3& p, const Bounds3& all) {
+    std::uint32_t code = 0;
+    std::uint32_t cell[3];
+    for (int a = 0; a < 3; ++a) {
+        const double extent = all.upper[a] - all.lower[a];
+        const double x = extent > 0.0 ? (p[a] - all.lower[a]) / extent : 0.0;
+        cell[a] = static_cast<std::uint32_t>(std::clamp(x * 1024.0, 0.0, 1023.0));
+    }
+    for (int bit = 9; bit >= 0; --bit)
+        for (int a = 0; a < 3; ++a) code = (code << 1) | ((cell[a] >> bit) & 1u);
+    return code;
 }
 
 void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
@@ -267,28 +334,57 @@ struct EmbreeScene::Impl {
         return rs->prims[prim].group < 0 && rs->prims[prim].transform < 0;
     }
 
+    // The shapes outside groups and transformations as user geometry, in clusters of up to
+    // `clusterSize` spatial neighbours (Morton order of their boxes' centres) when above 1.
     template <class Shape, Bounds3 (*BoundsFn)(const Shape&), NearestRootFn<Shape> NearestFn>
     void AddUser(UserGeometryData<Shape>* data, const std::vector<Shape>& shapes,
-                 const std::vector<int>& prims) {
+                 const std::vector<int>& prims, unsigned clusterSize) {
         data->shapes = &shapes;
         for (size_t i = 0; i < shapes.size(); ++i)
-            if (Plain(prims[i])) {
-                data->shapeIndex.push_back(static_cast<int>(i));
-                data->prims.push_back(prims[i]);
+            if (Plain(prims[i])) data->shapeIndex.push_back(static_cast<int>(i));
+        if (data->shapeIndex.empty()) return;
+        if (clusterSize > 1) {
+            Bounds3 all;
+            std::vector<std::pair<std::uint32_t, int>> order;
+            for (int i : data->shapeIndex) {
+                const Bounds3 b = BoundsFn(shapes[i]);
+                all.Extend(b.lower);
+                all.Extend(b.upper);
             }
-        if (data->prims.empty()) return;
+            for (int i : data->shapeIndex) {
+                const Bounds3 b = BoundsFn(shapes[i]);
+                order.emplace_back(MortonCode(0.5 * (b.lower + b.upper), all), i);
+            }
+            std::sort(order.begin(), order.end());
+            for (size_t k = 0; k < order.size(); ++k) {
+                data->shapeIndex[k] = order[k].second;
+                if (k % clusterSize == 0) data->first.push_back(static_cast<unsigned>(k));
+                data->filter.Add(shapes[order[k].second], k % clusterSize == 0);
+            }
+            data->first.push_back(static_cast<unsigned>(order.size()));
+        }
+        for (int i : data->shapeIndex) data->prims.push_back(prims[i]);
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-        rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(data->prims.size()));
+        rtcSetGeometryUserPrimitiveCount(geom, data->Primitives());
         rtcSetGeometryUserData(geom, data);
         rtcSetGeometryBoundsFunction(
             geom,
             [](const RTCBoundsFunctionArguments* args) {
                 const auto* d = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
-                SetBounds(BoundsFn((*d->shapes)[d->shapeIndex[args->primID]]), args->bounds_o);
+                Bounds3 b;
+                for (unsigned m = d->Begin(args->primID); m < d->End(args->primID); ++m) {
+                    const Bounds3 member = BoundsFn((*d->shapes)[d->shapeIndex[m]]);
+                    b.Extend(member.lower);
+                    b.Extend(member.upper);
+                }
+                SetBounds(b, args->bounds_o);
             },
             nullptr);
-        rtcSetGeometryIntersectFunction(geom, &UserIntersect<Shape, NearestFn>);
-        rtcSetGeometryOccludedFunction(geom, &UserOccluded<Shape, NearestFn>);
+        const bool clustered = !data->first.empty();
+        rtcSetGeometryIntersectFunction(geom, clustered ? &UserIntersect<Shape, NearestFn, true>
+                                                        : &UserIntersect<Shape, NearestFn, false>);
+        rtcSetGeometryOccludedFunction(geom, clustered ? &UserOccluded<Shape, NearestFn, true>
+                                                       : &UserOccluded<Shape, NearestFn, false>);
         Attach(geom, nullptr);
     }
 
@@ -417,16 +513,16 @@ double UserBoxDepth(const RenderScene& rs) {
 
 namespace {
 
-// Embree's default leaves hold one user primitive each. Where the primitives' boxes pile up
-// (shells: spheres on a spiral, each overlapping its neighbours almost wholly; a box depth of
-// 70, against 0.6 or less in every other SPD scene) a leaf's child box is nearly each member's
-// own box, and leaves of 4 to 8 primitives spare the box tests that decide nothing: shells
-// renders 25 % faster. Where boxes are apart, larger leaves only add intersection calls
-// (lattice +30 %, jacks +25 %), so they stay single.
-const char* DeviceConfig(const RenderScene& rs) {
+// Where the user primitives' boxes pile up (shells: spheres on a spiral, each overlapping its
+// neighbours almost wholly; a box depth of 70, against 0.6 or less in every other SPD scene) a
+// ray enters dozens of boxes before its hit, and Embree's tests of boxes that are nearly each
+// other decide nothing. There the shapes become primitives in clusters of eight neighbours,
+// tested in one call (spheres side by side first, see ClusterFilter): shells renders 29 %
+// faster than with single primitives in Embree leaves of 4 to 8. Where boxes are apart,
+// clusters only add tests (of four: lattice 3x, balls 1.6x, tree 1.9x slower).
+unsigned ClusterSize(const RenderScene& rs) {
     constexpr double kPiledUp = 8.0;
-    return UserBoxDepth(rs) > kPiledUp ? "object_accel_min_leaf_size=4,object_accel_max_leaf_size=8"
-                                       : nullptr;
+    return UserBoxDepth(rs) > kPiledUp ? SphereBlock::kSize : 1;
 }
 
 void ErrorCallback(void*, RTCError code, const char* message) {
@@ -439,18 +535,19 @@ void ErrorCallback(void*, RTCError code, const char* message) {
 EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
-    impl_->device = rtcNewDevice(DeviceConfig(rs));
+    impl_->device = rtcNewDevice(nullptr);
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
     rtcSetDeviceErrorFunction(impl_->device, &ErrorCallback, nullptr);
     impl_->scene = rtcNewScene(impl_->device);
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+    const unsigned cluster = ClusterSize(rs);
     impl_->AddUser<Sphere, SphereBounds, SphereNearestRoot>(&impl_->spheres, rs.spheres,
-                                                            rs.spherePrim);
+                                                            rs.spherePrim, cluster);
     impl_->AddUser<Box, BoxBounds, NearestOfRoots<Box, BoxRoots>>(&impl_->boxes, rs.boxes,
-                                                                  rs.boxPrim);
+                                                                  rs.boxPrim, cluster);
     impl_->AddUser<Cone, ConeBounds, NearestOfRoots<Cone, ConeRoots>>(&impl_->cones, rs.cones,
-                                                                      rs.conePrim);
+                                                                      rs.conePrim, cluster);
     impl_->AddComplex();
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);

@@ -29,7 +29,7 @@ struct OcclusionResult {
 
 // How many of the user-geometry primitives' boxes (top level, meshes aside) cover a point of
 // their union box on average: the sum of their volumes over the union's (0 for a flat union).
-// Where it is high, Embree's leaves hold several primitives (embree_scene.cpp says why).
+// Where it is high, user primitives are clusters of neighbours (embree_scene.cpp says why).
 double UserBoxDepth(const RenderScene& rs);
 
 class EmbreeScene {

@@ -1,5 +1,7 @@
 #include "geometry/sphere.h"
 
+#include <emmintrin.h>
+
 #include <cmath>
 
 namespace sfft {
@@ -70,6 +72,46 @@ bool SphereNearestRoot(const Sphere& s, const Ray& ray, double tMin, double tMax
 
 Vec3 SphereNormal(const Sphere& s, const Vec3& p) {
     return (p - s.center) / s.radius;
+}
+
+void AddToBlock(const Sphere& s, SphereBlock* block) {
+    const int m = block->count++;
+    block->x[m] = s.center.x;
+    block->y[m] = s.center.y;
+    block->z[m] = s.center.z;
+    block->r2[m] = s.radius * s.radius;
+}
+
+unsigned SphereBlockCandidates(const SphereBlock& block, const Ray& ray, double tMin, double tMax) {
+    // Two members at a time (SSE2), in the arithmetic of SphereNearestRoot's first test.
+    const __m128d ox = _mm_set1_pd(ray.org.x), oy = _mm_set1_pd(ray.org.y),
+                  oz = _mm_set1_pd(ray.org.z), dx = _mm_set1_pd(ray.dir.x),
+                  dy = _mm_set1_pd(ray.dir.y), dz = _mm_set1_pd(ray.dir.z), lo = _mm_set1_pd(tMin),
+                  hi = _mm_set1_pd(tMax), tiny = _mm_set1_pd(1e-12), zero = _mm_setzero_pd();
+    unsigned rejected = 0;
+    for (int h = 0; h < SphereBlock::kSize; h += 2) {
+        const __m128d fx = _mm_sub_pd(ox, _mm_loadu_pd(block.x + h));
+        const __m128d fy = _mm_sub_pd(oy, _mm_loadu_pd(block.y + h));
+        const __m128d fz = _mm_sub_pd(oz, _mm_loadu_pd(block.z + h));
+        const __m128d b =
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, dx), _mm_mul_pd(fy, dy)), _mm_mul_pd(fz, dz));
+        const __m128d mid = _mm_sub_pd(zero, b);
+        const __m128d beyond = _mm_cmpgt_pd(mid, hi), before = _mm_cmplt_pd(mid, lo);
+        const __m128d edge = _mm_or_pd(_mm_and_pd(beyond, hi), _mm_andnot_pd(beyond, lo));
+        const __m128d ax = _mm_add_pd(fx, _mm_mul_pd(edge, dx));
+        const __m128d ay = _mm_add_pd(fy, _mm_mul_pd(edge, dy));
+        const __m128d az = _mm_add_pd(fz, _mm_mul_pd(edge, dz));
+        const __m128d ff =
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, fx), _mm_mul_pd(fy, fy)), _mm_mul_pd(fz, fz));
+        const __m128d margin = _mm_mul_pd(tiny, _mm_add_pd(ff, _mm_mul_pd(edge, edge)));
+        const __m128d aa =
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(ax, ax), _mm_mul_pd(ay, ay)), _mm_mul_pd(az, az));
+        const __m128d outside = _mm_cmpgt_pd(_mm_sub_pd(aa, _mm_loadu_pd(block.r2 + h)), margin);
+        rejected |=
+            static_cast<unsigned>(_mm_movemask_pd(_mm_and_pd(_mm_or_pd(beyond, before), outside)))
+            << h;
+    }
+    return ~rejected & ((1u << block.count) - 1u);
 }
 
 }  // namespace sfft

@@ -21,4 +21,16 @@ bool SphereNearestRoot(const Sphere& s, const Ray& ray, double tMin, double tMax
                        double* t);
 Vec3 SphereNormal(const Sphere& s, const Vec3& p);
 
+// Up to eight spheres side by side (structure of arrays), for the test that rules out all of a
+// cluster's spheres lying wholly outside a ray's interval at once.
+struct SphereBlock {
+    static constexpr int kSize = 8;
+    int count = 0;
+    double x[kSize] = {}, y[kSize] = {}, z[kSize] = {}, r2[kSize] = {};
+};
+void AddToBlock(const Sphere& s, SphereBlock* block);
+// Bit m set for each member m the square-root-free rejections of SphereNearestRoot (with
+// fromSurface false) leave standing for this interval; they also hold for any smaller tMax.
+unsigned SphereBlockCandidates(const SphereBlock& block, const Ray& ray, double tMin, double tMax);
+
 }  // namespace sfft

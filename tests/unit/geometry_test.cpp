@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "geometry/box.h"
 #include "geometry/cone.h"
@@ -73,6 +75,43 @@ TEST(Sphere, NearestRootMatchesTheRoots) {
         hits += want;
     }
     EXPECT_GT(hits, 10000);
+}
+
+TEST(Sphere, BlockCandidatesKeepEverySphereTheRayMeets) {
+    // The side-by-side test may only drop spheres with no root in the interval (any smaller
+    // tMax included), and it must drop what SphereNearestRoot drops without its square root.
+    std::mt19937 gen(12);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int dropped = 0, met = 0;
+    for (int i = 0; i < 20000; ++i) {
+        SphereBlock block;
+        std::vector<Sphere> members;
+        const int count = 1 + i % SphereBlock::kSize;
+        for (int m = 0; m < count; ++m) {
+            members.push_back({Vec3(u(gen), u(gen), u(gen)) * 10.0, 0.1 + 5.0 * (u(gen) + 1.0)});
+            AddToBlock(members.back(), &block);
+        }
+        const Ray ray{Vec3(u(gen), u(gen), u(gen)), glm::normalize(Vec3(u(gen), u(gen), u(gen)))};
+        const double tMin = i % 3 == 0 ? 0.0 : i % 3 == 1 ? 1e-9 : 5.0 * (u(gen) + 1.0);
+        const double tMax = i % 4 == 0 ? 1e300 : 20.0 * (u(gen) + 1.0);
+        const unsigned candidates = SphereBlockCandidates(block, ray, tMin, tMax);
+        ASSERT_EQ(candidates >> count, 0u) << i;
+        for (int m = 0; m < count; ++m) {
+            double t;
+            const bool hit = SphereNearestRoot(members[m], ray, tMin, tMax, false, &t);
+            const bool smallerHit = SphereNearestRoot(
+                members[m], ray, tMin, 0.5 * (tMin + std::min(tMax, 40.0)), false, &t);
+            const bool kept = (candidates >> m) & 1u;
+            if (!kept) {
+                EXPECT_FALSE(hit) << i << " member " << m;
+                EXPECT_FALSE(smallerHit) << i << " member " << m;
+            }
+            dropped += !kept;
+            met += hit;
+        }
+    }
+    EXPECT_GT(dropped, 10000);
+    EXPECT_GT(met, 10000);
 }
 
 TEST(Box, SlabsAndNormals) {

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <sstream>
+#include <vector>
 
 #include "embree/embree_scene.h"
 #include "geometry/sphere.h"
@@ -321,8 +323,8 @@ TEST(EmbreeScene, UserBoxDepthCountsTheBoxesOverAPoint) {
 }
 
 TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
-    // Deep enough for leaves of several spheres; every ray's hit must be the nearest root of
-    // all the spheres, found by testing each.
+    // Deep enough for clusters of spheres; every ray's hit must be the nearest root of all the
+    // spheres, found by testing each, and every shadow ray blocked when some sphere blocks it.
     const std::string text = SphereRow(120, 0.01);
     const RenderScene rs = BuildScene(text);
     ASSERT_GT(UserBoxDepth(rs), 8.0);
@@ -330,7 +332,7 @@ TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
     const int size = 128;
     const CameraModel camera(rs.camera, size, size);
     Rng rng(0);
-    int hits = 0;
+    int hits = 0, blockedShadows = 0;
     for (int y = 0; y <= size; ++y)
         for (int x = 0; x <= size; ++x) {
             TraceRay ray;
@@ -343,12 +345,50 @@ TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
             Hit hit;
             const bool found = embree.Intersect(ray, &hit);
             ASSERT_EQ(found, std::isfinite(nearest)) << x << "," << y;
-            if (found) {
-                EXPECT_NEAR(hit.t, nearest, 1e-5 * nearest) << x << "," << y;
-            }
             hits += found;
+            if (!found) continue;
+            EXPECT_NEAR(hit.t, nearest, 1e-5 * nearest) << x << "," << y;
+            // Shadow rays from the hit, leaving the source sphere as the renderer's do: out of
+            // the pile, or into it, ending among the surfaces of its first few neighbours,
+            // against testing each sphere.
+            const Vec3 p = ray.ray.org + hit.t * ray.ray.dir;
+            const Vec3 middle(0.6, 0.0, 0.0);
+            const double into = 0.002 * ((7 * x + 3 * y) % 20 + 1);
+            const Vec3 target = (x + y) % 3 == 0 ? p + (p - middle) : p + into * (middle - p);
+            TraceRay shadow;
+            shadow.ray = {p, glm::normalize(target - p)};
+            shadow.tMin = 1e-6;
+            shadow.tMax = glm::length(target - p);
+            shadow.source = hit.prim;
+            shadow.sourceSkipped = true;
+            bool blocked = false;
+            for (size_t k = 0; k < rs.spheres.size(); ++k) {
+                double t;
+                blocked = blocked || (rs.spherePrim[k] != hit.prim &&
+                                      NearestRoot(SphereRoots(rs.spheres[k], shadow.ray),
+                                                  shadow.tMin, shadow.tMax, false, &t));
+            }
+            EXPECT_EQ(embree.Occluded(shadow), blocked) << x << "," << y;
+            blockedShadows += blocked;
         }
     EXPECT_GT(hits, 150);
+    EXPECT_GT(blockedShadows, 50);
+    EXPECT_GT(hits - blockedShadows, 50);
+    // The coherent (packet) path finds the same hits.
+    std::vector<TraceRay> row(size + 1);
+    std::vector<Hit> single(size + 1), packed(size + 1);
+    std::unique_ptr<bool[]> singleFound(new bool[size + 1]), packedFound(new bool[size + 1]);
+    for (int x = 0; x <= size; ++x) {
+        row[x].ray = camera.RayThrough(x, size / 2, rng);
+        singleFound[x] = embree.Intersect(row[x], &single[x]);
+    }
+    embree.IntersectCoherent(row.data(), size + 1, packed.data(), packedFound.get());
+    for (int x = 0; x <= size; ++x) {
+        ASSERT_EQ(packedFound[x], singleFound[x]) << x;
+        if (singleFound[x]) {
+            EXPECT_EQ(packed[x].t, single[x].t) << x;
+        }
+    }
 }
 
 TEST(EmbreeScene, SharedAndCopiedMeshBuffersFindTheSameHits) {
