@@ -1,8 +1,7 @@
 #include "geometry/sphere.h"
 
-#include <emmintrin.h>
-
 #include <cmath>
+#include <cstring>
 
 namespace sfft {
 
@@ -82,34 +81,29 @@ void AddToBlock(const Sphere& s, SphereBlock* block) {
     block->r2[m] = s.radius * s.radius;
 }
 
-unsigned SphereBlockCandidates(const SphereBlock& block, const Ray& ray, double tMin, double tMax) {
-    // Two members at a time (SSE2), in the arithmetic of SphereNearestRoot's first test.
-    const __m128d ox = _mm_set1_pd(ray.org.x), oy = _mm_set1_pd(ray.org.y),
-                  oz = _mm_set1_pd(ray.org.z), dx = _mm_set1_pd(ray.dir.x),
-                  dy = _mm_set1_pd(ray.dir.y), dz = _mm_set1_pd(ray.dir.z), lo = _mm_set1_pd(tMin),
-                  hi = _mm_set1_pd(tMax), tiny = _mm_set1_pd(1e-12), zero = _mm_setzero_pd();
+// Four members at a time, in the arithmetic of SphereNearestRoot's first test (no fused
+// multiply-adds: the same roundings), with AVX2 where the processor has it.
+__attribute__((target_clones("avx2", "default"))) unsigned SphereBlockCandidates(
+    const SphereBlock& block, const Ray& ray, double tMin, double tMax) {
+    using V = double __attribute__((vector_size(32)));
+    const V ox = V{} + ray.org.x, oy = V{} + ray.org.y, oz = V{} + ray.org.z;
+    const V dx = V{} + ray.dir.x, dy = V{} + ray.dir.y, dz = V{} + ray.dir.z;
+    const V lo = V{} + tMin, hi = V{} + tMax;
     unsigned rejected = 0;
-    for (int h = 0; h < SphereBlock::kSize; h += 2) {
-        const __m128d fx = _mm_sub_pd(ox, _mm_loadu_pd(block.x + h));
-        const __m128d fy = _mm_sub_pd(oy, _mm_loadu_pd(block.y + h));
-        const __m128d fz = _mm_sub_pd(oz, _mm_loadu_pd(block.z + h));
-        const __m128d b =
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, dx), _mm_mul_pd(fy, dy)), _mm_mul_pd(fz, dz));
-        const __m128d mid = _mm_sub_pd(zero, b);
-        const __m128d beyond = _mm_cmpgt_pd(mid, hi), before = _mm_cmplt_pd(mid, lo);
-        const __m128d edge = _mm_or_pd(_mm_and_pd(beyond, hi), _mm_andnot_pd(beyond, lo));
-        const __m128d ax = _mm_add_pd(fx, _mm_mul_pd(edge, dx));
-        const __m128d ay = _mm_add_pd(fy, _mm_mul_pd(edge, dy));
-        const __m128d az = _mm_add_pd(fz, _mm_mul_pd(edge, dz));
-        const __m128d ff =
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, fx), _mm_mul_pd(fy, fy)), _mm_mul_pd(fz, fz));
-        const __m128d margin = _mm_mul_pd(tiny, _mm_add_pd(ff, _mm_mul_pd(edge, edge)));
-        const __m128d aa =
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(ax, ax), _mm_mul_pd(ay, ay)), _mm_mul_pd(az, az));
-        const __m128d outside = _mm_cmpgt_pd(_mm_sub_pd(aa, _mm_loadu_pd(block.r2 + h)), margin);
-        rejected |=
-            static_cast<unsigned>(_mm_movemask_pd(_mm_and_pd(_mm_or_pd(beyond, before), outside)))
-            << h;
+    for (int h = 0; h < SphereBlock::kSize; h += 4) {
+        V cx, cy, cz, r2;
+        std::memcpy(&cx, block.x + h, sizeof cx);
+        std::memcpy(&cy, block.y + h, sizeof cy);
+        std::memcpy(&cz, block.z + h, sizeof cz);
+        std::memcpy(&r2, block.r2 + h, sizeof r2);
+        const V fx = ox - cx, fy = oy - cy, fz = oz - cz;
+        const V mid = -(fx * dx + fy * dy + fz * dz);
+        const auto beyond = mid > hi, before = mid < lo;
+        const V edge = beyond ? hi : lo;
+        const V ax = fx + edge * dx, ay = fy + edge * dy, az = fz + edge * dz;
+        const V margin = 1e-12 * ((fx * fx + fy * fy + fz * fz) + edge * edge);
+        const auto out = (beyond | before) & ((ax * ax + ay * ay + az * az) - r2 > margin);
+        for (int k = 0; k < 4; ++k) rejected |= static_cast<unsigned>(out[k] & 1) << (h + k);
     }
     return ~rejected & ((1u << block.count) - 1u);
 }
