@@ -310,10 +310,66 @@ void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
     }
 }
 
+// Whether the part (tMin, tMax) of q's ray meets box b.
+bool SegmentMeetsBox(const TraceRay& q, const Bounds3& b) {
+    double t0 = q.tMin, t1 = q.tMax;
+    for (int a = 0; a < 3; ++a) {
+        const double o = q.ray.org[a], d = q.ray.dir[a];
+        if (d == 0.0) {
+            if (o < b.lower[a] || o > b.upper[a]) return false;
+            continue;
+        }
+        double near = (b.lower[a] - o) / d, far = (b.upper[a] - o) / d;
+        if (near > far) std::swap(near, far);
+        t0 = std::max(t0, near);
+        t1 = std::min(t1, far);
+        if (t0 > t1) return false;
+    }
+    return true;
+}
+
 }  // namespace
 
 struct EmbreeScene::Impl {
     const RenderScene* rs = nullptr;
+    // The box of every top-level primitive but the largest: a ray that leaves the largest (a
+    // ground polygon) and cannot meet it again meets nothing if it misses this box, and is
+    // answered without Embree (most of tree's shadow rays leave its floor past the tree). A ray
+    // leaving any other primitive starts inside every box that could cull it.
+    Bounds3 allButLargest;
+    int largest = -1;
+
+    void BoundPrimitives() {
+        std::vector<std::pair<int, Bounds3>> boxes;
+        double largestSize = -1.0;
+        for (size_t i = 0; i < rs->prims.size(); ++i) {
+            if (rs->prims[i].group >= 0) continue;
+            const Bounds3 b = PrimBounds(*rs, static_cast<int>(i));
+            const double size = glm::length(b.upper - b.lower);
+            if (!(size >= 0.0)) continue;
+            boxes.emplace_back(static_cast<int>(i), b);
+            if (size > largestSize) {
+                largestSize = size;
+                largest = static_cast<int>(i);
+            }
+        }
+        for (const auto& [prim, b] : boxes) {
+            if (prim == largest) continue;
+            allButLargest.Extend(b.lower);
+            allButLargest.Extend(b.upper);
+        }
+        // Padded as SetBounds pads for floats.
+        const double pad =
+            1e-6 * std::max({glm::length(allButLargest.upper - allButLargest.lower),
+                             glm::length(allButLargest.lower), glm::length(allButLargest.upper)});
+        allButLargest.lower -= Vec3(pad);
+        allButLargest.upper += Vec3(pad);
+    }
+
+    // False when q's ray can meet nothing (see allButLargest).
+    bool MayMeet(const TraceRay& q) const {
+        return q.source != largest || !q.sourceSkipped || SegmentMeetsBox(q, allButLargest);
+    }
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     UserGeometryData<Sphere> spheres;
@@ -552,6 +608,7 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);
     rtcCommitScene(impl_->scene);
+    impl_->BoundPrimitives();
 }
 
 EmbreeScene::~EmbreeScene() {
@@ -664,6 +721,7 @@ void EmbreeScene::OccludedCoherent(const TraceRay* queries, int count,
 }
 
 bool EmbreeScene::Occluded(const TraceRay& q, int* occluder) const {
+    if (!impl_->MayMeet(q)) return false;
     QueryContext ctx{{}, &q, nullptr, occluder};
     rtcInitIntersectContext(&ctx.base);
     RTCRay ray;

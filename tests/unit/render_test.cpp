@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <vector>
 
@@ -389,6 +390,61 @@ TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
             EXPECT_EQ(packed[x].t, single[x].t) << x;
         }
     }
+}
+
+// Shadow rays are answered without Embree when they miss the box of everything they could
+// meet: the floor's own rays (the largest primitive) only the box of the rest. Rays off the
+// floor, off the sphere and from nowhere, past everything or into it, against testing each
+// primitive.
+TEST(EmbreeScene, ShadowRaysMatchTestingEachPrimitive) {
+    const RenderScene rs = BuildScene(TestScene(0.0));
+    const EmbreeScene embree(rs);
+    int floor = -1, sphere = -1;
+    for (size_t i = 0; i < rs.prims.size(); ++i) {
+        if (rs.prims[i].kind == PrimKind::Polygon) floor = static_cast<int>(i);
+        if (rs.prims[i].kind == PrimKind::Sphere) sphere = static_cast<int>(i);
+    }
+    ASSERT_GE(floor, 0);
+    ASSERT_GE(sphere, 0);
+    const Vec3 centre = rs.spheres[rs.prims[sphere].index].center;
+    std::mt19937 gen(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int blocked = 0, open = 0;
+    for (int i = 0; i < 4000; ++i) {
+        TraceRay shadow;
+        Vec3 from, normal;
+        Vec3 to = Vec3(8.0 * u(gen), 6.0 * u(gen), 8.0 * u(gen)) - rs.worldOrigin;
+        if (i % 3 == 0) {  // off the floor (y = 0 before the shift to the eye)
+            from = Vec3(6.0 * u(gen), 0.0, 6.0 * u(gen)) - rs.worldOrigin;
+            normal = Vec3(0, 1, 0);
+            shadow.source = floor;
+        } else if (i % 3 == 1) {  // off the sphere, down through the floor as well
+            normal = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
+            from = centre + normal;
+            shadow.source = sphere;
+        } else {  // from no primitive, high above, down through everything
+            from = Vec3(8.0 * u(gen), 9.0, 8.0 * u(gen)) - rs.worldOrigin;
+            to = Vec3(8.0 * u(gen), -1.0, 8.0 * u(gen)) - rs.worldOrigin;
+            normal = glm::normalize(to - from);
+            shadow.source = -1;
+        }
+        shadow.ray = {from, glm::normalize(to - from)};
+        shadow.tMin = 1e-6;
+        shadow.tMax = glm::length(to - from);
+        shadow.sourceSkipped = shadow.source >= 0;
+        shadow.offsetNormal = i % 3 == 0 ? normal : Vec3(0.0);
+        if (glm::dot(shadow.ray.dir, normal) <= 0.0) continue;  // into its own surface
+        bool expected = false;
+        for (size_t p = 0; p < rs.prims.size(); ++p)
+            if (static_cast<int>(p) != shadow.source && rs.prims[p].group < 0)
+                expected = expected || PrimBlocks(rs, static_cast<int>(p), shadow.ray, shadow.tMin,
+                                                  shadow.tMax, shadow.source);
+        EXPECT_EQ(embree.Occluded(shadow), expected) << i;
+        blocked += expected;
+        open += !expected;
+    }
+    EXPECT_GT(blocked, 200);
+    EXPECT_GT(open, 200);
 }
 
 TEST(EmbreeScene, SharedAndCopiedMeshBuffersFindTheSameHits) {
