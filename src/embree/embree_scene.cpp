@@ -602,8 +602,8 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
                                                             rs.spherePrim, cluster);
     impl_->AddUser<Box, BoxBounds, NearestOfRoots<Box, BoxRoots>>(&impl_->boxes, rs.boxes,
                                                                   rs.boxPrim, cluster);
-    impl_->AddUser<Cone, ConeBounds, NearestOfRoots<Cone, ConeRoots>>(&impl_->cones, rs.cones,
-                                                                      rs.conePrim, cluster);
+    impl_->AddUser<Cone, ConeBounds, ConeNearestRoot>(&impl_->cones, rs.cones, rs.conePrim,
+                                                      cluster);
     impl_->AddComplex();
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);

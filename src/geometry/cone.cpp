@@ -1,5 +1,6 @@
 #include "geometry/cone.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sfft {
@@ -66,6 +67,18 @@ Roots ConeRoots(const Cone& c, const Ray& ray) {
         if (z >= 0.0 && z <= c.height) roots.t[roots.count++] = t[i] + shift;
     }
     return roots;
+}
+
+bool ConeNearestRoot(const Cone& c, const Ray& ray, double tMin, double tMax, bool fromSurface,
+                     double* t) {
+    // The lines are |f . n| / |n| apart, n = dir x w: compared squared, without a division, with
+    // a margin far above the rounding of f . n (a few ulps of |f| |n|).
+    const double rim = std::max(c.baseRadius, c.baseRadius + c.slope * c.height);
+    const Vec3 f = ray.org - c.base;
+    const Vec3 n = glm::cross(ray.dir, c.w);
+    const double across = glm::dot(f, n), nn = glm::dot(n, n);
+    if (across * across - rim * rim * nn > 1e-12 * glm::dot(f, f) * nn) return false;
+    return NearestRoot(ConeRoots(c, ray), tMin, tMax, fromSurface, t);
 }
 
 Vec3 ConeNormal(const Cone& c, const Vec3& p) {

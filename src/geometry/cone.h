@@ -18,6 +18,11 @@ Cone MakeCone(const Vec3& base, double baseRadius, const Vec3& apex, double apex
 Bounds3 ConeBounds(const Cone& c);
 // Crossings of the infinite quadric that lie between the base and apex planes.
 Roots ConeRoots(const Cone& c, const Ray& ray);
+// NearestRoot(ConeRoots(c, ray), ...), with the same result, for the intersection callbacks:
+// a line that passes the axis farther than the wider rim is ruled out without solving the
+// cone, as most that Embree's box lets through past a thin slanted cylinder are.
+bool ConeNearestRoot(const Cone& c, const Ray& ray, double tMin, double tMax, bool fromSurface,
+                     double* t);
 Vec3 ConeNormal(const Cone& c, const Vec3& p);
 
 }  // namespace sfft

@@ -114,6 +114,40 @@ TEST(Sphere, BlockCandidatesKeepEverySphereTheRayMeets) {
     EXPECT_GT(met, 10000);
 }
 
+TEST(Cone, NearestRootMatchesTheRoots) {
+    // The callbacks' line-distance shortcut must choose exactly what NearestRoot chooses from
+    // ConeRoots: thin slanted cylinders and cones, near and far (a radius of 1e-2 at 1e4 from the
+    // ray's origin), lines passing close to the rim.
+    std::mt19937 gen(13);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0, ruledOut = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const double scale = i % 7 == 0 ? 1e4 : 10.0;
+        const Vec3 base = Vec3(u(gen), u(gen), u(gen)) * scale;
+        const Vec3 apex = base + Vec3(u(gen), u(gen), u(gen)) * 4.0;
+        const double r0 = 0.01 + 0.5 * (u(gen) + 1.0), r1 = i % 2 == 0 ? r0 : 0.5 * r0;
+        const Cone c = MakeCone(base, r0, apex, r1);
+        const Vec3 aim = base + (apex - base) * (0.5 + 0.6 * u(gen)) +
+                         Vec3(u(gen), u(gen), u(gen)) * (i % 3 == 0 ? r0 : 2.0 * r0);
+        const Vec3 org = Vec3(u(gen), u(gen), u(gen));
+        const Ray ray{org, glm::normalize(aim - org)};
+        const double tMin = i % 3 == 0 ? 0.0 : 1e-9;
+        const double tMax = i % 4 == 0 ? 1e300 : glm::length(aim - org) * (1.0 + u(gen));
+        const bool fromSurface = i % 5 == 0;
+        double expected = -1.0, got = -1.0;
+        const Roots roots = ConeRoots(c, ray);
+        const bool want = NearestRoot(roots, tMin, tMax, fromSurface, &expected);
+        ASSERT_EQ(ConeNearestRoot(c, ray, tMin, tMax, fromSurface, &got), want) << i;
+        if (want) {
+            EXPECT_EQ(got, expected) << i;
+        }
+        hits += want;
+        ruledOut += roots.count == 0;
+    }
+    EXPECT_GT(hits, 20000);
+    EXPECT_GT(ruledOut, 20000);
+}
+
 TEST(Box, SlabsAndNormals) {
     const Box b{Vec3(0, 0, 0), Vec3(1, 2, 3)};
     const Roots r = BoxRoots(b, {Vec3(-5, 0, 0), Vec3(1, 0, 0)});
