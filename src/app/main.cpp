@@ -188,6 +188,9 @@ int Run(const sfft::CliOptions& cli) {
             raws = std::make_unique<FrameWriter>(cli.rawOutput,
                                                  FormatForPath(cli.rawOutput, cli.defaultFormat));
     }
+    // A single 8-bit image is quantised as it is rendered (no floating-point image is kept).
+    RenderOptions render = cli.render;
+    render.bytePixels = !appendFrames && format != ImageFormat::Oiio;
     RayStats stats;
     std::uint64_t nonFinite = 0;  // pixels, over all frames
     std::string firstNonFinite;   // where the first one is
@@ -198,7 +201,7 @@ int Run(const sfft::CliOptions& cli) {
         const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
         ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
         const RenderResult result = RenderImage(
-            tracer, camera, cli.render, [&](double x) { bar.Update((f + x) / frames.size()); });
+            tracer, camera, render, [&](double x) { bar.Update((f + x) / frames.size()); });
         stats.Add(result.stats);
         if (result.nonFinite.count > 0 && nonFinite == 0)
             firstNonFinite = "pixel " + std::to_string(result.nonFinite.x) + "," +
@@ -206,7 +209,7 @@ int Run(const sfft::CliOptions& cli) {
                              (frames.size() > 1 ? " of frame " + std::to_string(f + 1) : "");
         nonFinite += result.nonFinite.count;
         const auto rendered = Clock::now();
-        const int w = result.image.width, h = result.image.height;
+        const int w = render.width, h = render.height;
         if (appendFrames) {
             images->AddImage(result.image);
             if (masks) masks->AddMask(w, h, result.mask);
@@ -218,7 +221,10 @@ int Run(const sfft::CliOptions& cli) {
                 std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(f + 1));
                 return std::string(buf);
             };
-            WriteImage(name(cli.output), result.image, format);
+            if (render.bytePixels)
+                WriteImage(name(cli.output), result.bytes, format);
+            else
+                WriteImage(name(cli.output), result.image, format);
             if (!cli.maskOutput.empty()) WriteMask(name(cli.maskOutput), w, h, result.mask);
             if (!cli.rawOutput.empty())
                 WriteImage(name(cli.rawOutput), result.raw,

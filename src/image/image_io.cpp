@@ -1,7 +1,6 @@
 #include "image/image_io.h"
 
 #include <dlfcn.h>
-#include <emmintrin.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -14,31 +13,12 @@
 #include <iostream>
 #include <iterator>
 #include <sstream>
+#include <type_traits>
 
 #include "image/oiio_module.h"
 #include "util/error.h"
 
 namespace sfft {
-
-void QuantizeBytes(const float* values, size_t count, unsigned char* bytes) {
-    // maxpd gives its second operand for a NaN first one: max(scaled, 0) is QuantizeByte's
-    // zero for NaN and negatives; then min(., 255) + 0.5, truncated.
-    const __m128d scale = _mm_set1_pd(256.0), zero = _mm_setzero_pd(), top = _mm_set1_pd(255.0),
-                  half = _mm_set1_pd(0.5);
-    auto quantize = [&](__m128 two) {
-        const __m128d scaled = _mm_mul_pd(_mm_cvtps_pd(two), scale);
-        return _mm_cvttpd_epi32(_mm_add_pd(_mm_min_pd(_mm_max_pd(scaled, zero), top), half));
-    };
-    size_t i = 0;
-    for (; i + 4 <= count; i += 4) {
-        const __m128 four = _mm_loadu_ps(values + i);
-        const __m128i low = quantize(four), high = quantize(_mm_movehl_ps(four, four));
-        const __m128i words = _mm_packs_epi32(_mm_unpacklo_epi64(low, high), _mm_setzero_si128());
-        const int packed = _mm_cvtsi128_si32(_mm_packus_epi16(words, words));
-        std::memcpy(bytes + i, &packed, 4);
-    }
-    for (; i < count; ++i) bytes[i] = QuantizeByte(values[i]);
-}
 
 namespace {
 
@@ -54,9 +34,18 @@ std::string PicHeader(int width, int height) {
             static_cast<char>(h >> 8)};
 }
 
+// The 8-bit values of an image's channel values [start, start + n), into `bytes`.
+void BytesOf(const Image& image, size_t start, size_t n, unsigned char* bytes) {
+    QuantizeBytes(&image.pixels[start], n, bytes);
+}
+void BytesOf(const ByteImage& image, size_t start, size_t n, unsigned char* bytes) {
+    std::memcpy(bytes, &image.pixels[start], n);
+}
+
 // Hands the PIC or PPM bytes of the image to `emit` in pieces of at most 64 KiB, so no
 // image-sized buffer is allocated (its first-touch page faults cost more than the quantising).
-void EmitPicOrPpm(const Image& image, ImageFormat format,
+template <class AnyImage>
+void EmitPicOrPpm(const AnyImage& image, ImageFormat format,
                   const std::function<void(const char*, size_t)>& emit) {
     const std::string header = format == ImageFormat::Pic
                                    ? PicHeader(image.width, image.height)
@@ -67,7 +56,7 @@ void EmitPicOrPpm(const Image& image, ImageFormat format,
     char piece[kPiece];
     for (size_t start = 0; start < image.pixels.size(); start += kPiece) {
         const size_t n = std::min(kPiece, image.pixels.size() - start);
-        QuantizeBytes(&image.pixels[start], n, reinterpret_cast<unsigned char*>(piece));
+        BytesOf(image, start, n, reinterpret_cast<unsigned char*>(piece));
         emit(piece, n);
     }
 }
@@ -121,19 +110,20 @@ void WriteWithOiio(const std::string& path, const Image& image, int channels = 3
 
 // A PNG of 8-bit gray (channels 1) or RGB (3) values quantised as the reference does, written
 // here rather than through OpenImageIO so the common output format costs no module load.
-std::string PngBytes(const Image& image, int channels) {
+template <class AnyImage>
+std::string PngBytes(const AnyImage& image, int channels) {
     const size_t rowBytes = static_cast<size_t>(image.width) * channels;
     // Every row starts with its filter type; 1 (Sub) predicts from the pixel to the left.
     std::string filtered(static_cast<size_t>(image.height) * (rowBytes + 1), '\0');
+    std::vector<unsigned char> values(rowBytes);
     for (int y = 0; y < image.height; ++y) {
         char* row = &filtered[y * (rowBytes + 1)];
         row[0] = 1;
-        const float* in = &image.pixels[y * rowBytes];
+        BytesOf(image, y * rowBytes, rowBytes, values.data());
         unsigned char previous[3] = {0, 0, 0};
         for (size_t i = 0; i < rowBytes; ++i) {
-            const unsigned char value = QuantizeByte(in[i]);
-            row[i + 1] = static_cast<char>(value - previous[i % channels]);
-            previous[i % channels] = value;
+            row[i + 1] = static_cast<char>(values[i] - previous[i % channels]);
+            previous[i % channels] = values[i];
         }
     }
     // Level 3: against zlib's default 6, 2.4x faster on SPD rings at 1024x1024 (0.146 -> 0.060
@@ -214,7 +204,10 @@ ImageFormat FormatForPath(const std::string& path, ImageFormat fallback) {
     return ImageFormat::Oiio;
 }
 
-void WriteImage(const std::string& path, const Image& image, ImageFormat format) {
+namespace {
+
+template <class AnyImage>
+void WriteAnyImage(const std::string& path, const AnyImage& image, ImageFormat format) {
     if (path == "-") {
         if (format == ImageFormat::Oiio || format == ImageFormat::Png) format = ImageFormat::Pic;
         EmitPicOrPpm(image, format, [](const char* data, size_t size) {
@@ -225,13 +218,26 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format)
         return;
     }
     WriteAtomically(path, [&](const std::string& temp) {
-        if (format == ImageFormat::Oiio)
-            WriteWithOiio(temp, image);
-        else if (format == ImageFormat::Png)
+        if constexpr (std::is_same_v<AnyImage, Image>) {
+            if (format == ImageFormat::Oiio) return WriteWithOiio(temp, image);
+        } else if (format == ImageFormat::Oiio) {
+            throw InputError("cannot write " + path + " from 8-bit pixels");
+        }
+        if (format == ImageFormat::Png)
             WriteBytes(temp, PngBytes(image, 3));
         else
             WriteEmitted(temp, [&](const auto& emit) { EmitPicOrPpm(image, format, emit); });
     });
+}
+
+}  // namespace
+
+void WriteImage(const std::string& path, const Image& image, ImageFormat format) {
+    WriteAnyImage(path, image, format);
+}
+
+void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format) {
+    WriteAnyImage(path, image, format);
 }
 
 std::string MaskBytes(int width, int height, const std::vector<float>& mask) {

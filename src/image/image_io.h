@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "image/quantize.h"
 #include "render/sampler.h"
 
 namespace sfft {
@@ -18,22 +19,12 @@ enum class ImageFormat { Pic, Ppm, Png, Oiio };
 // without extension.
 ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
 
-// The reference's 8-bit quantisation: round(clamp(256 v, 0, 255)), halves away from zero.
-// 256 v and 256 v + 0.5 are exact in double for any float v, so truncating the sum rounds
-// exactly as lround does, without its call (three per pixel).
-inline unsigned char QuantizeByte(float v) {
-    const double scaled = 256.0 * static_cast<double>(v);
-    if (!(scaled > 0.0)) return 0;  // also NaN
-    return static_cast<unsigned char>(std::min(255.0, scaled) + 0.5);
-}
-
-// QuantizeByte of `count` values, four at a time in the vector unit.
-void QuantizeBytes(const float* values, size_t count, unsigned char* bytes);
-
 // Writes the image. Files are written to a temporary name beside the target, then renamed,
 // so a failed write never leaves a partial image. "-" writes PIC or PPM bytes to stdout.
 // Throws InputError on failure.
 void WriteImage(const std::string& path, const Image& image, ImageFormat format);
+// The same for pixels already quantised (RenderOptions::bytePixels): PIC, PPM or PNG only.
+void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format);
 
 // Writes a background mask (values 0..1 per pixel, row 0 at the top): .pic, .msk and names
 // without extension get the reference's layout (the PIC header, then one byte per pixel);

@@ -31,9 +31,13 @@ struct RenderOptions {
     int backfaceCulling = 0;                 // b: 1 cull while intersecting, 2 also when reading
     Lens lens;                               // P F v E
     bool wantMask = false, wantRaw = false;  // B R outputs
-    int ambientLevels = 0;                   // d: depths below this gather distributed ambient rays
-    int ambientRays = 16;                    // D
-    double ambientCacheThreshold = 0.0;      // T: 0 = no cache
+    // Only 8-bit pixels are wanted (a PIC, PPM or PNG file): they are quantised as each row is
+    // resolved, into RenderResult::bytes, and no floating-point image is kept (12 MB of memory
+    // first touched at 1024x1024, which costs most on a machine whose memory was just freed).
+    bool bytePixels = false;
+    int ambientLevels = 0;               // d: depths below this gather distributed ambient rays
+    int ambientRays = 16;                // D
+    double ambientCacheThreshold = 0.0;  // T: 0 = no cache
     unsigned seed = 1;
     int threads = 0;  // 0 = all cores
 };

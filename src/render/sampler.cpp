@@ -12,6 +12,7 @@
 #include <new>
 #include <stdexcept>
 
+#include "image/quantize.h"
 #include "render/coverage.h"
 
 namespace sfft {
@@ -276,14 +277,18 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     std::vector<Sample, UninitializedAllocator<Sample>> corners;
     try {
         corners.resize(cornerCount);
-        result.image.pixels.resize(pixelCount * 3);
+        if (options.bytePixels)
+            result.bytes.pixels.resize(pixelCount * 3);
+        else
+            result.image.pixels.resize(pixelCount * 3);
         if (options.wantRaw) result.raw.pixels.resize(pixelCount * 3);
         if (options.wantMask) result.mask.resize(pixelCount);
     } catch (const std::bad_alloc&) {
         const double bytes =
             static_cast<double>(cornerCount * sizeof(Sample)) +
+            static_cast<double>(pixelCount) * (options.bytePixels ? 3.0 : 3.0 * sizeof(float)) +
             static_cast<double>(pixelCount) * sizeof(float) *
-                (3.0 + (options.wantRaw ? 3.0 : 0.0) + (options.wantMask ? 1.0 : 0.0));
+                ((options.wantRaw ? 3.0 : 0.0) + (options.wantMask ? 1.0 : 0.0));
         char message[160];
         std::snprintf(message, sizeof message,
                       "not enough memory for a %dx%d image: it needs %.1f GB", w, h, bytes / 1e9);
@@ -316,8 +321,15 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         },
         tbb::simple_partitioner());
 
-    result.image.width = w;
-    result.image.height = h;
+    Image& floats = result.image;
+    ByteImage& bytes = result.bytes;
+    if (options.bytePixels) {
+        bytes.width = w;
+        bytes.height = h;
+    } else {
+        floats.width = w;
+        floats.height = h;
+    }
     if (options.wantRaw) {
         result.raw.width = w;
         result.raw.height = h;
@@ -328,6 +340,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         [&](const tbb::blocked_range<int>& r) {
             ThreadContext& local = startTask();
             Sample* inner = innerRows();
+            std::vector<float> rowColours(options.bytePixels ? static_cast<size_t>(w) * 3 : 0);
             for (int b = r.begin(); b < r.end(); ++b) {
                 const int top = edgeRow(b), bottom = edgeRow(b + 1);
                 sampler.CornerRows(top + 1, bottom, inner, local);
@@ -336,15 +349,21 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     if (y == bottom) return edges(b + 1);
                     return inner + static_cast<size_t>(y - top - 1) * pitch;
                 };
+                NonFinitePixels nonFinite;
                 for (int y = top + 1; y <= bottom; ++y) {
                     const Sample* above = row(y - 1);
                     const Sample* below = row(y);
+                    // The row's colours go to the image, or with bytePixels to a buffer that
+                    // is quantised into the bytes once the row is done.
+                    const size_t rowStart = static_cast<size_t>(y - 1) * w * 3;
+                    float* colours =
+                        options.bytePixels ? rowColours.data() : &floats.pixels[rowStart];
                     for (int x = 1; x <= w; ++x) {
                         const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1],
                                                         below[x], local);
                         const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
                         for (int c = 0; c < 3; ++c) {
-                            result.image.pixels[index * 3 + c] = static_cast<float>(p.color[c]);
+                            colours[(x - 1) * 3 + c] = static_cast<float>(p.color[c]);
                             // The raw image holds each pixel's bottom-right corner, as the
                             // reference's.
                             if (options.wantRaw)
@@ -353,32 +372,43 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                         }
                         if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
                     }
+                    nonFinite.Add(FindNonFinitePixels(colours, w, y - 1, 1));
+                    if (options.bytePixels)
+                        QuantizeBytes(colours, static_cast<size_t>(w) * 3, &bytes.pixels[rowStart]);
                 }
-                bandNonFinite[b] = FindNonFinitePixels(result.image, top, bottom);
+                bandNonFinite[b] = nonFinite;
                 report(2 * (bottom - top) - 1);
             }
         },
         tbb::simple_partitioner());
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
-    for (const NonFinitePixels& bad : bandNonFinite) {  // in image order: the first is first
-        if (bad.count > 0 && result.nonFinite.count == 0)
-            result.nonFinite = bad;
-        else
-            result.nonFinite.count += bad.count;
-    }
+    for (const NonFinitePixels& bad : bandNonFinite) result.nonFinite.Add(bad);  // image order
     return result;
 }
 
+void NonFinitePixels::Add(const NonFinitePixels& later) {
+    if (count == 0) {
+        x = later.x;
+        y = later.y;
+    }
+    count += later.count;
+}
+
 NonFinitePixels FindNonFinitePixels(const Image& image, int y0, int y1) {
-    NonFinitePixels found;
     if (y1 < 0) y1 = image.height;
-    const size_t end = static_cast<size_t>(image.width) * y1;
-    for (size_t p = static_cast<size_t>(image.width) * y0; p < end; ++p) {
-        const float* c = &image.pixels[p * 3];
+    return FindNonFinitePixels(image.pixels.data() + static_cast<size_t>(image.width) * y0 * 3,
+                               image.width, y0, y1 - y0);
+}
+
+NonFinitePixels FindNonFinitePixels(const float* rgb, int width, int firstRow, int rows) {
+    NonFinitePixels found;
+    const size_t end = static_cast<size_t>(width) * rows;
+    for (size_t p = 0; p < end; ++p) {
+        const float* c = &rgb[p * 3];
         if (std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])) continue;
         if (found.count++ == 0) {
-            found.x = static_cast<int>(p % image.width);
-            found.y = static_cast<int>(p / image.width);
+            found.x = static_cast<int>(p % width);
+            found.y = firstRow + static_cast<int>(p / width);
         }
     }
     return found;

@@ -18,21 +18,34 @@ struct Image {
     Pixels pixels;  // RGB, row 0 at the top
 };
 
+// The same pixels quantised to 8 bits (QuantizeByte).
+struct ByteImage {
+    using Pixels = std::vector<unsigned char, UninitializedAllocator<unsigned char>>;
+    int width = 0, height = 0;
+    Pixels pixels;  // RGB, row 0 at the top
+};
+
 // Pixels with a NaN or infinite channel: how many, and where the first one (row-major) is.
 struct NonFinitePixels {
     std::uint64_t count = 0;
     int x = -1, y = -1;
+
+    // Adds those of pixels that come after these ones.
+    void Add(const NonFinitePixels& later);
 };
 
 // Of pixel rows [y0, y1) (y1 < 0: to the bottom).
 NonFinitePixels FindNonFinitePixels(const Image& image, int y0 = 0, int y1 = -1);
+// Of `rows` rows of `width` RGB pixels from `rgb` on, the first of them row `firstRow`.
+NonFinitePixels FindNonFinitePixels(const float* rgb, int width, int firstRow, int rows);
 
 struct RenderResult {
-    Image image;
+    Image image;              // empty with options.bytePixels
+    ByteImage bytes;          // with options.bytePixels
     Image raw;                // with options.wantRaw: the corner samples, unfiltered
     std::vector<float> mask;  // with options.wantMask: per pixel, the share of samples that missed
     RayStats stats;
-    NonFinitePixels nonFinite;  // of `image`; a NaN or infinity in any sample reaches its pixel
+    NonFinitePixels nonFinite;  // a NaN or infinity in any sample reaches its pixel
 };
 
 // Renders the whole image. `progress`, when set, is called with the fraction done.

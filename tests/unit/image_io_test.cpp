@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 namespace sfft {
@@ -85,6 +86,36 @@ TEST(ImageIo, PpmHeaderAndFormats) {
     in.read(header.data(), 13);
     EXPECT_EQ(header, "P6\n16\n16\n255\n");
     std::filesystem::remove(path);
+}
+
+// A render that keeps only 8-bit pixels writes the same files as one that quantises its float
+// image while writing; the 8-bit pixels cannot go where float pixels would be written.
+TEST(ImageIo, BytePixelsWriteTheSameFiles) {
+    Image floats{97, 61, {}};
+    floats.pixels.resize(97 * 61 * 3);
+    for (size_t i = 0; i < floats.pixels.size(); ++i)
+        floats.pixels[i] = static_cast<float>((i * 2654435761u) % 1000) / 900.0f - 0.05f;
+    ByteImage bytes{floats.width, floats.height, {}};
+    bytes.pixels.resize(floats.pixels.size());
+    QuantizeBytes(floats.pixels.data(), floats.pixels.size(), bytes.pixels.data());
+    const auto dir = std::filesystem::temp_directory_path();
+    auto contents = [](const std::filesystem::path& path) {
+        std::ifstream in(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    for (const char* ext : {".pic", ".ppm", ".png"}) {
+        const auto a = dir / (std::string("sfftrace_floats") + ext);
+        const auto b = dir / (std::string("sfftrace_bytes") + ext);
+        WriteImage(a.string(), floats, FormatForPath(a.string(), ImageFormat::Pic));
+        WriteImage(b.string(), bytes, FormatForPath(b.string(), ImageFormat::Pic));
+        EXPECT_GT(contents(a).size(), 100u) << ext;
+        EXPECT_EQ(contents(a), contents(b)) << ext;
+        std::filesystem::remove(a);
+        std::filesystem::remove(b);
+    }
+    const auto tiff = (dir / "sfftrace_bytes.tif").string();
+    EXPECT_THROW(WriteImage(tiff, bytes, ImageFormat::Oiio), InputError);
+    EXPECT_FALSE(std::filesystem::exists(tiff));
 }
 
 TEST(ImageIo, ExrKeepsUnclampedFloats) {

@@ -12,6 +12,7 @@
 
 #include "embree/embree_scene.h"
 #include "geometry/sphere.h"
+#include "image/quantize.h"
 #include "render/camera.h"
 #include "render/coverage.h"
 #include "render/primitives.h"
@@ -170,6 +171,34 @@ TEST(Render, SameImageForAnyThreadCount) {
     EXPECT_EQ(one.pixels, four.pixels);
 }
 
+// With only 8-bit pixels wanted, the render keeps no float image and its bytes are the float
+// render's, quantised.
+TEST(Render, BytePixelsAreTheQuantisedImage) {
+    Warnings warnings;
+    const Scene scene = ReadSffText("test.sff", TestScene(0.0), "", ReaderOptions{}, &warnings);
+    const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
+    const EmbreeScene embree(rs);
+    RenderOptions options;
+    options.width = 90;
+    options.height = 70;
+    const CameraModel camera(rs.camera, options.width, options.height);
+    const TextureSet textures(scene);
+    const Tracer tracer(rs, embree, &textures, options, camera);
+    const RenderResult floats = RenderImage(tracer, camera, options);
+    options.bytePixels = true;
+    const RenderResult bytes = RenderImage(tracer, camera, options);
+    EXPECT_TRUE(bytes.image.pixels.empty());
+    ASSERT_EQ(bytes.bytes.width, 90);
+    ASSERT_EQ(bytes.bytes.height, 70);
+    ASSERT_EQ(bytes.bytes.pixels.size(), floats.image.pixels.size());
+    int lit = 0;
+    for (size_t i = 0; i < floats.image.pixels.size(); ++i) {
+        ASSERT_EQ(bytes.bytes.pixels[i], QuantizeByte(floats.image.pixels[i])) << i;
+        lit += bytes.bytes.pixels[i] > 0;
+    }
+    EXPECT_GT(lit, 1000);
+}
+
 TEST(Render, NoNonFinitePixelsAndSomethingIsLit) {
     const Image img = Render(TestScene(0.0), 2);
     EXPECT_EQ(FindNonFinitePixels(img).count, 0u);
@@ -202,6 +231,13 @@ TEST(Render, NonFinitePixelsAreCountedAndLocated) {
     EXPECT_EQ(lastRow.x, 0);
     EXPECT_EQ(lastRow.y, 2);
     EXPECT_EQ(FindNonFinitePixels(img, 0, 1).count, 0u);
+    // Bands (or rows) added in image order: the first one found stays first.
+    NonFinitePixels total = FindNonFinitePixels(img, 0, 1);
+    total.Add(FindNonFinitePixels(&img.pixels[1 * 4 * 3], 4, 1, 1));
+    total.Add(lastRow);
+    EXPECT_EQ(total.count, 2u);
+    EXPECT_EQ(total.x, 2);
+    EXPECT_EQ(total.y, 1);
 }
 
 // The same scene near the origin and 90000 away renders the same picture: no acne, no
