@@ -2,6 +2,7 @@
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -13,6 +14,7 @@
 #include <iterator>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include "app/cli.h"
 #include "app/movie.h"
@@ -39,6 +41,22 @@ using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
+
+// TBB starts its worker threads on first use, which took ~2 ms at Embree's first commit; a
+// thread that uses TBB while the scene is read and Embree's device made hides most of it.
+// Joined on every way out.
+class TbbWarmUp {
+  public:
+    explicit TbbWarmUp(bool wanted) {
+        if (wanted) thread_ = std::thread([] { tbb::parallel_for(0, 2, [](int) {}); });
+    }
+    ~TbbWarmUp() {
+        if (thread_.joinable()) thread_.join();
+    }
+
+  private:
+    std::thread thread_;
+};
 
 // The process's own peak resident size (VmHWM): getrusage's ru_maxrss starts from the
 // parent's size at fork and survives exec, so a small render under a large parent would show
@@ -127,6 +145,7 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
 int Run(const sfft::CliOptions& cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
+    TbbWarmUp warmUp(cli.render.threads != 1);
     Warnings warnings;
     // Warnings come out before any error, which usually explains them.
     struct PrintWarnings {
