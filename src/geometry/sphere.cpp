@@ -97,12 +97,16 @@ __attribute__((target_clones("avx2", "default"))) unsigned SphereBlockCandidates
         std::memcpy(&cz, block.z + h, sizeof cz);
         std::memcpy(&r2, block.r2 + h, sizeof r2);
         const V fx = ox - cx, fy = oy - cy, fz = oz - cz;
-        const V mid = -(fx * dx + fy * dy + fz * dz);
+        const V b = fx * dx + fy * dy + fz * dz, mid = -b;
         const auto beyond = mid > hi, before = mid < lo;
         const V edge = beyond ? hi : lo;
         const V ax = fx + edge * dx, ay = fy + edge * dy, az = fz + edge * dz;
         const V margin = 1e-12 * ((fx * fx + fy * fy + fz * fz) + edge * edge);
-        const auto out = (beyond | before) & ((ax * ax + ay * ay + az * az) - r2 > margin);
+        // And SolveSphere's own test: the line misses (the same arithmetic, so the same answer).
+        const V gx = fx - b * dx, gy = fy - b * dy, gz = fz - b * dz;
+        const auto misses = !(r2 - (gx * gx + gy * gy + gz * gz) >= 0.0);
+        const auto out =
+            ((beyond | before) & ((ax * ax + ay * ay + az * az) - r2 > margin)) | misses;
         for (int k = 0; k < 4; ++k) rejected |= static_cast<unsigned>(out[k] & 1) << (h + k);
     }
     return ~rejected & ((1u << block.count) - 1u);

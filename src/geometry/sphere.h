@@ -29,8 +29,9 @@ struct SphereBlock {
     double x[kSize] = {}, y[kSize] = {}, z[kSize] = {}, r2[kSize] = {};
 };
 void AddToBlock(const Sphere& s, SphereBlock* block);
-// Bit m set for each member m the square-root-free rejections of SphereNearestRoot (with
-// fromSurface false) leave standing for this interval; they also hold for any smaller tMax.
+// Bit m set for each member m that SphereNearestRoot (with fromSurface false) does not rule
+// out before its square root: those whose line misses the sphere and those wholly outside
+// (tMin, tMax); they stay ruled out for any smaller tMax.
 unsigned SphereBlockCandidates(const SphereBlock& block, const Ray& ray, double tMin, double tMax);
 
 }  // namespace sfft
