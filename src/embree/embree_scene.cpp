@@ -115,23 +115,28 @@ void CullBackfaces(const RTCFilterFunctionNArguments* args) {
 // coordinates near zero (below 1/32, moved by 1/65536) is taken relative to the point's largest
 // coordinate instead: in the eye-centred render frame a whole scene may lie within 1/32 of the
 // eye (a scene of millimetre size), where a fixed 1/65536 opens gaps in contact shadows.
-glm::vec3 OffsetOrigin(const glm::vec3& p, const glm::vec3& n) {
-    constexpr float intScale = 256.0f;
-    const float magnitude = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-    const float origin = magnitude / 32.0f, floatScale = magnitude / 65536.0f;
-    glm::vec3 out;
-    for (int i = 0; i < 3; ++i) {
-        const int offset = static_cast<int>(intScale * n[i]);
-        int bits;
-        std::memcpy(&bits, &p[i], sizeof bits);
-        bits += (p[i] < 0.0f) ? -offset : offset;
-        float moved;
-        std::memcpy(&moved, &bits, sizeof moved);
-        // At the eye itself (every coordinate 0) both scales are 0 and p stays where it is:
-        // the integer step would turn 0 into a NaN for a negative direction.
-        out[i] = std::fabs(p[i]) <= origin ? p[i] + floatScale * n[i] : moved;
-    }
-    return out;
+// Lanes x, y, z of p and n at once (lane 3 is zero), each as the scalar steps would.
+__m128 OffsetOrigin(__m128 p, __m128 n) {
+    const __m128 abs = _mm_and_ps(p, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)));
+    __m128 magnitude = _mm_max_ps(abs, _mm_shuffle_ps(abs, abs, _MM_SHUFFLE(2, 3, 0, 1)));
+    magnitude =
+        _mm_max_ps(magnitude, _mm_shuffle_ps(magnitude, magnitude, _MM_SHUFFLE(1, 0, 3, 2)));
+    const __m128 origin = _mm_div_ps(magnitude, _mm_set1_ps(32.0f));
+    const __m128 floatScale = _mm_div_ps(magnitude, _mm_set1_ps(65536.0f));
+    const __m128i offset = _mm_cvttps_epi32(_mm_mul_ps(_mm_set1_ps(256.0f), n));
+    const __m128i negative = _mm_castps_si128(_mm_cmplt_ps(p, _mm_setzero_ps()));
+    const __m128i step = _mm_sub_epi32(_mm_xor_si128(offset, negative), negative);
+    const __m128 moved = _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(p), step));
+    // At the eye itself (every coordinate 0) both scales are 0 and p stays where it is: the
+    // integer step would turn 0 into a NaN for a negative direction.
+    const __m128 nearZero = _mm_cmple_ps(abs, origin);
+    const __m128 nudged = _mm_add_ps(p, _mm_mul_ps(floatScale, n));
+    return _mm_or_ps(_mm_and_ps(nearZero, nudged), _mm_andnot_ps(nearZero, moved));
+}
+
+// Three doubles as floats in lanes 0-2, lane 3 zero.
+__m128 ToFloats(const Vec3& v) {
+    return _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(&v.x)), _mm_cvtpd_ps(_mm_load_sd(&v.z)));
 }
 
 // The exact query behind lane i of a callback.
@@ -625,34 +630,33 @@ void EmbreeScene::PrepareThread() {
 }
 
 static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
-    glm::vec3 org(q.ray.org);
-    if (q.offsetNormal != Vec3(0.0)) org = OffsetOrigin(org, glm::vec3(q.offsetNormal));
-    r->org_x = org.x;
-    r->org_y = org.y;
-    r->org_z = org.z;
-    r->dir_x = static_cast<float>(q.ray.dir.x);
-    r->dir_y = static_cast<float>(q.ray.dir.y);
-    r->dir_z = static_cast<float>(q.ray.dir.z);
-    r->tnear = static_cast<float>(q.tMin);
-    r->tfar = q.tMax >= 3e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(q.tMax);
-    r->time = 0.0f;
-    r->mask = 0xFFFFFFFFu;
-    r->id = id;
-    r->flags = 0;
+    __m128 org = ToFloats(q.ray.org);
+    if (q.offsetNormal != Vec3(0.0)) org = OffsetOrigin(org, ToFloats(q.offsetNormal));
+    const __m128 dir = ToFloats(q.ray.dir);
     // Embree rejects (and its Debian build aborts on) a ray with a coordinate beyond 1.8e18 or
     // not a number. A degenerate shading point can make one; it meets nothing instead: its
     // interval is empty (not blocked either, since tfar stays >= 0).
-    constexpr float kLargest = 1.844e18f;  // Embree's FLT_LARGE
-    const bool valid = std::fabs(r->org_x) <= kLargest && std::fabs(r->org_y) <= kLargest &&
-                       std::fabs(r->org_z) <= kLargest && std::fabs(r->dir_x) <= kLargest &&
-                       std::fabs(r->dir_y) <= kLargest && std::fabs(r->dir_z) <= kLargest &&
-                       !std::isnan(r->tnear) && !std::isnan(r->tfar);
-    if (!valid) {
-        r->org_x = r->org_y = r->org_z = r->dir_x = r->dir_y = 0.0f;
+    const __m128 largest = _mm_set1_ps(1.844e18f);  // Embree's FLT_LARGE
+    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const int inRange = _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(org, absMask), largest)) &
+                        _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(dir, absMask), largest));
+    const float tnear = static_cast<float>(q.tMin);
+    const float tfar =
+        q.tMax >= 3e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(q.tMax);
+    if ((inRange & 7) == 7 && !std::isnan(tnear) && !std::isnan(tfar)) {
+        _mm_storeu_ps(&r->org_x, org);  // lane 3 lands in tnear, set below
+        _mm_storeu_ps(&r->dir_x, dir);  // lane 3 (zero) is the time
+        r->tnear = tnear;
+        r->tfar = tfar;
+    } else {
+        r->org_x = r->org_y = r->org_z = r->dir_x = r->dir_y = r->time = 0.0f;
         r->dir_z = 1.0f;
         r->tnear = std::numeric_limits<float>::infinity();
         r->tfar = 0.0f;
     }
+    r->mask = 0xFFFFFFFFu;
+    r->id = id;
+    r->flags = 0;
 }
 
 bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
