@@ -79,7 +79,7 @@ TEST(Sphere, NearestRootMatchesTheRoots) {
 
 TEST(Sphere, BlockCandidatesKeepEverySphereTheRayMeets) {
     // The side-by-side test may only drop spheres with no root in the interval (any smaller
-    // tMax included), and it must drop what SphereNearestRoot drops without its square root.
+    // tMax included), and it drops most of those: lines that miss, spheres wholly outside.
     std::mt19937 gen(12);
     std::uniform_real_distribution<double> u(-1, 1);
     int dropped = 0, met = 0;
