@@ -8,7 +8,6 @@
 // The image is SIZE x SIZE pixels, (SIZE + 1)^2 corner rays, traced in rows of 4 by TBB as
 // the renderer does; the argument of each benchmark is the thread count.
 #include <benchmark/benchmark.h>
-
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -49,7 +48,7 @@ struct Fixture {
         return fixture;
     }
 
-private:
+  private:
     Fixture() {
         const std::string path = EnvOr("SFFTRACE_BENCH_SCENE", SFFTRACE_BENCH_DEFAULT_SCENE);
         size = std::stoi(EnvOr("SFFTRACE_BENCH_SIZE", "1024"));

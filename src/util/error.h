@@ -13,7 +13,8 @@ namespace sfft {
 // between all the locations of a file, so a million primitives carry no million copies of it.
 struct FileLoc {
     FileLoc() = default;
-    FileLoc(std::shared_ptr<const std::string> file, int line) : name(std::move(file)), line(line) {}
+    FileLoc(std::shared_ptr<const std::string> file, int line)
+        : name(std::move(file)), line(line) {}
     FileLoc(const std::string& file, int line)
         : FileLoc(std::make_shared<const std::string>(file), line) {}
     FileLoc(const char* file, int line) : FileLoc(std::string(file), line) {}
