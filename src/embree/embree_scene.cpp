@@ -324,24 +324,6 @@ void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
     }
 }
 
-// Whether the part (tMin, tMax) of q's ray meets box b.
-bool SegmentMeetsBox(const TraceRay& q, const Bounds3& b) {
-    double t0 = q.tMin, t1 = q.tMax;
-    for (int a = 0; a < 3; ++a) {
-        const double o = q.ray.org[a], d = q.ray.dir[a];
-        if (d == 0.0) {
-            if (o < b.lower[a] || o > b.upper[a]) return false;
-            continue;
-        }
-        double near = (b.lower[a] - o) / d, far = (b.upper[a] - o) / d;
-        if (near > far) std::swap(near, far);
-        t0 = std::max(t0, near);
-        t1 = std::min(t1, far);
-        if (t0 > t1) return false;
-    }
-    return true;
-}
-
 }  // namespace
 
 struct EmbreeScene::Impl {
@@ -350,39 +332,47 @@ struct EmbreeScene::Impl {
     // ground polygon) and cannot meet it again meets nothing if it misses this box, and is
     // answered without Embree (most of tree's shadow rays leave its floor past the tree). A ray
     // leaving any other primitive starts inside every box that could cull it.
-    Bounds3 allButLargest;
-    int largest = -1;
+    Box allButLargest;
+    int largest = -1;  // none when there is nothing else to bound
 
+    // One pass: the largest box so far is kept apart from the union of the others.
     void BoundPrimitives() {
-        std::vector<std::pair<int, Bounds3>> boxes;
+        Bounds3 largestBox, others;
         double largestSize = -1.0;
+        auto extend = [&](const Bounds3& b) {
+            others.Extend(b.lower);
+            others.Extend(b.upper);
+        };
         for (size_t i = 0; i < rs->prims.size(); ++i) {
             if (rs->prims[i].group >= 0) continue;
             const Bounds3 b = PrimBounds(*rs, static_cast<int>(i));
             const double size = glm::length(b.upper - b.lower);
             if (!(size >= 0.0)) continue;
-            boxes.emplace_back(static_cast<int>(i), b);
-            if (size > largestSize) {
-                largestSize = size;
-                largest = static_cast<int>(i);
+            if (size <= largestSize) {
+                extend(b);
+                continue;
             }
+            if (largest >= 0) extend(largestBox);
+            largestSize = size;
+            largest = static_cast<int>(i);
+            largestBox = b;
         }
-        for (const auto& [prim, b] : boxes) {
-            if (prim == largest) continue;
-            allButLargest.Extend(b.lower);
-            allButLargest.Extend(b.upper);
+        if (!(others.lower.x <= others.upper.x)) {
+            largest = -1;
+            return;
         }
         // Padded as SetBounds pads for floats.
-        const double pad =
-            1e-6 * std::max({glm::length(allButLargest.upper - allButLargest.lower),
-                             glm::length(allButLargest.lower), glm::length(allButLargest.upper)});
-        allButLargest.lower -= Vec3(pad);
-        allButLargest.upper += Vec3(pad);
+        const double pad = 1e-6 * std::max({glm::length(others.upper - others.lower),
+                                            glm::length(others.lower), glm::length(others.upper)});
+        allButLargest = {0.5 * (others.lower + others.upper),
+                         0.5 * (others.upper - others.lower) + Vec3(pad)};
     }
 
     // False when q's ray can meet nothing (see allButLargest).
     bool MayMeet(const TraceRay& q) const {
-        return q.source != largest || !q.sourceSkipped || SegmentMeetsBox(q, allButLargest);
+        if (q.source != largest || !q.sourceSkipped) return true;
+        const Roots box = BoxRoots(allButLargest, q.ray);
+        return box.count == 2 && box.t[0] <= q.tMax && box.t[1] >= q.tMin;
     }
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
