@@ -17,6 +17,7 @@
 
 #include "image/oiio_module.h"
 #include "util/error.h"
+#include "util/replace_file.h"
 
 namespace sfft {
 
@@ -182,8 +183,7 @@ void WriteAtomically(const std::string& path, const Write& write) {
                           (".sfftrace-tmp-" + target.stem().string() + target.extension().string());
     try {
         write(temp.string());
-        std::error_code ec;
-        fs::rename(temp, target, ec);
+        const std::error_code ec = ReplaceFile(temp, target);
         if (ec) throw InputError("cannot write " + path + ": " + ec.message());
     } catch (...) {
         std::error_code ec;
@@ -293,7 +293,7 @@ void FrameWriter::Finish() {
     const bool closed = std::fclose(file_) == 0;
     file_ = nullptr;
     std::error_code ec;
-    if (closed) std::filesystem::rename(temp_, path_, ec);
+    if (closed) ec = ReplaceFile(temp_, path_);
     if (!closed || ec) {
         std::remove(temp_.c_str());
         throw InputError("cannot write " + path_);

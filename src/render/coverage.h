@@ -24,8 +24,15 @@ class EyeCoverage {
                                      static_cast<size_t>(x >> kTileShift)];
     }
 
+    // How many corners of a row, from corner x on in the direction `step` (+1 or -1), share
+    // x's tile and so MayHit's answer (the row's ends aside).
+    static int SameTileCount(int x, int step) {
+        return step > 0 ? (x | kTileMask) - x + 1 : (x & kTileMask) + 1;
+    }
+
   private:
     static constexpr int kTileShift = 3;  // tiles of 8 x 8 corners
+    static constexpr int kTileMask = (1 << kTileShift) - 1;
     bool everything_ = true;
     int tilesX_ = 0;
     std::vector<char> tiles_;

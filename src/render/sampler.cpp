@@ -1,5 +1,6 @@
 #include "render/sampler.h"
 
+#include <emmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
@@ -36,6 +37,13 @@ class PixelSampler {
         divisions_ = 1 << options.samplingLevels;
         threshold_ = 3.0 * options.aliasThreshold * options.aliasThreshold;
         contrast_ = options.aliasThreshold < 0.0;
+        // Four background corners never differ, so only fixed supersampling refines them.
+        backgroundIsFinal_ =
+            options.samplingLevels == 0 || options.antialias != AntialiasMode::Fixed;
+        const Sample background = tracer.Background();
+        Pixel pixel;
+        Average(background, background, background, background, 4, &pixel);
+        Store(pixel, backgroundPixel_, &backgroundMissed_);
     }
 
     // The eye ray of image-plane position (x, y) in corner units, and the random numbers
@@ -89,20 +97,25 @@ class PixelSampler {
         const int w = options_.width, pitch = w + 1;
         const Sample background = tracer_.Background();
         std::uint64_t culled = 0;
-        for (int y = y0; y < y1; ++y)
-            for (int i = 0; i <= w; ++i) {
-                const int x = (y % 2 == 0) ? i : w - i;
-                const size_t at = static_cast<size_t>(y - y0) * pitch + x;
-                if (!coverage_.MayHit(x, y)) {
-                    rows[at] = background;
-                    ++culled;
+        for (int y = y0; y < y1; ++y) {
+            const int step = (y % 2 == 0) ? 1 : -1;
+            Sample* row = rows + static_cast<size_t>(y - y0) * pitch;
+            for (int i = 0; i <= w;) {
+                const int x = step > 0 ? i : w - i;
+                if (!coverage_.MayHit(x, y)) {  // the rest of x's tile too
+                    const int count = std::min(EyeCoverage::SameTileCount(x, step), w + 1 - i);
+                    std::fill_n(row + (step > 0 ? x : x - count + 1), count, background);
+                    culled += count;
+                    i += count;
                     continue;
                 }
                 eyes[n] = RayAt(x, y, 1.0);
                 rays[n] = eyes[n].ray;
-                where[n] = at;
+                where[n] = static_cast<size_t>(row - rows) + x;
                 if (++n == kChunk) flush();
+                ++i;
             }
+        }
         if (n > 0) flush();
         tracer_.CountMissedEyes(culled, tc);
     }
@@ -110,15 +123,20 @@ class PixelSampler {
     // A pixel from its four corner samples: its colour and the share of its samples that
     // missed every object (the reference's background mask). The mean of the corners is
     // inlined into the row loop; refinement is not.
-    Pixel Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
-                  const Sample& p8, ThreadContext& tc) const {
-        Pixel pixel;
-        if (options_.samplingLevels == 0) {
-            Average(p0, p2, p6, p8, 4, &pixel);
-            return pixel;
+    void Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
+                 const Sample& p8, float* rgb, float* missed, ThreadContext& tc) const {
+        // Every miss is the background sample (prim -1): most pixels of a sparse scene.
+        if (backgroundIsFinal_ && (p0.prim & p2.prim & p6.prim & p8.prim) < 0) {
+            for (int c = 0; c < 3; ++c) rgb[c] = backgroundPixel_[c];
+            *missed = backgroundMissed_;
+            return;
         }
-        Refine(x, y, p0, p2, p6, p8, &pixel, tc);
-        return pixel;
+        Pixel pixel;
+        if (options_.samplingLevels == 0)
+            Average(p0, p2, p6, p8, 4, &pixel);
+        else
+            Refine(x, y, p0, p2, p6, p8, &pixel, tc);
+        Store(pixel, rgb, missed);
     }
 
   private:
@@ -150,6 +168,11 @@ class PixelSampler {
         Sample sample[kMaxInterior][kMaxInterior];
         bool done[kMaxInterior][kMaxInterior] = {};
     };
+
+    static void Store(const Pixel& pixel, float* rgb, float* missed) {
+        for (int c = 0; c < 3; ++c) rgb[c] = static_cast<float>(pixel.color[c]);
+        *missed = static_cast<float>(pixel.missed);
+    }
 
     static void Add(const Sample& s, double weight, Pixel* pixel) {
         pixel->color += s.color * weight;
@@ -241,6 +264,9 @@ class PixelSampler {
     int divisions_;
     double threshold_;
     bool contrast_;
+    bool backgroundIsFinal_;
+    float backgroundPixel_[3];
+    float backgroundMissed_;
 };
 
 }  // namespace
@@ -359,18 +385,17 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     float* colours =
                         options.bytePixels ? rowColours.data() : &floats.pixels[rowStart];
                     for (int x = 1; x <= w; ++x) {
-                        const Pixel p = sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1],
-                                                        below[x], local);
                         const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
-                        for (int c = 0; c < 3; ++c) {
-                            colours[(x - 1) * 3 + c] = static_cast<float>(p.color[c]);
-                            // The raw image holds each pixel's bottom-right corner, as the
-                            // reference's.
-                            if (options.wantRaw)
+                        float missed;
+                        sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x],
+                                        &colours[(x - 1) * 3], &missed, local);
+                        // The raw image holds each pixel's bottom-right corner, as the
+                        // reference's.
+                        if (options.wantRaw)
+                            for (int c = 0; c < 3; ++c)
                                 result.raw.pixels[index * 3 + c] =
                                     static_cast<float>(below[x].color[c]);
-                        }
-                        if (options.wantMask) result.mask[index] = static_cast<float>(p.missed);
+                        if (options.wantMask) result.mask[index] = missed;
                     }
                     nonFinite.Add(FindNonFinitePixels(colours, w, y - 1, 1));
                     if (options.bytePixels)
@@ -400,9 +425,24 @@ NonFinitePixels FindNonFinitePixels(const Image& image, int y0, int y1) {
                                image.width, y0, y1 - y0);
 }
 
+// Whether none of the values is NaN or infinite (exponent bits all set), four at a time.
+static bool AllFinite(const float* values, size_t count) {
+    const __m128i exponent = _mm_set1_epi32(0x7f800000);
+    __m128i special = _mm_setzero_si128();
+    size_t i = 0;
+    for (; i + 4 <= count; i += 4) {
+        const __m128i bits = _mm_loadu_si128(reinterpret_cast<const __m128i*>(values + i));
+        special = _mm_or_si128(special, _mm_cmpeq_epi32(_mm_and_si128(bits, exponent), exponent));
+    }
+    bool finite = _mm_movemask_epi8(special) == 0;
+    for (; i < count; ++i) finite = finite && std::isfinite(values[i]);
+    return finite;
+}
+
 NonFinitePixels FindNonFinitePixels(const float* rgb, int width, int firstRow, int rows) {
     NonFinitePixels found;
     const size_t end = static_cast<size_t>(width) * rows;
+    if (AllFinite(rgb, end * 3)) return found;
     for (size_t p = 0; p < end; ++p) {
         const float* c = &rgb[p * 3];
         if (std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])) continue;

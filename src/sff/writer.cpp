@@ -15,6 +15,7 @@
 
 #include "sff/lexer.h"
 #include "sff/reader.h"
+#include "util/replace_file.h"
 
 namespace sfft {
 
@@ -622,7 +623,7 @@ void WriteSffFile(const Scene& scene, const std::string& path) {
         std::filesystem::remove(temp, ec);
         throw InputError("cannot write " + path + ": " + std::strerror(error));
     }
-    std::filesystem::rename(temp, path, ec);
+    ec = ReplaceFile(temp, path);
     if (ec) {
         const std::string reason = ec.message();
         std::filesystem::remove(temp, ec);

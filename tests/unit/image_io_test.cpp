@@ -1,6 +1,7 @@
 #include "image/image_io.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -153,6 +154,39 @@ TEST(ImageIo, FailedWriteLeavesNoFile) {
         EXPECT_THROW(WriteImage(path, img, FormatForPath(path, ImageFormat::Pic)), InputError);
         EXPECT_FALSE(std::filesystem::exists(path));
     }
+}
+
+// Images replace what is at their path: a file (removed first, see ReplaceFile) or a
+// symbolic link (the link itself, as rename does); a directory stays and the write fails.
+TEST(ImageIo, WriteReplacesFilesAndLinksButNotDirectories) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("sfftrace-replace-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    ByteImage img;
+    img.width = 2;
+    img.height = 1;
+    img.pixels.assign(6, 200);
+    const fs::path fresh = dir / "fresh.pic", file = dir / "a.pic";
+    WriteImage(fresh.string(), img, ImageFormat::Pic);
+    const auto size = fs::file_size(fresh);
+    std::ofstream(file) << "an older and longer file";
+    WriteImage(file.string(), img, ImageFormat::Pic);
+    EXPECT_EQ(fs::file_size(file), size);
+    const fs::path other = dir / "other", link = dir / "link.pic";
+    std::ofstream(other) << "kept";
+    fs::create_symlink(other, link);
+    WriteImage(link.string(), img, ImageFormat::Pic);
+    EXPECT_FALSE(fs::is_symlink(link));
+    EXPECT_EQ(fs::file_size(link), size);
+    EXPECT_EQ(fs::file_size(other), 4u);
+    const fs::path sub = dir / "sub.pic";
+    fs::create_directory(sub);
+    EXPECT_THROW(WriteImage(sub.string(), img, ImageFormat::Pic), InputError);
+    EXPECT_TRUE(fs::is_directory(sub));
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
+    fs::remove_all(dir);
 }
 
 }  // namespace

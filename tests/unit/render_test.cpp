@@ -240,6 +240,23 @@ TEST(Render, NonFinitePixelsAreCountedAndLocated) {
     EXPECT_EQ(total.y, 1);
 }
 
+// Rows are tested four values at a time first: a bad value anywhere in a row, the tail
+// included, is found.
+TEST(Render, NonFinitePixelsFoundAtEveryPositionOfARow) {
+    const int width = 7;  // 21 values: five groups of four and one more
+    for (float bad : {std::nanf(""), INFINITY, -INFINITY})
+        for (int i = 0; i < width * 3; ++i) {
+            std::vector<float> row(width * 3, 0.25f);
+            row[i] = bad;
+            const NonFinitePixels found = FindNonFinitePixels(row.data(), width, 5, 1);
+            EXPECT_EQ(found.count, 1u) << i;
+            EXPECT_EQ(found.x, i / 3);
+            EXPECT_EQ(found.y, 5);
+        }
+    const std::vector<float> finite(width * 3, 3e38f);
+    EXPECT_EQ(FindNonFinitePixels(finite.data(), width, 0, 1).count, 0u);
+}
+
 // The same scene near the origin and 90000 away renders the same picture: no acne, no
 // lost shadows (rendering is relative to the eye; quadrics relative to their centres).
 TEST(Render, FarFromTheOriginMatches) {
@@ -533,6 +550,28 @@ TEST(EyeCoverage, CoversEveryCornerWhoseRayHitsAndCullsTheRest) {
         }
     EXPECT_GT(hits, 300);
     EXPECT_GT(culled, size * size / 2);  // the objects cover a small part of the image
+}
+
+// The corner loop fills whole runs of culled corners at once, trusting SameTileCount.
+TEST(EyeCoverage, SameTileCountSpansCornersOfOneAnswer) {
+    const RenderScene rs = BuildScene(kSparseScene);
+    const int size = 61;  // not a multiple of the tile size
+    const CameraModel camera(rs.camera, size, size);
+    const EyeCoverage coverage(rs, camera, size, size);
+    int changes = 0;
+    for (int y = 0; y <= size; ++y)
+        for (int x = 0; x <= size; ++x)
+            for (int step : {1, -1}) {
+                const int count = EyeCoverage::SameTileCount(x, step);
+                ASSERT_GE(count, 1);
+                for (int k = 1; k < count && x + k * step >= 0 && x + k * step <= size; ++k)
+                    EXPECT_EQ(coverage.MayHit(x + k * step, y), coverage.MayHit(x, y));
+                // The next corner begins another tile, whose answer may differ.
+                const int next = x + count * step;
+                if (next >= 0 && next <= size)
+                    changes += coverage.MayHit(next, y) != coverage.MayHit(x, y);
+            }
+    EXPECT_GT(changes, 0);  // the scene's objects leave covered and culled tiles side by side
 }
 
 TEST(EyeCoverage, EverythingWithAnApertureOrAnObjectAroundTheEye) {
