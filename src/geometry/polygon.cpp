@@ -72,10 +72,23 @@ bool TriangulatePolygon(const std::vector<Vec3>& outline, const Vec3& normal,
     const double size = Extent(outline);
     const double eps = 1e-12 * size * size;
 
+    auto project = [&](const Vec3& v) { return Point2{v[ua], flip ? -v[va] : v[va]}; };
+    if (outline.size() == 3) {
+        // Most polygons are triangles: the tests below without their working lists (a flat
+        // corner or a repeated vertex leaves nothing; the last test rules out the rest).
+        const Point2 t[3] = {project(outline[0]), project(outline[1]), project(outline[2])};
+        for (int i = 0; i < 3; ++i) {
+            const Point2 &a = t[(i + 2) % 3], &b = t[i], &c = t[(i + 1) % 3];
+            if ((a.x == b.x && a.y == b.y) || std::abs(Cross2(a, b, c)) <= eps) return false;
+        }
+        if (Cross2(t[0], t[1], t[2]) > eps) triangles->push_back({0, 1, 2});
+        return !triangles->empty();
+    }
+
     std::vector<int> ring;
     std::vector<Point2> pts(outline.size());
     for (size_t i = 0; i < outline.size(); ++i) {
-        pts[i] = {outline[i][ua], flip ? -outline[i][va] : outline[i][va]};
+        pts[i] = project(outline[i]);
         ring.push_back(static_cast<int>(i));
     }
     // Drop repeated and collinear vertices; they add no area.

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -43,8 +44,13 @@ void SffLexer::FailAt(int line, const std::string& message) const {
     throw InputError(FileLoc{name_, line}, message);
 }
 
+// isspace in the C locale, inline: the reader skips white space before every field.
+static bool IsSpace(char c) {
+    return c == ' ' || (c >= '\t' && c <= '\r');
+}
+
 void SffLexer::SkipWhitespace() {
-    while (!AtEof() && std::isspace(static_cast<unsigned char>(text_[pos_]))) {
+    while (!AtEof() && IsSpace(text_[pos_])) {
         if (text_[pos_] == '\n') ++line_;
         ++pos_;
     }
@@ -84,10 +90,6 @@ size_t SffLexer::LinesLeft() const {
     return lines;
 }
 
-void FieldName::Add(std::string_view piece) {
-    if (count_ < kMaxPieces) pieces_[count_++] = piece;
-}
-
 std::string FieldName::str() const {
     std::string joined;
     for (int i = 0; i < count_; ++i) joined += pieces_[i];
@@ -99,8 +101,45 @@ std::string FieldName::str() const {
 // numbers that make up scenes. strtod takes the rest: a leading '+', hexadecimal, a value out of
 // range (from_chars reports an error where strtod gives infinity or a subnormal) and any number
 // followed by a character that strtod could read on.
+//
+// First, the plainest numbers (an optional '-', at most 15 digits with an optional '.', no
+// exponent) are read as an integer scaled by a power of ten: both exact in a double, so the one
+// rounding of the product or quotient is the correct rounding strtod gives (Clinger's fast path).
+static bool ParseShortDecimal(const char* start, const char* last, double* value,
+                              const char** end) {
+    static constexpr double kPowersOfTen[] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                              1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+    const char* p = start;
+    const bool negative = p < last && *p == '-';
+    if (negative) ++p;
+    std::uint64_t digits = 0;
+    int count = 0, fraction = -1;  // digits read; digits after the '.' (-1: no '.')
+    for (; p < last; ++p) {
+        if (*p >= '0' && *p <= '9') {
+            digits = digits * 10 + static_cast<unsigned>(*p - '0');
+            ++count;
+            if (fraction >= 0) ++fraction;
+        } else if (*p == '.' && fraction < 0) {
+            fraction = 0;
+        } else {
+            break;
+        }
+    }
+    // Anything that could continue the number (an exponent, a second '.', a letter) or too many
+    // digits leaves it to the general readers.
+    if (count == 0 || count > 15 ||
+        (p < last && (std::isalnum(static_cast<unsigned char>(*p)) || *p == '.')))
+        return false;
+    double v = static_cast<double>(digits);
+    if (fraction > 0) v /= kPowersOfTen[fraction];
+    *value = negative ? -v : v;
+    *end = p;
+    return true;
+}
+
 static double ParseNumber(const char* start, const char* last, const char** end) {
     double value = 0.0;
+    if (ParseShortDecimal(start, last, &value, end)) return value;
     const std::from_chars_result r = std::from_chars(start, last, value);
     const bool simple =
         r.ec == std::errc() &&

@@ -11,13 +11,13 @@
 namespace sfft {
 
 // A field name for messages ("OBJECT (POLYGON) VERTEX X"), kept as pieces and joined only when
-// a message needs it, so that reading a field allocates nothing. The pieces are views: build it
-// in the expression that uses it.
+// a message needs it, so that reading a field allocates nothing (nor measures its pieces). The
+// pieces are pointers to NUL-terminated text: build it in the expression that uses it.
 class FieldName {
   public:
     FieldName(const char* text) { Add(text); }
-    FieldName(const std::string& text) { Add(text); }
-    FieldName operator+(std::string_view piece) const {
+    FieldName(const std::string& text) { Add(text.c_str()); }
+    FieldName operator+(const char* piece) const {
         FieldName joined = *this;
         joined.Add(piece);
         return joined;
@@ -25,10 +25,12 @@ class FieldName {
     std::string str() const;
 
   private:
-    void Add(std::string_view piece);
+    void Add(const char* piece) {
+        if (count_ < kMaxPieces) pieces_[count_++] = piece;
+    }
 
     static constexpr int kMaxPieces = 8;
-    std::string_view pieces_[kMaxPieces];
+    const char* pieces_[kMaxPieces];
     int count_ = 0;
 };
 

@@ -21,6 +21,9 @@ constexpr double kCoordMax = 100000.0;  // the reference's X_MAX
 constexpr double kRoundoff = 1e-12;
 constexpr double kNearOne = 0.95;
 constexpr double kScaleMax = 2147483647.0;  // MAXINT
+// Lists are reserved at the size their counts promise, up to this: a count is only a claim
+// until the file holds that many records.
+constexpr int kMaxReserve = 4096;
 
 class SffReader {
   public:
@@ -414,11 +417,13 @@ ConeShape SffReader::ReadCone() {
 std::vector<Vec3> SffReader::ReadVertexPool(SffLexer& data, const char* kind, int needed,
                                             const Vec3& origin, const Vec3& scale) {
     std::vector<Vec3> vertices;
+    vertices.reserve(static_cast<size_t>(std::min(needed, kMaxReserve)));
+    const FieldName what = ShapeWhat(kind, "VERTEX");
     while (!data.AtListEnd()) {
         if (static_cast<int>(vertices.size()) == needed)
             data.Fail(std::string("too many OBJECT (") + kind + ") VERTEX Coordinates: the " +
                       "indices use " + std::to_string(needed) + " vertices");
-        const Vec3 v = ReadVec3(data, ShapeWhat(kind, "VERTEX"), -kCoordMax, kCoordMax);
+        const Vec3 v = ReadVec3(data, what, -kCoordMax, kCoordMax);
         vertices.push_back(v * scale + origin);
         data.Advance();
     }
@@ -436,6 +441,7 @@ PolygonBlock SffReader::ReadPolygonBlock(SffLexer& data, const Vec3& origin, con
         block.polygonLocs.push_back(data.Loc());
         const int count = data.Integer("OBJECT (POLYGON) VERTICES Polygon", 3.0, kScaleMax);
         std::vector<int> polygon;
+        polygon.reserve(static_cast<size_t>(std::min(count, kMaxReserve)));
         for (int i = 0; i < count; ++i) {
             const int index = data.Integer("OBJECT (POLYGON) VERTEX ID", 1.0, kScaleMax);
             highest = std::max(highest, index);

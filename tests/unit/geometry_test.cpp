@@ -224,6 +224,24 @@ TEST(Polygon, SelfCrossingOutlineIsReported) {
     EXPECT_FALSE(TriangulatePolygon(bowtie, Vec3(0, 0, 1), &tris));
 }
 
+// Three-vertex polygons take a short path: a triangle either way round gives itself, a
+// flat one (collinear, repeated vertices, zero area) nothing.
+TEST(Polygon, TrianglesGiveThemselvesOrNothing) {
+    std::vector<std::array<int, 3>> tris;
+    for (const std::vector<Vec3>& t :
+         std::vector<std::vector<Vec3>>{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
+                                        {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}},
+                                        {{0, 0, 5}, {0, 3, 5}, {0, 0, 7}}}) {
+        ASSERT_TRUE(TriangulatePolygon(t, PolygonNormal(t), &tris));
+        EXPECT_EQ(tris, (std::vector<std::array<int, 3>>{{0, 1, 2}}));
+    }
+    for (const std::vector<Vec3>& flat :
+         std::vector<std::vector<Vec3>>{{{0, 0, 0}, {1, 1, 1}, {2, 2, 2}},
+                                        {{0, 0, 0}, {0, 0, 0}, {1, 0, 0}},
+                                        {{1, 2, 3}, {1, 2, 3}, {1, 2, 3}}})
+        EXPECT_FALSE(TriangulatePolygon(flat, Vec3(0, 0, 1), &tris));
+}
+
 TEST(Triangle, DegenerateAndHit) {
     EXPECT_TRUE(IsDegenerateTriangle({0, 0, 0}, {1, 1, 1}, {2, 2, 2}));
     EXPECT_TRUE(IsDegenerateTriangle({0, 0, 0}, {0, 0, 0}, {2, 2, 2}));

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
+#include <random>
 
 #include "sff/lexer.h"
 
@@ -193,6 +195,36 @@ TEST(Reader, NumbersReadAsStrtodReadsThem) {
     EXPECT_NE(ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n1 1 1 1e400 0 0 2\n")
                   .find("'1e400' is not a finite number"),
               std::string::npos);
+}
+
+// Short decimals (up to 15 digits, no exponent) are read as an integer over a power of ten;
+// every such number, and each longer one the general readers take, must be strtod's double.
+TEST(Reader, ShortDecimalsReadAsStrtodReadsThem) {
+    std::mt19937_64 random(7);
+    std::string text;
+    std::vector<std::string> numbers;
+    for (int i = 0; i < 20000; ++i) {
+        const int digits = 1 + static_cast<int>(random() % 18);
+        std::string number = random() % 2 ? "-" : "";
+        const int point = static_cast<int>(random() % (digits + 2)) - 1;  // -1: none
+        for (int d = 0; d < digits; ++d) {
+            if (d == point) number += '.';
+            number += static_cast<char>('0' + random() % 10);
+        }
+        if (point == digits) number += '.';
+        numbers.push_back(number);
+        text += number + (i % 7 == 6 ? "\n" : " ");
+    }
+    SffLexer lex("t.sff", text, nullptr);
+    for (const std::string& number : numbers) {
+        const double read = lex.Number("N", -1e300, 1e300);
+        const double expected = std::strtod(number.c_str(), nullptr);
+        ASSERT_EQ(std::memcmp(&read, &expected, sizeof read), 0) << number;  // -0 included
+    }
+    // A short decimal that goes on (an exponent, another point) is not cut short.
+    SffLexer more("t.sff", "12.5e2 1.5.5", nullptr);
+    EXPECT_EQ(more.Number("N", -1e300, 1e300), 1250.0);
+    EXPECT_EQ(more.Number("N", -1e300, 1e300), 1.5);
 }
 
 TEST(Reader, ErrorsNameFileLineAndField) {
