@@ -27,6 +27,21 @@ struct Pixel {
     double missed = 0.0;
 };
 
+// A corner sample as the corner rows keep it: the colour in floats, 16 bytes instead of 32 (the
+// corner rows are, after the image, the render's largest fresh memory).
+struct StoredSample {
+    float r, g, b;
+    int prim;
+
+    StoredSample() = default;
+    StoredSample(const Sample& s)
+        : r(static_cast<float>(s.color.r)),
+          g(static_cast<float>(s.color.g)),
+          b(static_cast<float>(s.color.b)),
+          prim(s.prim) {}
+    operator Sample() const { return {Rgb(r, g, b), prim}; }
+};
+
 class PixelSampler {
   public:
     PixelSampler(const Tracer& tracer, const CameraModel& camera, const RenderOptions& options)
@@ -40,7 +55,7 @@ class PixelSampler {
         // Four background corners never differ, so only fixed supersampling refines them.
         backgroundIsFinal_ =
             options.samplingLevels == 0 || options.antialias != AntialiasMode::Fixed;
-        const Sample background = tracer.Background();
+        const Sample background = StoredSample(tracer.Background());
         Pixel pixel;
         Average(background, background, background, background, 4, &pixel);
         Store(pixel, backgroundPixel_, &backgroundMissed_);
@@ -79,7 +94,7 @@ class PixelSampler {
     // walked serpentine as the reference walks the image. Consecutive rays are coherent: each
     // chunk of them is intersected together, then shaded in order. Corners no primitive
     // covers are background at once.
-    void CornerRows(int y0, int y1, Sample* rows, ThreadContext& tc) const {
+    void CornerRows(int y0, int y1, StoredSample* rows, ThreadContext& tc) const {
         constexpr int kChunk = 64;
         EyeRay eyes[kChunk];
         Ray rays[kChunk];
@@ -95,11 +110,11 @@ class PixelSampler {
             n = 0;
         };
         const int w = options_.width, pitch = w + 1;
-        const Sample background = tracer_.Background();
+        const StoredSample background = tracer_.Background();
         std::uint64_t culled = 0;
         for (int y = y0; y < y1; ++y) {
             const int step = (y % 2 == 0) ? 1 : -1;
-            Sample* row = rows + static_cast<size_t>(y - y0) * pitch;
+            StoredSample* row = rows + static_cast<size_t>(y - y0) * pitch;
             for (int i = 0; i <= w;) {
                 const int x = step > 0 ? i : w - i;
                 if (!coverage_.MayHit(x, y)) {  // the rest of x's tile too
@@ -123,8 +138,9 @@ class PixelSampler {
     // A pixel from its four corner samples: its colour and the share of its samples that
     // missed every object (the reference's background mask). The mean of the corners is
     // inlined into the row loop; refinement is not.
-    void Resolve(int x, int y, const Sample& p0, const Sample& p2, const Sample& p6,
-                 const Sample& p8, float* rgb, float* missed, ThreadContext& tc) const {
+    void Resolve(int x, int y, const StoredSample& p0, const StoredSample& p2,
+                 const StoredSample& p6, const StoredSample& p8, float* rgb, float* missed,
+                 ThreadContext& tc) const {
         // Every miss is the background sample (prim -1): most pixels of a sparse scene.
         if (backgroundIsFinal_ && (p0.prim & p2.prim & p6.prim & p8.prim) < 0) {
             for (int c = 0; c < 3; ++c) rgb[c] = backgroundPixel_[c];
@@ -274,7 +290,7 @@ class PixelSampler {
 // Pixel rows per band. Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band
 // traces its inner corner rows into a buffer of its thread and takes the rows on its edges from
 // the band edges. Only the edges and one band per thread are ever held, not the full corner
-// grid (32 B per pixel: 32 MB at 1024x1024, 2 GB at 8192x8192).
+// grid (16 B per pixel: 16 MB at 1024x1024, 1 GB at 8192x8192).
 constexpr int kBandRows = 16;
 
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
@@ -300,7 +316,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     const size_t cornerCount = static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch;
     const size_t pixelCount = static_cast<size_t>(w) * h;
     RenderResult result;
-    std::vector<Sample, UninitializedAllocator<Sample>> corners;
+    std::vector<StoredSample, UninitializedAllocator<StoredSample>> corners;
     try {
         corners.resize(cornerCount);
         if (options.bytePixels)
@@ -311,7 +327,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         if (options.wantMask) result.mask.resize(pixelCount);
     } catch (const std::bad_alloc&) {
         const double bytes =
-            static_cast<double>(cornerCount * sizeof(Sample)) +
+            static_cast<double>(cornerCount * sizeof(StoredSample)) +
             static_cast<double>(pixelCount) * (options.bytePixels ? 3.0 : 3.0 * sizeof(float)) +
             static_cast<double>(pixelCount) * sizeof(float) *
                 ((options.wantRaw ? 3.0 : 0.0) + (options.wantMask ? 1.0 : 0.0));
@@ -365,20 +381,20 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         tbb::blocked_range<int>(0, bands, 1),
         [&](const tbb::blocked_range<int>& r) {
             ThreadContext& local = startTask();
-            Sample* inner = innerRows();
+            StoredSample* inner = innerRows();
             std::vector<float> rowColours(options.bytePixels ? static_cast<size_t>(w) * 3 : 0);
             for (int b = r.begin(); b < r.end(); ++b) {
                 const int top = edgeRow(b), bottom = edgeRow(b + 1);
                 sampler.CornerRows(top + 1, bottom, inner, local);
-                auto row = [&](int y) -> const Sample* {
+                auto row = [&](int y) -> const StoredSample* {
                     if (y == top) return edges(b);
                     if (y == bottom) return edges(b + 1);
                     return inner + static_cast<size_t>(y - top - 1) * pitch;
                 };
                 NonFinitePixels nonFinite;
                 for (int y = top + 1; y <= bottom; ++y) {
-                    const Sample* above = row(y - 1);
-                    const Sample* below = row(y);
+                    const StoredSample* above = row(y - 1);
+                    const StoredSample* below = row(y);
                     // The row's colours go to the image, or with bytePixels to a buffer that
                     // is quantised into the bytes once the row is done.
                     const size_t rowStart = static_cast<size_t>(y - 1) * w * 3;
@@ -391,10 +407,12 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                                         &colours[(x - 1) * 3], &missed, local);
                         // The raw image holds each pixel's bottom-right corner, as the
                         // reference's.
-                        if (options.wantRaw)
-                            for (int c = 0; c < 3; ++c)
-                                result.raw.pixels[index * 3 + c] =
-                                    static_cast<float>(below[x].color[c]);
+                        if (options.wantRaw) {
+                            float* raw = &result.raw.pixels[index * 3];
+                            raw[0] = below[x].r;
+                            raw[1] = below[x].g;
+                            raw[2] = below[x].b;
+                        }
                         if (options.wantMask) result.mask[index] = missed;
                     }
                     nonFinite.Add(FindNonFinitePixels(colours, w, y - 1, 1));
