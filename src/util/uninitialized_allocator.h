@@ -21,10 +21,10 @@ namespace sfft {
 // implicit-lifetime) are not constructed at all, so member defaults (a Sample's) are not written
 // either; others are default-initialised.
 //
-// Buffers of a huge page or more are aligned to whole huge pages and advised as such: first
-// touches then fault once per 2 MiB instead of once per 4 KiB (malloc's unaligned blocks left
-// their partial huge pages at the ends in 4 KiB pages: ~1300 faults for a 1024 x 1024 render,
-// each costly in a virtual machine).
+// Buffers of half a huge page or more are aligned to whole huge pages and advised as such:
+// first touches then fault once per 2 MiB instead of once per 4 KiB (malloc's unaligned blocks
+// left their partial huge pages at the ends in 4 KiB pages: ~1300 faults for a 1024 x 1024
+// render, each costly in a virtual machine; 1024 x 1024's 1.6 MB of corner rows took 390).
 template <class T>
 struct UninitializedAllocator : std::allocator<T> {
     static constexpr std::size_t kHugePage = std::size_t{2} << 20;
@@ -39,7 +39,7 @@ struct UninitializedAllocator : std::allocator<T> {
 
     T* allocate(std::size_t n) {
         const std::size_t bytes = n * sizeof(T);
-        if (bytes < kHugePage) return std::allocator<T>::allocate(n);
+        if (bytes < kHugePage / 2) return std::allocator<T>::allocate(n);
         const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
         void* p = std::aligned_alloc(kHugePage, rounded);
         if (!p) throw std::bad_alloc();
@@ -49,7 +49,7 @@ struct UninitializedAllocator : std::allocator<T> {
         return static_cast<T*>(p);
     }
     void deallocate(T* p, std::size_t n) noexcept {
-        if (n * sizeof(T) < kHugePage)
+        if (n * sizeof(T) < kHugePage / 2)
             std::allocator<T>::deallocate(p, n);
         else
             std::free(p);
