@@ -207,9 +207,12 @@ int Run(const sfft::CliOptions& cli) {
             raws = std::make_unique<FrameWriter>(cli.rawOutput,
                                                  FormatForPath(cli.rawOutput, cli.defaultFormat));
     }
-    // A single 8-bit image is quantised as it is rendered (no floating-point image is kept).
+    // A single 8-bit image is quantised as it is rendered (no floating-point image is kept); a
+    // PIC or PPM file is written row by row while the rest renders (no image is kept at all).
     RenderOptions render = cli.render;
     render.bytePixels = !appendFrames && format != ImageFormat::Oiio;
+    const bool streamed =
+        render.bytePixels && (format == ImageFormat::Pic || format == ImageFormat::Ppm);
     RayStats stats;
     std::uint64_t nonFinite = 0;  // pixels, over all frames
     std::string firstNonFinite;   // where the first one is
@@ -219,8 +222,24 @@ int Run(const sfft::CliOptions& cli) {
         const CameraModel camera(frames[f], cli.render.width, cli.render.height, cli.render.lens);
         const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
         ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
+        const int w = render.width, h = render.height;
+        auto name = [&](const std::string& pattern) {
+            if (!cli.numberedFrames) return pattern;
+            char buf[4096];
+            std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(f + 1));
+            return std::string(buf);
+        };
+        std::unique_ptr<FrameWriter> rowsOut;
+        ByteRowSink rows;
+        if (streamed) {
+            rowsOut = std::make_unique<FrameWriter>(name(cli.output), format);
+            rowsOut->BeginFrame(w, h);
+            rows = [&](const unsigned char* rgb, int, int count) {
+                rowsOut->AddRows(rgb, static_cast<size_t>(count) * w * 3);
+            };
+        }
         const RenderResult result = RenderImage(
-            tracer, camera, render, [&](double x) { bar.Update((f + x) / frames.size()); });
+            tracer, camera, render, [&](double x) { bar.Update((f + x) / frames.size()); }, rows);
         stats.Add(result.stats);
         if (result.nonFinite.count > 0 && nonFinite == 0)
             firstNonFinite = "pixel " + std::to_string(result.nonFinite.x) + "," +
@@ -228,19 +247,14 @@ int Run(const sfft::CliOptions& cli) {
                              (frames.size() > 1 ? " of frame " + std::to_string(f + 1) : "");
         nonFinite += result.nonFinite.count;
         const auto rendered = Clock::now();
-        const int w = render.width, h = render.height;
         if (appendFrames) {
             images->AddImage(result.image);
             if (masks) masks->AddMask(w, h, result.mask);
             if (raws) raws->AddImage(result.raw);
         } else {
-            auto name = [&](const std::string& pattern) {
-                if (!cli.numberedFrames) return pattern;
-                char buf[4096];
-                std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(f + 1));
-                return std::string(buf);
-            };
-            if (render.bytePixels)
+            if (rowsOut)
+                rowsOut->Finish();
+            else if (render.bytePixels)
                 WriteImage(name(cli.output), result.bytes, format);
             else
                 WriteImage(name(cli.output), result.image, format);

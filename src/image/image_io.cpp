@@ -1,6 +1,7 @@
 #include "image/image_io.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -45,13 +46,16 @@ void BytesOf(const ByteImage& image, size_t start, size_t n, unsigned char* byte
 
 // Hands the PIC or PPM bytes of the image to `emit` in pieces of at most 64 KiB, so no
 // image-sized buffer is allocated (its first-touch page faults cost more than the quantising).
+std::string PicOrPpmHeader(ImageFormat format, int width, int height) {
+    return format == ImageFormat::Pic
+               ? PicHeader(width, height)
+               : "P6\n" + std::to_string(width) + "\n" + std::to_string(height) + "\n255\n";
+}
+
 template <class AnyImage>
 void EmitPicOrPpm(const AnyImage& image, ImageFormat format,
                   const std::function<void(const char*, size_t)>& emit) {
-    const std::string header = format == ImageFormat::Pic
-                                   ? PicHeader(image.width, image.height)
-                                   : "P6\n" + std::to_string(image.width) + "\n" +
-                                         std::to_string(image.height) + "\n255\n";
+    const std::string header = PicOrPpmHeader(format, image.width, image.height);
     emit(header.data(), header.size());
     constexpr size_t kPiece = 64 * 1024;
     char piece[kPiece];
@@ -172,15 +176,21 @@ void WriteBytes(const std::string& path, const std::string& bytes) {
     WriteEmitted(path, [&](const auto& emit) { emit(bytes.data(), bytes.size()); });
 }
 
+// A hidden name beside `target` for this process's unfinished copy of it, with the same
+// extension (OpenImageIO picks its writer by it): renders writing one file at the same time do
+// not meet.
+std::filesystem::path TemporaryBeside(const std::filesystem::path& target) {
+    return target.parent_path() /
+           (".sfftrace-tmp-" + std::to_string(getpid()) + "-" + target.filename().string());
+}
+
 // Writes through `write` to a temporary name beside `path`, then renames it, so a failed
 // write never leaves a partial file.
 template <class Write>
 void WriteAtomically(const std::string& path, const Write& write) {
     namespace fs = std::filesystem;
     const fs::path target(path);
-    // The temporary keeps the extension so OpenImageIO picks the right writer.
-    const fs::path temp = target.parent_path() /
-                          (".sfftrace-tmp-" + target.stem().string() + target.extension().string());
+    const fs::path temp = TemporaryBeside(target);
     try {
         write(temp.string());
         const std::error_code ec = ReplaceFile(temp, target);
@@ -255,9 +265,10 @@ FrameWriter::FrameWriter(const std::string& path, ImageFormat format)
                          ": use .pic or .ppm, or a numbered name such as frame%03d.png");
     if (path_ == "-") return;
     const std::filesystem::path target(path_);
-    temp_ = (target.parent_path() / (".sfftrace-tmp-" + target.filename().string())).string();
+    temp_ = TemporaryBeside(target).string();
     file_ = std::fopen(temp_.c_str(), "wb");
     if (!file_) throw InputError("cannot write " + path_);
+    watched_.emplace(temp_);
 }
 
 FrameWriter::~FrameWriter() {
@@ -280,6 +291,15 @@ void FrameWriter::AddImage(const Image& image) {
     EmitPicOrPpm(image, format_, [this](const char* data, size_t size) { Append(data, size); });
 }
 
+void FrameWriter::BeginFrame(int width, int height) {
+    const std::string header = PicOrPpmHeader(format_, width, height);
+    Append(header.data(), header.size());
+}
+
+void FrameWriter::AddRows(const unsigned char* rgb, size_t bytes) {
+    Append(reinterpret_cast<const char*>(rgb), bytes);
+}
+
 void FrameWriter::AddMask(int width, int height, const std::vector<float>& mask) {
     const std::string bytes = MaskBytes(width, height, mask);
     Append(bytes.data(), bytes.size());
@@ -294,6 +314,7 @@ void FrameWriter::Finish() {
     file_ = nullptr;
     std::error_code ec;
     if (closed) ec = ReplaceFile(temp_, path_);
+    watched_.reset();
     if (!closed || ec) {
         std::remove(temp_.c_str());
         throw InputError("cannot write " + path_);

@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "image/quantize.h"
 #include "render/sampler.h"
+#include "util/replace_file.h"
 
 namespace sfft {
 
@@ -33,12 +35,15 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
 
 // Several frames in one file, as the reference's movie mode writes them: PIC or PPM blocks one
 // after another (also for the mask). Written to a temporary file, renamed by Finish; "-"
-// streams to stdout.
+// streams to stdout. Also a single image written as its rows are rendered.
 class FrameWriter {
   public:
     FrameWriter(const std::string& path, ImageFormat format);
     ~FrameWriter();
     void AddImage(const Image& image);
+    // A frame delivered by rows: its header, then its 8-bit RGB rows, top first, as they come.
+    void BeginFrame(int width, int height);
+    void AddRows(const unsigned char* rgb, size_t bytes);
     void AddMask(int width, int height, const std::vector<float>& mask);
     void Finish();
 
@@ -48,6 +53,7 @@ class FrameWriter {
     std::string path_, temp_;
     ImageFormat format_;
     std::FILE* file_ = nullptr;
+    std::optional<WatchedTemporary> watched_;  // the temporary file, while it is written
 };
 
 // Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).

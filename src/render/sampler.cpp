@@ -10,7 +10,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <new>
+#include <optional>
 #include <stdexcept>
 
 #include "image/quantize.h"
@@ -285,6 +287,34 @@ class PixelSampler {
     float backgroundMissed_;
 };
 
+// Hands the bands' 8-bit rows to a sink in image order: a band done before those above it
+// keeps its rows until theirs are out.
+class BandsInOrder {
+  public:
+    BandsInOrder(const ByteRowSink& sink, int bands) : sink_(sink), waiting_(bands) {}
+
+    void Done(int band, std::vector<unsigned char> bytes, int firstRow, int count) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        waiting_[band] = {std::move(bytes), firstRow, count, true};
+        for (; next_ < waiting_.size() && waiting_[next_].done; ++next_) {
+            Rows& rows = waiting_[next_];
+            sink_(rows.bytes.data(), rows.firstRow, rows.count);
+            rows.bytes = std::vector<unsigned char>();  // released, not just emptied
+        }
+    }
+
+  private:
+    struct Rows {
+        std::vector<unsigned char> bytes;
+        int firstRow = 0, count = 0;
+        bool done = false;
+    };
+    const ByteRowSink& sink_;
+    std::mutex mutex_;
+    std::vector<Rows> waiting_;
+    size_t next_ = 0;
+};
+
 }  // namespace
 
 // Pixel rows per band. Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band
@@ -294,8 +324,8 @@ class PixelSampler {
 constexpr int kBandRows = 16;
 
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
-                         const RenderOptions& options,
-                         const std::function<void(double)>& progress) {
+                         const RenderOptions& options, const std::function<void(double)>& progress,
+                         const ByteRowSink& rows) {
     const int w = options.width, h = options.height;
     const int pitch = w + 1;
     const int bands = (h + kBandRows - 1) / kBandRows;
@@ -319,10 +349,10 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     std::vector<StoredSample, UninitializedAllocator<StoredSample>> corners;
     try {
         corners.resize(cornerCount);
-        if (options.bytePixels)
-            result.bytes.pixels.resize(pixelCount * 3);
-        else
+        if (!options.bytePixels)
             result.image.pixels.resize(pixelCount * 3);
+        else if (!rows)
+            result.bytes.pixels.resize(pixelCount * 3);
         if (options.wantRaw) result.raw.pixels.resize(pixelCount * 3);
         if (options.wantMask) result.mask.resize(pixelCount);
     } catch (const std::bad_alloc&) {
@@ -377,13 +407,19 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         result.raw.height = h;
     }
     std::vector<NonFinitePixels> bandNonFinite(static_cast<size_t>(bands));
+    // Bands are taken in image order, each starting its run of samples afresh (StartRun), so
+    // what a band computes depends on the image alone, whichever thread takes it; rows for a
+    // sink then leave about as fast as they are resolved.
+    std::atomic<int> nextBand{0};
+    std::optional<BandsInOrder> ordered;
+    if (options.bytePixels && rows) ordered.emplace(rows, bands);
     tbb::parallel_for(
-        tbb::blocked_range<int>(0, bands, 1),
-        [&](const tbb::blocked_range<int>& r) {
-            ThreadContext& local = startTask();
+        tbb::blocked_range<int>(0, slots, 1),
+        [&](const tbb::blocked_range<int>&) {
             StoredSample* inner = innerRows();
             std::vector<float> rowColours(options.bytePixels ? static_cast<size_t>(w) * 3 : 0);
-            for (int b = r.begin(); b < r.end(); ++b) {
+            for (int b; (b = nextBand.fetch_add(1)) < bands;) {
+                ThreadContext& local = startTask();
                 const int top = edgeRow(b), bottom = edgeRow(b + 1);
                 sampler.CornerRows(top + 1, bottom, inner, local);
                 auto row = [&](int y) -> const StoredSample* {
@@ -391,12 +427,15 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     if (y == bottom) return edges(b + 1);
                     return inner + static_cast<size_t>(y - top - 1) * pitch;
                 };
+                std::vector<unsigned char> bandBytes(
+                    ordered ? static_cast<size_t>(bottom - top) * w * 3 : 0);
                 NonFinitePixels nonFinite;
                 for (int y = top + 1; y <= bottom; ++y) {
                     const StoredSample* above = row(y - 1);
                     const StoredSample* below = row(y);
                     // The row's colours go to the image, or with bytePixels to a buffer that
-                    // is quantised into the bytes once the row is done.
+                    // is quantised into the bytes (or the band's, for a sink) once the row is
+                    // done.
                     const size_t rowStart = static_cast<size_t>(y - 1) * w * 3;
                     float* colours =
                         options.bytePixels ? rowColours.data() : &floats.pixels[rowStart];
@@ -416,11 +455,16 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                         if (options.wantMask) result.mask[index] = missed;
                     }
                     nonFinite.Add(FindNonFinitePixels(colours, w, y - 1, 1));
-                    if (options.bytePixels)
-                        QuantizeBytes(colours, static_cast<size_t>(w) * 3, &bytes.pixels[rowStart]);
+                    if (options.bytePixels) {
+                        unsigned char* out =
+                            ordered ? &bandBytes[static_cast<size_t>(y - top - 1) * w * 3]
+                                    : &bytes.pixels[rowStart];
+                        QuantizeBytes(colours, static_cast<size_t>(w) * 3, out);
+                    }
                 }
                 bandNonFinite[b] = nonFinite;
                 report(2 * (bottom - top) - 1);
+                if (ordered) ordered->Done(b, std::move(bandBytes), top, bottom - top);
             }
         },
         tbb::simple_partitioner());

@@ -41,16 +41,23 @@ NonFinitePixels FindNonFinitePixels(const float* rgb, int width, int firstRow, i
 
 struct RenderResult {
     Image image;              // empty with options.bytePixels
-    ByteImage bytes;          // with options.bytePixels
+    ByteImage bytes;          // with options.bytePixels, unless the rows went to a ByteRowSink
     Image raw;                // with options.wantRaw: the corner samples, unfiltered
     std::vector<float> mask;  // with options.wantMask: per pixel, the share of samples that missed
     RayStats stats;
     NonFinitePixels nonFinite;  // a NaN or infinity in any sample reaches its pixel
 };
 
-// Renders the whole image. `progress`, when set, is called with the fraction done.
+// Takes `count` rows of 8-bit RGB pixels, the first of them row `firstRow` (0 at the top).
+using ByteRowSink = std::function<void(const unsigned char* rgb, int firstRow, int count)>;
+
+// Renders the whole image. `progress`, when set, is called with the fraction done. With
+// options.bytePixels and a `rows` sink, the 8-bit rows go to it in image order as the bands
+// that hold them are done (from the render's threads, one call at a time), and no image is
+// kept: a file can be written while the rest renders.
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                          const RenderOptions& options,
-                         const std::function<void(double)>& progress = {});
+                         const std::function<void(double)>& progress = {},
+                         const ByteRowSink& rows = {});
 
 }  // namespace sfft

@@ -1,7 +1,10 @@
-// Moves a finished temporary file onto its final name, replacing what is there.
+// Finished temporary files moved onto their final names, and unfinished ones removed when a
+// signal ends the process.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
+#include <string>
 #include <system_error>
 
 namespace sfft {
@@ -11,5 +14,21 @@ namespace sfft {
 // 3 MB image on the development machine, where removing it costs 0.3 ms. For that moment the
 // path names no file; it never names a partial one.
 std::error_code ReplaceFile(const std::filesystem::path& from, const std::filesystem::path& to);
+
+// While it lives, the temporary file at `path` is removed if SIGINT, SIGTERM or SIGHUP ends
+// the process (a PIC written as the render goes stays open for the whole render). The owner
+// renames or removes the file itself otherwise. Signals that were ignored stay ignored; at most
+// eight files are watched at once (the rest are not).
+class WatchedTemporary {
+  public:
+    explicit WatchedTemporary(std::string path);
+    ~WatchedTemporary();
+    WatchedTemporary(const WatchedTemporary&) = delete;
+    WatchedTemporary& operator=(const WatchedTemporary&) = delete;
+
+  private:
+    std::string path_;
+    std::atomic<const char*>* slot_ = nullptr;
+};
 
 }  // namespace sfft

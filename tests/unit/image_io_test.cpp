@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -186,6 +187,27 @@ TEST(ImageIo, WriteReplacesFilesAndLinksButNotDirectories) {
     EXPECT_THROW(WriteImage(sub.string(), img, ImageFormat::Pic), InputError);
     EXPECT_TRUE(fs::is_directory(sub));
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
+    fs::remove_all(dir);
+}
+
+// A PIC written as the render goes is open for the whole render: a signal that ends the
+// process then must not leave its temporary file behind.
+TEST(ImageIoDeathTest, SignalLeavesNoTemporaryFile) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("sfftrace-signal-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string out = (dir / "out.pic").string();
+    EXPECT_EXIT(
+        {
+            FrameWriter writer(out, ImageFormat::Pic);
+            writer.BeginFrame(2, 1);
+            if (std::distance(fs::directory_iterator(dir), fs::directory_iterator()) != 1) _exit(2);
+            raise(SIGTERM);
+        },
+        testing::KilledBySignal(SIGTERM), "");
+    EXPECT_TRUE(fs::is_empty(dir));
     fs::remove_all(dir);
 }
 

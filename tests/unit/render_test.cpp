@@ -171,22 +171,39 @@ TEST(Render, SameImageForAnyThreadCount) {
     EXPECT_EQ(one.pixels, four.pixels);
 }
 
+// TestScene(0) made ready for RenderImage at a size, for tests that call it themselves.
+struct TestSceneRender {
+    TestSceneRender(int width, int height)
+        : scene(ReadSffText("test.sff", TestScene(0.0), "", ReaderOptions{}, &warnings)),
+          rs(BuildRenderScene(scene, BuildOptions{}, &warnings)),
+          embree(rs),
+          options(SizedOptions(width, height)),
+          camera(rs.camera, width, height),
+          textures(scene),
+          tracer(rs, embree, &textures, options, camera) {}
+    static RenderOptions SizedOptions(int width, int height) {
+        RenderOptions options;
+        options.width = width;
+        options.height = height;
+        return options;
+    }
+    Warnings warnings;
+    const Scene scene;
+    const RenderScene rs;
+    const EmbreeScene embree;
+    RenderOptions options;
+    const CameraModel camera;
+    const TextureSet textures;
+    const Tracer tracer;
+};
+
 // With only 8-bit pixels wanted, the render keeps no float image and its bytes are the float
 // render's, quantised.
 TEST(Render, BytePixelsAreTheQuantisedImage) {
-    Warnings warnings;
-    const Scene scene = ReadSffText("test.sff", TestScene(0.0), "", ReaderOptions{}, &warnings);
-    const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
-    const EmbreeScene embree(rs);
-    RenderOptions options;
-    options.width = 90;
-    options.height = 70;
-    const CameraModel camera(rs.camera, options.width, options.height);
-    const TextureSet textures(scene);
-    const Tracer tracer(rs, embree, &textures, options, camera);
-    const RenderResult floats = RenderImage(tracer, camera, options);
-    options.bytePixels = true;
-    const RenderResult bytes = RenderImage(tracer, camera, options);
+    TestSceneRender r(90, 70);
+    const RenderResult floats = RenderImage(r.tracer, r.camera, r.options);
+    r.options.bytePixels = true;
+    const RenderResult bytes = RenderImage(r.tracer, r.camera, r.options);
     EXPECT_TRUE(bytes.image.pixels.empty());
     ASSERT_EQ(bytes.bytes.width, 90);
     ASSERT_EQ(bytes.bytes.height, 70);
@@ -197,6 +214,39 @@ TEST(Render, BytePixelsAreTheQuantisedImage) {
         lit += bytes.bytes.pixels[i] > 0;
     }
     EXPECT_GT(lit, 1000);
+}
+
+// With a row sink the bytes leave in image order, band by band, as the same bytes, and no
+// image is kept; with two threads bands finish out of order and wait their turn.
+TEST(Render, RowSinkGetsTheRowsInOrder) {
+    TestSceneRender r(90, 150);  // ten bands
+    const RenderOptions& options = r.options;
+    r.options.bytePixels = true;
+    const Tracer& tracer = r.tracer;
+    const CameraModel& camera = r.camera;
+    const RenderResult kept = RenderImage(tracer, camera, options);
+    for (int threads : {1, 2}) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        std::vector<unsigned char> streamed;
+        int calls = 0;
+        const RenderResult result = RenderImage(
+            tracer, camera, options, {}, [&](const unsigned char* rgb, int firstRow, int count) {
+                EXPECT_EQ(firstRow * options.width * 3, static_cast<int>(streamed.size()));
+                streamed.insert(streamed.end(), rgb, rgb + count * options.width * 3);
+                ++calls;
+            });
+        EXPECT_TRUE(result.bytes.pixels.empty());
+        EXPECT_TRUE(result.image.pixels.empty());
+        EXPECT_GT(calls, 1);
+        ASSERT_EQ(streamed.size(), kept.bytes.pixels.size());
+        EXPECT_TRUE(std::equal(streamed.begin(), streamed.end(), kept.bytes.pixels.begin()));
+    }
+    // A sink that fails (a full disk) ends the render with its error.
+    EXPECT_THROW(RenderImage(tracer, camera, options, {},
+                             [](const unsigned char*, int, int) {
+                                 throw InputError("cannot write out.pic");
+                             }),
+                 InputError);
 }
 
 TEST(Render, NoNonFinitePixelsAndSomethingIsLit) {
