@@ -5,6 +5,7 @@
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -418,7 +419,9 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         [&](const tbb::blocked_range<int>&) {
             StoredSample* inner = innerRows();
             std::vector<float> rowColours(options.bytePixels ? static_cast<size_t>(w) * 3 : 0);
-            for (int b; (b = nextBand.fetch_add(1)) < bands;) {
+            // A failure elsewhere (a sink that cannot write) cancels the loop: stop taking bands.
+            for (int b;
+                 !tbb::is_current_task_group_canceling() && (b = nextBand.fetch_add(1)) < bands;) {
                 ThreadContext& local = startTask();
                 const int top = edgeRow(b), bottom = edgeRow(b + 1);
                 sampler.CornerRows(top + 1, bottom, inner, local);
