@@ -30,31 +30,34 @@ double Fresnel(double x) {
     return t < kRoundoff ? 0.0 : t;
 }
 
-// The reference's "calculate_factor": the Strauss specular boost for a cosine, and the
-// Fresnel value it used.
-double StraussFactor(double cosine, double geometricIncidence, double* fresnel) {
-    if (cosine < kRoundoff) {
-        *fresnel = 1.0;
-        return 0.0;
-    }
-    if (cosine > 1.0 - kRoundoff) {
-        *fresnel = 0.0;
-        return 0.0;
-    }
+// Strauss's two curves at a direction's cosine to the normal: the Fresnel value and the
+// geometric attenuation (the reference's "calculate_factor" takes both from one acos).
+struct StraussCurves {
+    double fresnel;
+    double geometric;
+};
+
+StraussCurves CurvesAt(double cosine) {
+    if (cosine < kRoundoff) return {1.0, 0.0};
+    if (cosine > 1.0 - kRoundoff) return {0.0, 1.0};
     const double x = std::acos(std::min(1.0, cosine)) / M_PI * 2.0;
-    *fresnel = Fresnel(x);
-    return geometricIncidence < kRoundoff ? 0.0 : *fresnel * geometricIncidence * Geometric(x);
+    return {Fresnel(x), Geometric(x)};
 }
 
-// Strauss specular weight for a direction with the given cosine to the normal.
-Rgb StraussSpecular(const Rgb& ks, const SurfaceShading& s, double cosine,
+// The Strauss specular boost for a direction with these curves, seen at geometricIncidence.
+double StraussFactor(const StraussCurves& curves, double geometricIncidence) {
+    return geometricIncidence < kRoundoff ? 0.0
+                                          : curves.fresnel * geometricIncidence * curves.geometric;
+}
+
+// Strauss specular weight for a direction with these curves.
+Rgb StraussSpecular(const Rgb& ks, const SurfaceShading& s, const StraussCurves& curves,
                     double geometricIncidence) {
-    double fresnel;
-    const double k = StraussFactor(cosine, geometricIncidence, &fresnel);
+    const double k = StraussFactor(curves, geometricIncidence);
     Rgb w;
     for (int c = 0; c < 3; ++c)
         w[c] = std::min(1.0, ks[c] + (ks[c] + kSpecularPeak) * k) *
-               (1.0 + s.metalness[c] * (1.0 - fresnel) * (s.color[c] - 1.0));
+               (1.0 + s.metalness[c] * (1.0 - curves.fresnel) * (s.color[c] - 1.0));
     return w;
 }
 
@@ -250,7 +253,8 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     double k = -2.0 * glm::dot(d, sp.normal);
     Vec3 reflected = glm::normalize(k * sp.normal + d);
     Vec3 n = sp.normal;
-    if (k < 0.0 && (!options_.flipNormalsOnlyInside || q.inside)) n = -n;
+    const bool turned = k < 0.0 && (!options_.flipNormalsOnlyInside || q.inside);
+    if (turned) n = -n;
     const Vec3 facingNormal = n;  // before textures perturb it
     const int chain = scene_.prims[sp.prim].textures;
     const bool guardNormal = chain >= 0 && options_.guardPerturbedNormals &&
@@ -278,12 +282,13 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     const Rgb kd = s.diffuse * s.color;
     Rgb phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
     // Strauss's geometric term at the view angle, from the normal before it faced the ray.
+    // The curves at |c| are also the mirror direction's unless a texture moved the normal.
     double geometricIncidence = 0.0;
+    StraussCurves viewCurves{1.0, 0.0};
+    const double viewCosine = 0.5 * k;
     if (strauss && (Big(ks, kRoundoff) || Big(s.transparent, kRoundoff))) {  // else unused
-        const double c = 0.5 * k;
-        geometricIncidence = c > 1.0 - kRoundoff ? 1.0
-                             : c < kRoundoff     ? 0.0
-                                                 : Geometric(std::acos(c) / M_PI * 2.0);
+        viewCurves = CurvesAt(std::abs(viewCosine));
+        geometricIncidence = viewCosine < kRoundoff ? 0.0 : viewCurves.geometric;
     }
     Rgb color(0.0);
     const bool canRecurse = q.depth < lastShadeLevel_;
@@ -319,9 +324,9 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
                 refractive = true;
                 Rgb weight;
                 if (strauss) {
-                    double fresnel;
-                    const double kf =
-                        StraussFactor(-glm::dot(n, refracted), geometricIncidence, &fresnel);
+                    const StraussCurves curves = CurvesAt(-glm::dot(n, refracted));
+                    const double kf = StraussFactor(curves, geometricIncidence);
+                    const double fresnel = curves.fresnel;
                     double sp2 = glm::dot(d, refracted);
                     sp2 = sp2 > kRoundoff ? std::pow(sp2, s.phong) : 0.0;
                     for (int c = 0; c < 3; ++c) {
@@ -343,9 +348,15 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     if (Big(ks, kRoundoff) && canRecurse) {
         const Rgb level = q.level * ks;
         if (Big(level, options_.shadingThreshold)) {
-            const Rgb weight =
-                strauss ? StraussSpecular(ks, s, glm::dot(n, reflected), geometricIncidence)
-                        : phongSpecular;
+            Rgb weight = phongSpecular;
+            if (strauss) {
+                // Untextured, dot(n, reflected) is |c| with the normal turned to the ray, c
+                // without.
+                const StraussCurves curves = chain >= 0 ? CurvesAt(glm::dot(n, reflected))
+                                             : turned || viewCosine >= 0.0 ? viewCurves
+                                                                           : CurvesAt(viewCosine);
+                weight = StraussSpecular(ks, s, curves, geometricIncidence);
+            }
             color += child(reflected, level, q.inside, &RayStats::reflected) * weight;
         }
     }
@@ -400,9 +411,10 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
         }
         const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, tc);
         if (!Big(b, kRoundoff)) continue;
-        const Rgb straussSpecular = strauss && specular > kRoundoff
-                                        ? StraussSpecular(ks, s, diffuse, geometricIncidence)
-                                        : Rgb(0.0);
+        const Rgb straussSpecular =
+            strauss && specular > kRoundoff
+                ? StraussSpecular(ks, s, CurvesAt(diffuse), geometricIncidence)
+                : Rgb(0.0);
         for (int c = 0; c < 3; ++c) {
             if (b[c] <= kRoundoff) continue;
             if (strauss) {
