@@ -24,6 +24,7 @@ EyeCoverage::EyeCoverage(const RenderScene& scene, const CameraModel& camera, in
     tilesX_ = (width >> kTileShift) + 1;
     const int tilesY = (height >> kTileShift) + 1;
     tiles_.assign(static_cast<size_t>(tilesX_) * tilesY, 0);
+    rowTiles_.assign(static_cast<size_t>(tilesY), 0);
     for (size_t i = 0; i < scene.prims.size(); ++i) {
         if (scene.prims[i].group >= 0) continue;  // within its group's bounds
         const Bounds3 b = PrimBounds(scene, static_cast<int>(i));
@@ -54,9 +55,11 @@ EyeCoverage::EyeCoverage(const RenderScene& scene, const CameraModel& camera, in
                   tx1 = static_cast<int>(x1) >> kTileShift;
         const int ty0 = static_cast<int>(y0) >> kTileShift,
                   ty1 = static_cast<int>(y1) >> kTileShift;
-        for (int ty = ty0; ty <= ty1; ++ty)
+        for (int ty = ty0; ty <= ty1; ++ty) {
             std::fill(tiles_.begin() + static_cast<long>(ty) * tilesX_ + tx0,
                       tiles_.begin() + static_cast<long>(ty) * tilesX_ + tx1 + 1, 1);
+            rowTiles_[static_cast<size_t>(ty)] = 1;
+        }
     }
     everything_ = false;
 }

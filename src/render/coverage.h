@@ -24,6 +24,11 @@ class EyeCoverage {
                                      static_cast<size_t>(x >> kTileShift)];
     }
 
+    // Whether any corner of row y, 0 <= y <= height, may hit a primitive.
+    bool RowMayHit(int y) const {
+        return everything_ || rowTiles_[static_cast<size_t>(y >> kTileShift)];
+    }
+
     // How many corners of a row, from corner x on in the direction `step` (+1 or -1), share
     // x's tile and so MayHit's answer (the row's ends aside).
     static int SameTileCount(int x, int step) {
@@ -36,6 +41,7 @@ class EyeCoverage {
     bool everything_ = true;
     int tilesX_ = 0;
     std::vector<char> tiles_;
+    std::vector<char> rowTiles_;  // whether each row of tiles has a covered one
 };
 
 }  // namespace sfft

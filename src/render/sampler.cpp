@@ -158,6 +158,13 @@ class PixelSampler {
         Store(pixel, rgb, missed);
     }
 
+    // Whether every pixel between corner rows y - 1 and y resolves to the background pixel
+    // (BackgroundRgb): no corner of either row is traced, and background corners are final.
+    bool BackgroundRow(int y) const {
+        return backgroundIsFinal_ && !coverage_.RowMayHit(y - 1) && !coverage_.RowMayHit(y);
+    }
+    const float* BackgroundRgb() const { return backgroundPixel_; }
+
   private:
     [[gnu::noinline]] void Refine(int x, int y, const Sample& p0, const Sample& p2,
                                   const Sample& p6, const Sample& p8, Pixel* pixel,
@@ -419,6 +426,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         [&](const tbb::blocked_range<int>&) {
             StoredSample* inner = innerRows();
             std::vector<float> rowColours(options.bytePixels ? static_cast<size_t>(w) * 3 : 0);
+            bool coloursAreBackground = false;
             // A failure elsewhere (a sink that cannot write) cancels the loop: stop taking bands.
             for (int b;
                  !tbb::is_current_task_group_canceling() && (b = nextBand.fetch_add(1)) < bands;) {
@@ -442,7 +450,15 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     const size_t rowStart = static_cast<size_t>(y - 1) * w * 3;
                     float* colours =
                         options.bytePixels ? rowColours.data() : &floats.pixels[rowStart];
-                    for (int x = 1; x <= w; ++x) {
+                    const bool backgroundRow =
+                        !options.wantRaw && !options.wantMask && sampler.BackgroundRow(y);
+                    // The row buffer may still hold the background row just written.
+                    if (backgroundRow && !(options.bytePixels && coloursAreBackground)) {
+                        const float* rgb = sampler.BackgroundRgb();
+                        for (int x = 0; x < w; ++x) std::copy(rgb, rgb + 3, &colours[x * 3]);
+                    }
+                    coloursAreBackground = backgroundRow;
+                    for (int x = 1; x <= w && !backgroundRow; ++x) {
                         const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
                         float missed;
                         sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x],

@@ -171,10 +171,11 @@ TEST(Render, SameImageForAnyThreadCount) {
     EXPECT_EQ(one.pixels, four.pixels);
 }
 
-// TestScene(0) made ready for RenderImage at a size, for tests that call it themselves.
+// TestScene(0), or another scene, made ready for RenderImage at a size, for tests that call it
+// themselves.
 struct TestSceneRender {
-    TestSceneRender(int width, int height)
-        : scene(ReadSffText("test.sff", TestScene(0.0), "", ReaderOptions{}, &warnings)),
+    TestSceneRender(int width, int height, const std::string& text = TestScene(0.0))
+        : scene(ReadSffText("test.sff", text, "", ReaderOptions{}, &warnings)),
           rs(BuildRenderScene(scene, BuildOptions{}, &warnings)),
           embree(rs),
           options(SizedOptions(width, height)),
@@ -624,6 +625,39 @@ TEST(EyeCoverage, SameTileCountSpansCornersOfOneAnswer) {
     EXPECT_GT(changes, 0);  // the scene's objects leave covered and culled tiles side by side
 }
 
+// RowMayHit answers for a whole row of corners what MayHit answers for each.
+TEST(EyeCoverage, RowMayHitIsWhetherAnyCornerOfTheRowMayHit) {
+    const RenderScene rs = BuildScene(kSparseScene);
+    const int size = 203;
+    const CameraModel camera(rs.camera, size, size);
+    const EyeCoverage coverage(rs, camera, size, size);
+    int culledRows = 0;
+    for (int y = 0; y <= size; ++y) {
+        bool any = false;
+        for (int x = 0; x <= size; ++x) any = any || coverage.MayHit(x, y);
+        EXPECT_EQ(coverage.RowMayHit(y), any) << y;
+        culledRows += !any;
+    }
+    EXPECT_GT(culledRows, 20);
+    EXPECT_LT(culledRows, size - 20);  // and some rows hold objects
+}
+
+// Rows between two culled corner rows are filled with the background pixel without resolving
+// each pixel; with a mask wanted every pixel is resolved. The pictures are the same.
+TEST(Render, BackgroundRowsAreThePixelsTheirCornersGive) {
+    TestSceneRender r(203, 203, kSparseScene);
+    const RenderResult fast = RenderImage(r.tracer, r.camera, r.options);
+    r.options.wantMask = true;
+    const RenderResult resolved = RenderImage(r.tracer, r.camera, r.options);
+    ASSERT_EQ(fast.image.pixels.size(), resolved.image.pixels.size());
+    EXPECT_EQ(fast.image.pixels, resolved.image.pixels);
+    r.options.wantMask = false;
+    r.options.bytePixels = true;
+    const RenderResult bytes = RenderImage(r.tracer, r.camera, r.options);
+    for (size_t i = 0; i < resolved.image.pixels.size(); ++i)
+        ASSERT_EQ(bytes.bytes.pixels[i], QuantizeByte(resolved.image.pixels[i])) << i;
+}
+
 TEST(EyeCoverage, EverythingWithAnApertureOrAnObjectAroundTheEye) {
     const RenderScene rs = BuildScene(kSparseScene);
     Lens lens;
@@ -634,11 +668,14 @@ TEST(EyeCoverage, EverythingWithAnApertureOrAnObjectAroundTheEye) {
         BuildScene(std::string(kSparseScene, strlen(kSparseScene) - 1) + "1 1 1 0 0 20 100\n\n");
     const CameraModel pinhole(around.camera, 64, 64);
     const EyeCoverage aroundCoverage(around, pinhole, 64, 64);
-    for (int y = 0; y <= 64; y += 8)
+    for (int y = 0; y <= 64; y += 8) {
         for (int x = 0; x <= 64; x += 8) {
             EXPECT_TRUE(lensCoverage.MayHit(x, y));
             EXPECT_TRUE(aroundCoverage.MayHit(x, y));
         }
+        EXPECT_TRUE(lensCoverage.RowMayHit(y));
+        EXPECT_TRUE(aroundCoverage.RowMayHit(y));
+    }
 }
 
 }  // namespace
