@@ -9,7 +9,8 @@ and with --threads threads, rtrace (when --rtrace is given) and POV-Ray with one
 --threads threads (when --povray is given and the scene has a .pov beside it).  Each run's
 wall time is taken with time.perf_counter around the child process, its CPU time from the
 child's own rusage (os.wait4), its peak memory from its VmHWM sampled while it runs (the
-rusage peak includes this script's own memory, see wait_sampling_peak).  sfftrace's --stats,
+rusage peak includes this script's own memory, see wait_sampling_peak), or for sfftrace the
+VmHWM it reports itself (sampling would take a core from it, see run_timed).  sfftrace's --stats,
 rtrace's statistics and POV-Ray's render statistics give the rays by kind and the time per
 phase.  The reported value of every quantity is the median over the repeats.  sfftrace's
 picture is compared with rtrace's with OpenImageIO's idiff.
@@ -102,33 +103,48 @@ def wait_sampling_peak(pid):
             os.close(pidfd)
 
 
-def run_timed(command, cwd, log_path):
+def sfftrace_peak_mib(log):
+    """The peak sfftrace --stats reports: its own VmHWM, read after the image is written."""
+    return number(r"^peak memory\s+([\d.]+) MiB", log)
+
+
+def run_timed(command, cwd, log_path, own_peak=None):
     """Runs command with stdout and stderr into log_path; returns its measurements.
 
     `other_cores` is how many cores other work on the machine kept busy meanwhile, on
     average: the machine's busy time less the child's CPU time, over the wall time.
-    `peak_mib` is the child's sampled VmHWM (see wait_sampling_peak), or its ru_maxrss when
-    it ended before the first sample; `maxrss_mib` is ru_maxrss as the kernel reports it.
+    `peak_mib` is the peak own_peak(log) finds in the child's output when given: the child is
+    then not sampled, since on a machine whose every core the child keeps busy the sampling
+    takes a core from it (sfftrace's 1024² jacks with 2 threads: 27.3 ms unsampled, 31.9 ms
+    sampled, median of 30). Otherwise it is the child's sampled VmHWM (see
+    wait_sampling_peak), or its ru_maxrss when it ended before the first sample.
+    `maxrss_mib` is ru_maxrss as the kernel reports it.
     """
     with open(log_path, "wb") as log:
         busy = busy_cpu_seconds()
         start = time.perf_counter()
         child = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT)
-        status, usage, hwm_kib = wait_sampling_peak(child.pid)
+        if own_peak:
+            _, status, usage = os.wait4(child.pid, 0)
+            hwm_kib = 0
+        else:
+            status, usage, hwm_kib = wait_sampling_peak(child.pid)
         wall = time.perf_counter() - start
         busy = busy_cpu_seconds() - busy
     # os.wait4 reaped the child; tell the Popen object so.
     child.returncode = os.waitstatus_to_exitcode(status)
     cpu = usage.ru_utime + usage.ru_stime
+    text = Path(log_path).read_text(errors="replace")
+    reported = own_peak(text) if own_peak else None
     return {
         "rc": child.returncode,
         "wall_s": wall,
         "user_s": usage.ru_utime,
         "sys_s": usage.ru_stime,
-        "peak_mib": (hwm_kib or usage.ru_maxrss) / 1024.0,
+        "peak_mib": reported if reported is not None else (hwm_kib or usage.ru_maxrss) / 1024.0,
         "maxrss_mib": usage.ru_maxrss / 1024.0,
         "other_cores": max(0.0, busy - cpu) / wall,
-        "log": Path(log_path).read_text(errors="replace"),
+        "log": text,
     }
 
 
@@ -337,7 +353,8 @@ def bench_scene(args, scene, size, out_dir):
         for name, command, cwd, _, parser in jobs:
             if args.max_other_load is not None:
                 wait_for_quiet(args.max_other_load)
-            result = run_timed(command, cwd, out_dir / f"{stem}_{name}_{repeat}.log")
+            own_peak = sfftrace_peak_mib if parser is parse_sfftrace else None
+            result = run_timed(command, cwd, out_dir / f"{stem}_{name}_{repeat}.log", own_peak)
             result["stats"] = parser(result["log"]) if result["rc"] == 0 else {}
             runs[name].append(result)
             if result["rc"] != 0:

@@ -127,7 +127,9 @@ def measure(args, jobs, repeat, stem):
         for name, command, cwd, parser in jobs:
             if args.max_other_load is not None:
                 run_bench.wait_for_quiet(args.max_other_load)
-            result = run_bench.run_timed(command, cwd, args.out_dir / f"{stem}_{name}_{r}.log")
+            own_peak = run_bench.sfftrace_peak_mib if name.startswith("sfftrace") else None
+            result = run_bench.run_timed(command, cwd, args.out_dir / f"{stem}_{name}_{r}.log",
+                                         own_peak)
             result["stats"] = parser(result["log"]) if result["rc"] == 0 else {}
             runs[name].append(result)
             if result["rc"] != 0:

@@ -81,7 +81,8 @@ import numpy as np  # noqa: E402
 sys.dont_write_bytecode = True  # no __pycache__ in bench/
 sys.path.insert(0, str(HERE))
 from run_bench import (add_max_other_load_argument, machine_info, renderer_file,  # noqa: E402
-                       resolve_tools, rtrace_limit_words, run_timed, wait_for_quiet)
+                       resolve_tools, rtrace_limit_words, run_timed, sfftrace_peak_mib,
+                       wait_for_quiet)
 
 try:
     import OpenImageIO as oiio  # noqa: E402
@@ -461,7 +462,9 @@ def measure_scene(args, name, scene):
                 continue
             if args.max_other_load is not None:
                 wait_for_quiet(args.max_other_load)
-            result = run_timed(p["command"], scene["path"].parent, args.work / "run.log")
+            own_peak = sfftrace_peak_mib if p["renderer"] == "sfftrace" else None
+            result = run_timed(p["command"], scene["path"].parent, args.work / "run.log",
+                               own_peak)
             if result["rc"] != 0:
                 sys.exit(f"{name} {p['key']} failed (rc {result['rc']}): "
                          f"{' '.join(map(str, p['command']))}\n{result['log'][-600:]}")
