@@ -39,17 +39,23 @@ add_library(sfftrace_oiio MODULE src/image/oiio_module.cpp)
 target_include_directories(sfftrace_oiio PRIVATE src)
 target_link_libraries(sfftrace_oiio PRIVATE OpenImageIO::OpenImageIO)
 set_target_properties(sfftrace_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden)
+# OpenSubdiv likewise, loaded only to tessellate patches (src/geometry/osd_module.h says why);
+# the patch evaluation it calls back into is compiled into it.
+add_library(sfftrace_osd MODULE src/geometry/osd_module.cpp src/geometry/patch.cpp)
+target_include_directories(sfftrace_osd PRIVATE src)
+target_link_libraries(sfftrace_osd PRIVATE OpenSubdiv::osdCPU glm::glm)
+set_target_properties(sfftrace_osd PROPERTIES CXX_VISIBILITY_PRESET hidden)
 
 # Every module's sources; main.cpp is the executable's alone.
 file(GLOB SFFTRACE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
 list(REMOVE_ITEM SFFTRACE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/image/oiio_module.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/image/oiio_module.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/osd_module.cpp)
 add_library(sfftrace_core STATIC ${SFFTRACE_CORE_SOURCES})
 target_include_directories(sfftrace_core PUBLIC src)
-target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm OpenSubdiv::osdCPU ZLIB::ZLIB
-                      ${CMAKE_DL_LIBS})
+target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm ZLIB::ZLIB ${CMAKE_DL_LIBS})
 target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
-add_dependencies(sfftrace_core sfftrace_oiio)
+add_dependencies(sfftrace_core sfftrace_oiio sfftrace_osd)
 
 # Executables elsewhere in the build tree (tests, benchmarks) find the module in its build
 # directory, named at compile time (ASan's dlopen interceptor would defeat an RPATH).
@@ -74,7 +80,7 @@ endif()
 
 include(GNUInstallDirs)
 install(TARGETS sfftrace sfftrace-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS sfftrace_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sfftrace)
+install(TARGETS sfftrace_oiio sfftrace_osd LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sfftrace)
 
 option(SFFTRACE_BUILD_BENCHMARKS "Build the Google Benchmark targets in bench/" ON)
 if(SFFTRACE_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")

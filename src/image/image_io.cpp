@@ -1,6 +1,5 @@
 #include "image/image_io.h"
 
-#include <dlfcn.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -18,6 +17,7 @@
 
 #include "image/oiio_module.h"
 #include "util/error.h"
+#include "util/module.h"
 #include "util/replace_file.h"
 
 namespace sfft {
@@ -66,33 +66,15 @@ void EmitPicOrPpm(const AnyImage& image, ImageFormat format,
     }
 }
 
-// The OpenImageIO module, loaded on first use: from beside the executable, from the install
-// layout's lib/sfftrace, from the build tree, or through the dynamic linker's search path.
+// The OpenImageIO module, loaded on first use.
 const SfftOiioApi& Oiio() {
-    static const SfftOiioApi* api = [] {
-        namespace fs = std::filesystem;
-        std::error_code ec;
-        const fs::path exeDir = fs::read_symlink("/proc/self/exe", ec).parent_path();
-        std::string reasons;
-        for (const fs::path& candidate : {exeDir / kSfftOiioModuleName,
-                                          exeDir / ".." / "lib" / "sfftrace" / kSfftOiioModuleName,
-                                          fs::path(SFFTRACE_MODULE_BUILD_DIR) / kSfftOiioModuleName,
-                                          fs::path(kSfftOiioModuleName)}) {
-            if (candidate.has_parent_path() && !fs::exists(candidate, ec)) continue;
-            void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
-            if (!handle) {
-                reasons += std::string("; ") + dlerror();
-                continue;
-            }
-            using Entry = const SfftOiioApi* (*)();
-            const auto entry = reinterpret_cast<Entry>(dlsym(handle, "sfftrace_oiio_api"));
-            const SfftOiioApi* found = entry ? entry() : nullptr;
-            if (found && found->version == kSfftOiioApiVersion) return found;
-            reasons += "; " + candidate.string() + " is not this build's module";
-        }
-        throw InputError(std::string("this image format needs the OpenImageIO module ") +
-                         kSfftOiioModuleName + ", which did not load" + reasons);
-    }();
+    using Entry = const SfftOiioApi* (*)();
+    static const SfftOiioApi* api = reinterpret_cast<Entry>(
+        LoadModuleEntry(kSfftOiioModuleName, "sfftrace_oiio_api", "this image format (OpenImageIO)",
+                        [](void* entry) {
+                            const SfftOiioApi* found = reinterpret_cast<Entry>(entry)();
+                            return found && found->version == kSfftOiioApiVersion;
+                        }))();
     return *api;
 }
 

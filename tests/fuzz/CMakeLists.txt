@@ -14,15 +14,17 @@ set(SFFTRACE_FUZZ_SANITIZERS "address,undefined" CACHE STRING
 # Every module, compiled again with libFuzzer's coverage and the sanitizers.
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*/*.cpp)
 list(REMOVE_ITEM fuzz_sources ${PROJECT_SOURCE_DIR}/src/app/main.cpp
-     ${PROJECT_SOURCE_DIR}/src/image/oiio_module.cpp)
+     ${PROJECT_SOURCE_DIR}/src/image/oiio_module.cpp
+     ${PROJECT_SOURCE_DIR}/src/geometry/osd_module.cpp)
 add_library(sfftrace_fuzz_core STATIC ${fuzz_sources})
 target_include_directories(sfftrace_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(sfftrace_fuzz_core PUBLIC embree TBB::tbb glm::glm OpenSubdiv::osdCPU
-                                                ZLIB::ZLIB ${CMAKE_DL_LIBS})
-# OpenImageIO stays in the (uninstrumented) module, found in its build directory.
+target_link_libraries(sfftrace_fuzz_core PUBLIC embree TBB::tbb glm::glm ZLIB::ZLIB
+                                                ${CMAKE_DL_LIBS})
+# OpenImageIO and OpenSubdiv stay in their (uninstrumented) modules, found in their build
+# directory.
 target_compile_definitions(sfftrace_fuzz_core PRIVATE
   SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>")
-add_dependencies(sfftrace_fuzz_core sfftrace_oiio)
+add_dependencies(sfftrace_fuzz_core sfftrace_oiio sfftrace_osd)
 set(fuzz_flags -fsanitize=${SFFTRACE_FUZZ_SANITIZERS} -fno-sanitize-recover=all
                -fno-omit-frame-pointer -g)
 target_compile_options(sfftrace_fuzz_core PUBLIC ${fuzz_flags})

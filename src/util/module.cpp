@@ -1,0 +1,32 @@
+#include "util/module.h"
+
+#include <dlfcn.h>
+
+#include <filesystem>
+
+#include "util/error.h"
+
+namespace sfft {
+
+void* LoadModuleEntry(const char* name, const char* symbol, const std::string& purpose,
+                      const std::function<bool(void* entry)>& accept) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path exeDir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+    std::string reasons;
+    for (const fs::path& candidate : {exeDir / name, exeDir / ".." / "lib" / "sfftrace" / name,
+                                      fs::path(SFFTRACE_MODULE_BUILD_DIR) / name, fs::path(name)}) {
+        if (candidate.has_parent_path() && !fs::exists(candidate, ec)) continue;
+        void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+        if (!handle) {
+            reasons += std::string("; ") + dlerror();
+            continue;
+        }
+        void* entry = dlsym(handle, symbol);
+        if (entry && accept(entry)) return entry;
+        reasons += "; " + candidate.string() + " is not this build's module";
+    }
+    throw InputError(purpose + " needs the module " + name + ", which did not load" + reasons);
+}
+
+}  // namespace sfft
