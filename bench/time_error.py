@@ -331,7 +331,8 @@ def read_float_image(path):
     if not shutil.which("oiiotool"):
         raise SystemExit("reading EXR needs OpenImageIO's Python module "
                          "(apt-get install -y python3-openimageio) or oiiotool")
-    dump = subprocess.run(["oiiotool", "--dumpdata:empty=0", str(path)], capture_output=True,
+    # Every pixel: --dumpdata:empty=0 would leave out the black ones.
+    dump = subprocess.run(["oiiotool", "--dumpdata", str(path)], capture_output=True,
                           text=True, check=True).stdout
     spec = re.search(r"(\d+)\s*x\s*(\d+)", dump)
     w, h = int(spec.group(1)), int(spec.group(2))
