@@ -486,8 +486,13 @@ double ScnParser::Term() {
             if (std::fabs(r) < kEps) Fail(op, "division by ZERO");
             v /= r;
         } else {
-            const long long a = static_cast<long long>(std::floor(v + 0.5));
-            const long long b = static_cast<long long>(std::floor(r + 0.5));
+            // Both sides rounded to integers; beyond 2^62 (or NaN) no integer holds them.
+            constexpr double kIntegerRange = 4.6e18;
+            const double ra = std::floor(v + 0.5), rb = std::floor(r + 0.5);
+            if (!(std::fabs(ra) < kIntegerRange && std::fabs(rb) < kIntegerRange))
+                Fail(op, "remainder operand out of the integer range");
+            const long long a = static_cast<long long>(ra);
+            const long long b = static_cast<long long>(rb);
             if (b == 0) Fail(op, "remainder base is ZERO");
             v = static_cast<double>(a % b);
         }
