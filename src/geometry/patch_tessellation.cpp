@@ -40,13 +40,10 @@ int AutoRate(const std::vector<Patch>& patches, double maxChordError) {
 PatchMesh TessellatePatches(const std::vector<Patch>& patches, int rate) {
     if (rate < 1 || rate > kMaxPatchRate)
         throw std::invalid_argument("patch tessellation rate out of range");
-    using Entry = const SfftOsdApi* (*)();
-    static const SfftOsdApi* api = reinterpret_cast<Entry>(LoadModuleEntry(
-        kSfftOsdModuleName, "sfftrace_osd_api", "patch tessellation (OpenSubdiv)", [](void* entry) {
-            const SfftOsdApi* found = reinterpret_cast<Entry>(entry)();
-            return found && found->version == kSfftOsdApiVersion;
-        }))();
-    return api->tessellate(patches, rate);
+    static const SfftOsdApi& api =
+        LoadModuleApi<SfftOsdApi>(kSfftOsdModuleName, "sfftrace_osd_api",
+                                  "patch tessellation (OpenSubdiv)", kSfftOsdApiVersion);
+    return api.tessellate(patches, rate);
 }
 
 }  // namespace sfft

@@ -68,14 +68,10 @@ void EmitPicOrPpm(const AnyImage& image, ImageFormat format,
 
 // The OpenImageIO module, loaded on first use.
 const SfftOiioApi& Oiio() {
-    using Entry = const SfftOiioApi* (*)();
-    static const SfftOiioApi* api = reinterpret_cast<Entry>(
-        LoadModuleEntry(kSfftOiioModuleName, "sfftrace_oiio_api", "this image format (OpenImageIO)",
-                        [](void* entry) {
-                            const SfftOiioApi* found = reinterpret_cast<Entry>(entry)();
-                            return found && found->version == kSfftOiioApiVersion;
-                        }))();
-    return *api;
+    static const SfftOiioApi& api =
+        LoadModuleApi<SfftOiioApi>(kSfftOiioModuleName, "sfftrace_oiio_api",
+                                   "this image format (OpenImageIO)", kSfftOiioApiVersion);
+    return api;
 }
 
 void WriteWithOiio(const std::string& path, const Image& image, int channels = 3) {

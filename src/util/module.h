@@ -14,4 +14,18 @@ namespace sfft {
 void* LoadModuleEntry(const char* name, const char* symbol, const std::string& purpose,
                       const std::function<bool(void* entry)>& accept);
 
+// A module's interface: the Api struct (its first member `int version`) that its entry point
+// `symbol`, a function of no arguments, returns, from the first candidate whose version is
+// `version`.
+template <class Api>
+const Api& LoadModuleApi(const char* name, const char* symbol, const std::string& purpose,
+                         int version) {
+    const Api* api = nullptr;
+    LoadModuleEntry(name, symbol, purpose, [&](void* entry) {
+        api = reinterpret_cast<const Api* (*)()>(entry)();
+        return api && api->version == version;
+    });
+    return *api;
+}
+
 }  // namespace sfft

@@ -24,8 +24,14 @@ TEST(Module, LoadsTheBuildsOwnModule) {
     void* entry = LoadModuleEntry(kSfftOsdModuleName, "sfftrace_osd_api", "this test",
                                   [](void*) { return true; });
     ASSERT_NE(entry, nullptr);
-    const SfftOsdApi* api = reinterpret_cast<const SfftOsdApi* (*)()>(entry)();
-    EXPECT_EQ(api->version, kSfftOsdApiVersion);
+    const SfftOsdApi& api = LoadModuleApi<SfftOsdApi>(kSfftOsdModuleName, "sfftrace_osd_api",
+                                                      "this test", kSfftOsdApiVersion);
+    EXPECT_EQ(api.version, kSfftOsdApiVersion);
+    EXPECT_EQ(&api, reinterpret_cast<const SfftOsdApi* (*)()>(entry)());
+    // Another build's interface version is refused.
+    EXPECT_THROW(LoadModuleApi<SfftOsdApi>(kSfftOsdModuleName, "sfftrace_osd_api", "this test",
+                                           kSfftOsdApiVersion + 1),
+                 InputError);
 }
 
 TEST(Module, SaysWhyAModuleDidNotLoad) {
