@@ -515,7 +515,7 @@ def generator_lines(report):
 
 
 PHASE_LABELS = {
-    "ReadWholeFile (the text alone, then freed)": "file text",
+    "ReadTextFile (the text alone, then freed)": "file text",
     "ReadSffFile (Scene)": "reader (Scene)",
     "BuildRenderScene (RenderScene)": "builder (RenderScene)",
     "EmbreeScene (BVH and buffers)": "Embree scene",

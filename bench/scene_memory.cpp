@@ -23,6 +23,7 @@
 #include "embree/embree_scene.h"
 #include "render/render_scene.h"
 #include "sff/reader.h"
+#include "util/text_file.h"
 
 namespace {
 
@@ -207,9 +208,9 @@ int main(int argc, char** argv) {
 
     double fileBytes = 0.0;
     {
-        const std::string text = ReadWholeFile(path, FileLoc{}, "scene");
+        const std::string text = ReadTextFile(path, FileLoc{}, "scene");
         fileBytes = static_cast<double>(text.size());
-        finish("ReadWholeFile (the text alone, then freed)");
+        finish("ReadTextFile (the text alone, then freed)");
     }
     finish("(freeing the text)");
     Warnings warnings;

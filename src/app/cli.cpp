@@ -126,7 +126,7 @@ struct Parser {
                 break;
             }
             case 's':
-                r.shadingLevels = integer(1, 1 << 20);
+                r.shadingLevels = integer(1, kMaxShadingLevels);
                 break;
             case 'S': {
                 const double s = num();
@@ -349,7 +349,7 @@ struct Parser {
             return;
         }
         if (name == "--depth") {
-            r.shadingLevels = ParseInt(value(), name, 1, 1 << 20);
+            r.shadingLevels = ParseInt(value(), name, 1, kMaxShadingLevels);
             return;
         }
         if (name == "--threshold") {
@@ -556,6 +556,18 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
             ": distributed ambient depths go up to the shading depth less one (s" +
             std::to_string(o.render.shadingLevels) + ")");
     o.numberedFrames = o.movie.Active() && o.output.find('%') != std::string::npos;
+    if (o.numberedFrames) {
+        o.outputFrames = FrameNames(o.output, "the image name");
+        auto sideNames = [&](const std::string& name, const char* what) {
+            if (name.empty()) return FrameNames();
+            if (name.find('%') == std::string::npos)
+                Bad(std::string(what) + " '" + Excerpt(name) +
+                    "' needs a frame number (%d) too: the frames go to numbered files");
+            return FrameNames(name, what);
+        };
+        o.maskFrames = sideNames(o.maskOutput, "the mask name");
+        o.rawFrames = sideNames(o.rawOutput, "the raw image name");
+    }
     // As in rtrace, an aliasing threshold above 0.9 (in either sign) turns supersampling off.
     if (std::abs(o.render.aliasThreshold) > 0.9) o.render.samplingLevels = 0;
     o.render.wantMask = !o.maskOutput.empty();

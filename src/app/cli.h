@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "app/frame_names.h"
 #include "app/movie.h"
 #include "image/image_io.h"
 #include "render/options.h"
@@ -25,8 +26,10 @@ struct CliOptions {
     MovieFiles movie;
     std::string toSff;  // --to-sff: write the scene as SFF instead of rendering
     enum class SceneFormat { Auto, Sff, Scn, Nff } format = SceneFormat::Auto;
-    // With a movie, each frame to its own file: the output name with %d (printf style).
+    // With a movie whose image name holds a %, each frame to its own file: the names of the
+    // image, mask and raw files of each frame.
     bool numberedFrames = false;
+    FrameNames outputFrames, maskFrames, rawFrames;
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
     bool quiet = false;
     bool stats = false;

@@ -29,6 +29,7 @@
 #include "sff/reader.h"
 #include "sff/writer.h"
 #include "texture/texture.h"
+#include "util/text_file.h"
 
 #ifndef SFFTRACE_VERSION
 #define SFFTRACE_VERSION "unknown"
@@ -113,14 +114,14 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     if (format == Format::Auto && preprocess) format = Format::Scn;
     auto checkPreprocessor = [&](Format f) {
         if (preprocess && f != Format::Scn)
-            throw InputError(FileLoc{cli.scene == "-" ? "<stdin>" : cli.scene, 0},
+            throw InputError(FileLoc{cli.scene == "-" ? kStdinName : cli.scene, 0},
                              std::string("the preprocessor options (C, M, P, --scn-cpp, --cpp, "
                                          "--scn-m4) apply to SCN scenes; this one is read as ") +
                                  (f == Format::Nff ? "NFF" : "SFF"));
     };
     if (cli.scene != "-") {
         if (format == Format::Auto) {
-            const std::string text = ReadWholeFile(cli.scene, FileLoc{}, "scene");
+            const std::string text = ReadTextFile(cli.scene, FileLoc{}, "scene");
             format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
         }
         checkPreprocessor(format);
@@ -133,18 +134,24 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
                 return ReadSffFile(cli.scene, cli.reader, warnings);
         }
     }
-    std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+    std::string text = ReadTextFile("-", FileLoc{}, "scene");
     if (format == Format::Auto) format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
     checkPreprocessor(format);
     if (format == Format::Scn)
-        return ReadScnText("<stdin>", std::move(text), "", warnings, cli.scn);
-    if (format == Format::Nff) return ReadNffText("<stdin>", std::move(text), warnings);
-    return ReadSffText("<stdin>", std::move(text), "", cli.reader, warnings);
+        return ReadScnText(kStdinName, std::move(text), "", warnings, cli.scn);
+    if (format == Format::Nff) return ReadNffText(kStdinName, std::move(text), warnings);
+    return ReadSffText(kStdinName, std::move(text), "", cli.reader, warnings);
 }
 
 int Run(const sfft::CliOptions& cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
+    for (const auto& [given, numbered] :
+         {std::pair{&cli.output, &cli.outputFrames}, std::pair{&cli.maskOutput, &cli.maskFrames},
+          std::pair{&cli.rawOutput, &cli.rawFrames}})
+        if (!given->empty() && *given != "-")
+            CheckWritable(cli.numberedFrames ? numbered->Name(1) : *given);
+    if (!cli.toSff.empty() && cli.toSff != "-") CheckWritable(cli.toSff);
     TbbWarmUp warmUp(cli.render.threads != 1);
     Warnings warnings;
     // Warnings come out before any error, which usually explains them.
@@ -198,14 +205,17 @@ int Run(const sfft::CliOptions& cli) {
     }
     const bool appendFrames = frames.size() > 1 && !cli.numberedFrames;
     const ImageFormat format = FormatForPath(cli.output, cli.defaultFormat);
+    // Every file of the run is written under a temporary name and moved into place once all
+    // are complete: a failure anywhere (a frame, the mask, the raw image) leaves none of them.
+    StagedFiles staged;
     std::unique_ptr<FrameWriter> images, masks, raws;
     if (appendFrames) {
-        images = std::make_unique<FrameWriter>(cli.output, format);
+        images = std::make_unique<FrameWriter>(cli.output, format, &staged);
         if (!cli.maskOutput.empty())
-            masks = std::make_unique<FrameWriter>(cli.maskOutput, ImageFormat::Pic);
+            masks = std::make_unique<FrameWriter>(cli.maskOutput, ImageFormat::Pic, &staged);
         if (!cli.rawOutput.empty())
-            raws = std::make_unique<FrameWriter>(cli.rawOutput,
-                                                 FormatForPath(cli.rawOutput, cli.defaultFormat));
+            raws = std::make_unique<FrameWriter>(
+                cli.rawOutput, FormatForPath(cli.rawOutput, cli.defaultFormat), &staged);
     }
     // A single 8-bit image is quantised as it is rendered (no floating-point image is kept); a
     // PIC or PPM file is written row by row while the rest renders (no image is kept at all).
@@ -223,16 +233,15 @@ int Run(const sfft::CliOptions& cli) {
         const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
         ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
         const int w = render.width, h = render.height;
-        auto name = [&](const std::string& pattern) {
-            if (!cli.numberedFrames) return pattern;
-            char buf[4096];
-            std::snprintf(buf, sizeof buf, pattern.c_str(), static_cast<int>(f + 1));
-            return std::string(buf);
+        const int frameNumber = static_cast<int>(f + 1);
+        auto name = [&](const std::string& given, const FrameNames& numbered) {
+            return cli.numberedFrames ? numbered.Name(frameNumber) : given;
         };
         std::unique_ptr<FrameWriter> rowsOut;
         ByteRowSink rows;
         if (streamed) {
-            rowsOut = std::make_unique<FrameWriter>(name(cli.output), format);
+            rowsOut =
+                std::make_unique<FrameWriter>(name(cli.output, cli.outputFrames), format, &staged);
             rowsOut->BeginFrame(w, h);
             rows = [&](const unsigned char* rgb, int, int count) {
                 rowsOut->AddRows(rgb, static_cast<size_t>(count) * w * 3);
@@ -252,16 +261,18 @@ int Run(const sfft::CliOptions& cli) {
             if (masks) masks->AddMask(w, h, result.mask);
             if (raws) raws->AddImage(result.raw);
         } else {
+            const std::string image = name(cli.output, cli.outputFrames);
             if (rowsOut)
                 rowsOut->Finish();
             else if (render.bytePixels)
-                WriteImage(name(cli.output), result.bytes, format);
+                WriteImage(image, result.bytes, format, &staged);
             else
-                WriteImage(name(cli.output), result.image, format);
-            if (!cli.maskOutput.empty()) WriteMask(name(cli.maskOutput), w, h, result.mask);
+                WriteImage(image, result.image, format, &staged);
+            if (!cli.maskOutput.empty())
+                WriteMask(name(cli.maskOutput, cli.maskFrames), w, h, result.mask, &staged);
             if (!cli.rawOutput.empty())
-                WriteImage(name(cli.rawOutput), result.raw,
-                           FormatForPath(cli.rawOutput, cli.defaultFormat));
+                WriteImage(name(cli.rawOutput, cli.rawFrames), result.raw,
+                           FormatForPath(cli.rawOutput, cli.defaultFormat), &staged);
         }
         renderTime += rendered - frameStart;
         writeTime += Clock::now() - rendered;
@@ -269,6 +280,7 @@ int Run(const sfft::CliOptions& cli) {
     const auto finishStart = Clock::now();
     for (auto* writer : {images.get(), masks.get(), raws.get()})
         if (writer) writer->Finish();
+    staged.Commit();
     writeTime += Clock::now() - finishStart;
 
     if (cli.stats) {
@@ -322,6 +334,9 @@ int main(int argc, char** argv) {
         }
         return Run(cli);
     } catch (const sfft::InputError& e) {
+        std::cerr << e.what() << "\n";
+        return 1;
+    } catch (const sfft::OutputError& e) {
         std::cerr << e.what() << "\n";
         return 1;
     } catch (const std::bad_alloc&) {

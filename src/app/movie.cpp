@@ -6,6 +6,7 @@
 
 #include "sff/lexer.h"
 #include "sff/reader.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -16,7 +17,7 @@ template <class Value, class Read>
 std::vector<Value> ReadLines(const std::string& path, int maxFrames, const char* what, Read read) {
     std::vector<Value> values;
     if (path.empty()) return values;
-    SffLexer lex(path, ReadWholeFile(path, FileLoc{}, std::string("movie ") + what + " file"),
+    SffLexer lex(path, ReadTextFile(path, FileLoc{}, std::string("movie ") + what + " file"),
                  nullptr);
     while (!lex.AtListEnd(false)) {
         if (static_cast<int>(values.size()) == maxFrames)

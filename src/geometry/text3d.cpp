@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "sff/reader.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -102,18 +103,24 @@ class FontTokens {
         char* end;
         const double value = std::strtod(token.c_str(), &end);
         if (*end != '\0' || !std::isfinite(value))
-            Fail("expected " + what + ", found '" + token + "'");
+            Fail("expected " + what + ", found '" + Excerpt(token) + "'");
         return value;
     }
 
-    // A count of at least one.
-    int Count(const std::string& what) {
+    // A count of at least one, of items that take at least `itemBytes` characters each (with
+    // the white space before them): a large count the rest of the file cannot hold is refused
+    // before room for it is made (small ones fail where the file runs out, a clearer place).
+    int Count(const std::string& what, size_t itemBytes) {
         const std::string token = Next(what);
         char* end;
         const long value = std::strtol(token.c_str(), &end, 10);
         if (*end != '\0' || end == token.c_str() || value > INT_MAX)
-            Fail("expected " + what + ", found '" + token + "'");
+            Fail("expected " + what + ", found '" + Excerpt(token) + "'");
         if (value < 1) Fail(what + " must be at least 1, found " + token);
+        const size_t left = text_.size() - pos_;
+        if (value > 4096 && static_cast<size_t>(value) > (left + 1) / itemBytes)
+            Fail(what + " is " + token + ", more than the rest of the file holds (" +
+                 std::to_string(left) + " bytes)");
         return static_cast<int>(value);
     }
 
@@ -152,16 +159,17 @@ std::shared_ptr<GlyphOutline> ParseGlyph(FontTokens& tokens, const std::string& 
     auto glyph = std::make_shared<GlyphOutline>();
     glyph->name = head.substr(1);
     const std::string ofGlyph = " of glyph " + head;
-    const int contours = tokens.Count("the number of contours" + ofGlyph);
+    // The shortest contour is "1 l X Y", the shortest segment "l X Y", each with white space.
+    const int contours = tokens.Count("the number of contours" + ofGlyph, 8);
     for (int c = 1; c <= contours; ++c) {
         const std::string ofContour = " of contour " + std::to_string(c) + ofGlyph;
-        const int segments = tokens.Count("the number of segments" + ofContour);
+        const int segments = tokens.Count("the number of segments" + ofContour, 6);
         std::vector<GlyphSegment> contour(segments);
         for (GlyphSegment& s : contour) {
             const std::string type = tokens.Next("a segment type ('l' or 'c')" + ofContour);
             const std::string coordinate = "a coordinate" + ofContour;
             if (type != "l" && type != "c")
-                tokens.Fail("unknown segment type '" + type + "'" + ofContour +
+                tokens.Fail("unknown segment type '" + Excerpt(type) + "'" + ofContour +
                             ": 'l' (line) or 'c' (cubic Bezier)");
             s.cubic = type == "c";
             s.p[0] = ReadPoint(tokens, coordinate);
@@ -395,7 +403,7 @@ Font ParseFont(const std::string& file, const std::string& text) {
     FontTokens tokens(file, text);
     while (tokens.More()) {
         const std::string head = tokens.Next("a glyph");
-        if (head[0] != '/') tokens.Fail("expected a glyph '/NAME', found '" + head + "'");
+        if (head[0] != '/') tokens.Fail("expected a glyph '/NAME', found '" + Excerpt(head) + "'");
         if (head.size() == 1) tokens.Fail("glyph name missing after '/'");
         std::shared_ptr<GlyphOutline> glyph = ParseGlyph(tokens, head);
         // The reference searches from the top, so the first of two equal names wins.
@@ -420,7 +428,7 @@ Encoding ParseEncoding(const std::string& file, const std::string& text) {
         const long code = std::strtol(entry.c_str(), &end, 10);
         while (*end == ' ' || *end == '\t') ++end;
         if (end == entry.c_str() || *end != '/')
-            throw InputError(loc, "expected 'CODE/NAME', found '" + entry + "'");
+            throw InputError(loc, "expected 'CODE/NAME', found '" + Excerpt(entry) + "'");
         if (code < 0 || code > 255)
             throw InputError(
                 loc, "character code " + std::to_string(code) + " is not a byte value (0..255)");
@@ -436,11 +444,11 @@ Encoding ParseEncoding(const std::string& file, const std::string& text) {
 }
 
 Font LoadFont(const std::string& path, const FileLoc& namedAt) {
-    return ParseFont(path, ReadWholeFile(path, namedAt, "FONT"));
+    return ParseFont(path, ReadTextFile(path, namedAt, "FONT"));
 }
 
 Encoding LoadEncoding(const std::string& path, const FileLoc& namedAt) {
-    return ParseEncoding(path, ReadWholeFile(path, namedAt, "ENCODING"));
+    return ParseEncoding(path, ReadTextFile(path, namedAt, "ENCODING"));
 }
 
 Bounds3 GlyphBoxBounds(const GlyphPrism& g, const Vec2& lower, const Vec2& upper) {

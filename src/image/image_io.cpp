@@ -1,6 +1,5 @@
 #include "image/image_io.h"
 
-#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -18,7 +17,7 @@
 #include "image/oiio_module.h"
 #include "util/error.h"
 #include "util/module.h"
-#include "util/replace_file.h"
+#include "util/staged_files.h"
 
 namespace sfft {
 
@@ -74,10 +73,17 @@ const SfftOiioApi& Oiio() {
     return api;
 }
 
-void WriteWithOiio(const std::string& path, const Image& image, int channels = 3) {
+// "PATH: cannot write: REASON" for the user's path `target`.
+[[noreturn]] void CannotWrite(const std::string& target, const std::string& reason) {
+    throw OutputError(target + ": cannot write: " + reason);
+}
+
+// Writes `image` to `temp` through OpenImageIO; errors name `target`, the user's file.
+void WriteWithOiio(const std::string& temp, const std::string& target, const Image& image,
+                   int channels = 3) {
     // Floating-point formats keep linear, unclamped values; integer ones get the reference's
     // 8-bit bytes (the reference writes no gamma).
-    const std::string ext = Lower(std::filesystem::path(path).extension().string());
+    const std::string ext = Lower(std::filesystem::path(target).extension().string());
     const bool floatFormat = ext == ".exr" || ext == ".hdr";
     std::vector<unsigned char> bytes;
     if (!floatFormat) {
@@ -86,9 +92,13 @@ void WriteWithOiio(const std::string& path, const Image& image, int channels = 3
     }
     char error[512] = "";
     const void* pixels = floatFormat ? static_cast<const void*>(image.pixels.data()) : bytes.data();
-    if (Oiio().write(path.c_str(), image.width, image.height, channels, floatFormat, pixels, error,
-                     sizeof error) != 0)
-        throw InputError("cannot write " + path + ": " + error);
+    if (Oiio().write(temp.c_str(), image.width, image.height, channels, floatFormat, pixels, error,
+                     sizeof error) != 0) {
+        std::string reason = error;
+        for (size_t at = reason.find(temp); at != std::string::npos; at = reason.find(temp, at))
+            reason.replace(at, temp.size(), target);
+        CannotWrite(target, reason);
+    }
 }
 
 // A PNG of 8-bit gray (channels 1) or RGB (3) values quantised as the reference does, written
@@ -115,7 +125,7 @@ std::string PngBytes(const AnyImage& image, int channels) {
     std::string packed(packedSize, '\0');
     if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packedSize,
                   reinterpret_cast<const Bytef*>(filtered.data()), filtered.size(), 3) != Z_OK)
-        throw InputError("cannot compress the PNG image");
+        throw std::runtime_error("zlib cannot compress the PNG image");
     packed.resize(packedSize);
 
     auto be32 = [](std::string* to, uint32_t v) {
@@ -139,45 +149,32 @@ std::string PngBytes(const AnyImage& image, int channels) {
     return out;
 }
 
-// Writes to `path` what `produce` hands to the emitter it is given.
+// Writes to `temp` what `produce` hands to the emitter it is given; errors name `target`.
 template <class Produce>
-void WriteEmitted(const std::string& path, const Produce& produce) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    produce([&out](const char* data, size_t size) {
-        out.write(data, static_cast<std::streamsize>(size));
+void WriteEmitted(const std::string& temp, const std::string& target, const Produce& produce) {
+    std::FILE* file = std::fopen(temp.c_str(), "wb");
+    if (!file) CannotWrite(target, std::strerror(errno));
+    int error = 0;
+    produce([&](const char* data, size_t size) {
+        if (!error && std::fwrite(data, 1, size, file) != size) error = errno;
     });
-    out.close();
-    if (!out) throw InputError("cannot write " + path);
+    if (std::fclose(file) != 0 && !error) error = errno;
+    if (error) CannotWrite(target, std::strerror(error));
 }
 
-void WriteBytes(const std::string& path, const std::string& bytes) {
-    WriteEmitted(path, [&](const auto& emit) { emit(bytes.data(), bytes.size()); });
+void WriteBytes(const std::string& temp, const std::string& target, const std::string& bytes) {
+    WriteEmitted(temp, target, [&](const auto& emit) { emit(bytes.data(), bytes.size()); });
 }
 
-// A hidden name beside `target` for this process's unfinished copy of it, with the same
-// extension (OpenImageIO picks its writer by it): renders writing one file at the same time do
-// not meet.
-std::filesystem::path TemporaryBeside(const std::filesystem::path& target) {
-    return target.parent_path() /
-           (".sfftrace-tmp-" + std::to_string(getpid()) + "-" + target.filename().string());
-}
-
-// Writes through `write` to a temporary name beside `path`, then renames it, so a failed
-// write never leaves a partial file.
+// Writes `target` through `write(temp)` to a temporary file that `staged` renames with the
+// run's other outputs; without `staged`, the file is renamed into place at once. Either way a
+// failed write never leaves a partial file.
 template <class Write>
-void WriteAtomically(const std::string& path, const Write& write) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path temp = TemporaryBeside(target);
-    try {
-        write(temp.string());
-        const std::error_code ec = ReplaceFile(temp, target);
-        if (ec) throw InputError("cannot write " + path + ": " + ec.message());
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(temp, ec);
-        throw;
-    }
+void WriteStaged(const std::string& target, StagedFiles* staged, const Write& write) {
+    StagedFiles own;
+    StagedFiles& files = staged ? *staged : own;
+    write(files.Stage(target));
+    if (!staged) own.Commit();
 }
 
 }  // namespace
@@ -195,37 +192,40 @@ ImageFormat FormatForPath(const std::string& path, ImageFormat fallback) {
 namespace {
 
 template <class AnyImage>
-void WriteAnyImage(const std::string& path, const AnyImage& image, ImageFormat format) {
+void WriteAnyImage(const std::string& path, const AnyImage& image, ImageFormat format,
+                   StagedFiles* staged) {
     if (path == "-") {
         if (format == ImageFormat::Oiio || format == ImageFormat::Png) format = ImageFormat::Pic;
         EmitPicOrPpm(image, format, [](const char* data, size_t size) {
             std::cout.write(data, static_cast<std::streamsize>(size));
         });
         std::cout.flush();
-        if (!std::cout) throw InputError("cannot write the image to standard output");
+        if (!std::cout) CannotWrite("standard output", std::strerror(errno));
         return;
     }
-    WriteAtomically(path, [&](const std::string& temp) {
+    WriteStaged(path, staged, [&](const std::string& temp) {
         if constexpr (std::is_same_v<AnyImage, Image>) {
-            if (format == ImageFormat::Oiio) return WriteWithOiio(temp, image);
+            if (format == ImageFormat::Oiio) return WriteWithOiio(temp, path, image);
         } else if (format == ImageFormat::Oiio) {
-            throw InputError("cannot write " + path + " from 8-bit pixels");
+            CannotWrite(path, "this format takes floating-point pixels, not 8-bit ones");
         }
         if (format == ImageFormat::Png)
-            WriteBytes(temp, PngBytes(image, 3));
+            WriteBytes(temp, path, PngBytes(image, 3));
         else
-            WriteEmitted(temp, [&](const auto& emit) { EmitPicOrPpm(image, format, emit); });
+            WriteEmitted(temp, path, [&](const auto& emit) { EmitPicOrPpm(image, format, emit); });
     });
 }
 
 }  // namespace
 
-void WriteImage(const std::string& path, const Image& image, ImageFormat format) {
-    WriteAnyImage(path, image, format);
+void WriteImage(const std::string& path, const Image& image, ImageFormat format,
+                StagedFiles* staged) {
+    WriteAnyImage(path, image, format, staged);
 }
 
-void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format) {
-    WriteAnyImage(path, image, format);
+void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format,
+                StagedFiles* staged) {
+    WriteAnyImage(path, image, format, staged);
 }
 
 std::string MaskBytes(int width, int height, const std::vector<float>& mask) {
@@ -236,33 +236,28 @@ std::string MaskBytes(int width, int height, const std::vector<float>& mask) {
     return bytes;
 }
 
-FrameWriter::FrameWriter(const std::string& path, ImageFormat format)
-    : path_(path), format_(format) {
+FrameWriter::FrameWriter(const std::string& path, ImageFormat format, StagedFiles* staged)
+    : path_(path), format_(format), staged_(staged ? staged : &own_) {
     if (format_ == ImageFormat::Oiio || format_ == ImageFormat::Png)
         throw InputError("cannot write several frames to " + path +
                          ": use .pic or .ppm, or a numbered name such as frame%03d.png");
     if (path_ == "-") return;
-    const std::filesystem::path target(path_);
-    temp_ = TemporaryBeside(target).string();
-    file_ = std::fopen(temp_.c_str(), "wb");
-    if (!file_) throw InputError("cannot write " + path_);
-    watched_.emplace(temp_);
+    const std::string temp = staged_->Stage(path_);
+    file_ = std::fopen(temp.c_str(), "wb");
+    if (!file_) CannotWrite(path_, std::strerror(errno));
 }
 
 FrameWriter::~FrameWriter() {
-    if (file_) {
-        std::fclose(file_);
-        std::remove(temp_.c_str());
-    }
+    if (file_) std::fclose(file_);  // the staged temporary goes with its StagedFiles
 }
 
 void FrameWriter::Append(const char* data, size_t size) {
     if (path_ == "-") {
         std::cout.write(data, static_cast<std::streamsize>(size));
-        if (!std::cout) throw InputError("cannot write the image to standard output");
+        if (!std::cout) CannotWrite("standard output", std::strerror(errno));
         return;
     }
-    if (std::fwrite(data, 1, size, file_) != size) throw InputError("cannot write " + path_);
+    if (std::fwrite(data, 1, size, file_) != size) CannotWrite(path_, std::strerror(errno));
 }
 
 void FrameWriter::AddImage(const Image& image) {
@@ -286,33 +281,30 @@ void FrameWriter::AddMask(int width, int height, const std::vector<float>& mask)
 void FrameWriter::Finish() {
     if (path_ == "-") {
         std::cout.flush();
+        if (!std::cout) CannotWrite("standard output", std::strerror(errno));
         return;
     }
     const bool closed = std::fclose(file_) == 0;
     file_ = nullptr;
-    std::error_code ec;
-    if (closed) ec = ReplaceFile(temp_, path_);
-    watched_.reset();
-    if (!closed || ec) {
-        std::remove(temp_.c_str());
-        throw InputError("cannot write " + path_);
-    }
+    if (!closed) CannotWrite(path_, std::strerror(errno));
+    if (staged_ == &own_) own_.Commit();
 }
 
-void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask) {
+void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask,
+               StagedFiles* staged) {
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     const bool reference = ext.empty() || ext == ".pic" || ext == ".msk";
-    WriteAtomically(path, [&](const std::string& temp) {
+    WriteStaged(path, staged, [&](const std::string& temp) {
         if (reference) {
-            WriteBytes(temp, MaskBytes(width, height, mask));
+            WriteBytes(temp, path, MaskBytes(width, height, mask));
             return;
         }
         Image image{width, height, {}};
         image.pixels.assign(mask.begin(), mask.end());
         if (ext == ".png")
-            WriteBytes(temp, PngBytes(image, 1));
+            WriteBytes(temp, path, PngBytes(image, 1));
         else
-            WriteWithOiio(temp, image, 1);
+            WriteWithOiio(temp, path, image, 1);
     });
 }
 

@@ -10,7 +10,7 @@
 
 #include "image/quantize.h"
 #include "render/sampler.h"
-#include "util/replace_file.h"
+#include "util/staged_files.h"
 
 namespace sfft {
 
@@ -21,24 +21,29 @@ enum class ImageFormat { Pic, Ppm, Png, Oiio };
 // without extension.
 ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
 
-// Writes the image. Files are written to a temporary name beside the target, then renamed,
-// so a failed write never leaves a partial image. "-" writes PIC or PPM bytes to stdout.
-// Throws InputError on failure.
-void WriteImage(const std::string& path, const Image& image, ImageFormat format);
+// Writes the image. Files are written to a temporary name beside the target and renamed with
+// the other files of `staged` when it commits them (at once without `staged`), so a failed
+// write never leaves a partial image. "-" writes PIC or PPM bytes to stdout. Throws
+// OutputError, naming `path` and the system's reason, on failure.
+void WriteImage(const std::string& path, const Image& image, ImageFormat format,
+                StagedFiles* staged = nullptr);
 // The same for pixels already quantised (RenderOptions::bytePixels): PIC, PPM or PNG only.
-void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format);
+void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format,
+                StagedFiles* staged = nullptr);
 
 // Writes a background mask (values 0..1 per pixel, row 0 at the top): .pic, .msk and names
 // without extension get the reference's layout (the PIC header, then one byte per pixel);
 // other extensions a one-channel image through OpenImageIO. Written like WriteImage.
-void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask);
+void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask,
+               StagedFiles* staged = nullptr);
 
 // Several frames in one file, as the reference's movie mode writes them: PIC or PPM blocks one
-// after another (also for the mask). Written to a temporary file, renamed by Finish; "-"
-// streams to stdout. Also a single image written as its rows are rendered.
+// after another (also for the mask). Written to a temporary file, renamed by Finish (or with
+// the rest of `staged`); "-" streams to stdout. Also a single image written as its rows are
+// rendered.
 class FrameWriter {
   public:
-    FrameWriter(const std::string& path, ImageFormat format);
+    FrameWriter(const std::string& path, ImageFormat format, StagedFiles* staged = nullptr);
     ~FrameWriter();
     void AddImage(const Image& image);
     // A frame delivered by rows: its header, then its 8-bit RGB rows, top first, as they come.
@@ -50,10 +55,11 @@ class FrameWriter {
   private:
     void Append(const char* data, size_t size);
 
-    std::string path_, temp_;
+    std::string path_;
     ImageFormat format_;
+    StagedFiles own_;
+    StagedFiles* staged_;
     std::FILE* file_ = nullptr;
-    std::optional<WatchedTemporary> watched_;  // the temporary file, while it is written
 };
 
 // Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).

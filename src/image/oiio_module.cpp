@@ -2,11 +2,60 @@
 #include "image/oiio_module.h"
 
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <string>
 
 namespace {
+
+// libpng, inside OpenImageIO's PNG reader, prints its errors to stderr itself ("libpng error:
+// ...") before OpenImageIO reports them; while it lives, this takes what is written to stderr
+// so that it reaches the user through the caller's located message instead.
+class StderrCapture {
+  public:
+    StderrCapture() {
+        std::fflush(stderr);
+        file_ = std::tmpfile();
+        saved_ = file_ ? dup(STDERR_FILENO) : -1;
+        if (saved_ >= 0) dup2(fileno(file_), STDERR_FILENO);
+    }
+    ~StderrCapture() { Release(); }
+
+    // Gives stderr back; returns what was written to it meanwhile.
+    std::string Release() {
+        std::string text;
+        if (saved_ < 0) return text;
+        std::fflush(stderr);
+        dup2(saved_, STDERR_FILENO);
+        close(saved_);
+        saved_ = -1;
+        std::rewind(file_);
+        char piece[512];
+        for (size_t n; (n = std::fread(piece, 1, sizeof piece, file_)) > 0;) text.append(piece, n);
+        std::fclose(file_);
+        return text;
+    }
+
+  private:
+    std::FILE* file_ = nullptr;
+    int saved_ = -1;
+};
+
+// OpenImageIO's message, with whatever the image library printed that it does not already say.
+std::string WithPrinted(std::string message, const std::string& printed) {
+    size_t start = 0;
+    while (start < printed.size()) {
+        size_t end = printed.find('\n', start);
+        if (end == std::string::npos) end = printed.size();
+        std::string line = printed.substr(start, end - start);
+        const std::string prefix = "libpng error: ";
+        if (line.compare(0, prefix.size(), prefix) == 0) line.erase(0, prefix.size());
+        if (!line.empty() && message.find(line) == std::string::npos) message += "; " + line;
+        start = end + 1;
+    }
+    return message;
+}
 
 int Fail(char* error, std::size_t errorSize, const std::string& message) {
     std::snprintf(error, errorSize, "%s", message.c_str());
@@ -28,13 +77,17 @@ int Write(const char* path, int width, int height, int channels, int isFloat, co
 
 int Read(const char* path, void* context, SfftOiioAllocate allocate, char* error,
          std::size_t errorSize) {
+    StderrCapture printed;
     auto input = OIIO::ImageInput::open(path);
-    if (!input) return Fail(error, errorSize, OIIO::geterror());
+    if (!input) return Fail(error, errorSize, WithPrinted(OIIO::geterror(), printed.Release()));
     const OIIO::ImageSpec& spec = input->spec();
     float* pixels = allocate(context, spec.width, spec.height, spec.nchannels);
     if (!pixels) return Fail(error, errorSize, "image too large");
     if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels))
-        return Fail(error, errorSize, input->geterror());
+        return Fail(error, errorSize, WithPrinted(input->geterror(), printed.Release()));
+    // A successful read's notes (libpng warnings) go where they would have gone.
+    const std::string notes = printed.Release();
+    std::fputs(notes.c_str(), stderr);
     return 0;
 }
 

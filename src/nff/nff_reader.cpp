@@ -13,6 +13,7 @@
 
 #include "sff/lexer.h"
 #include "sff/reader.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -64,22 +65,6 @@ std::optional<double> ParseNumber(std::string_view token) {
     const double value = std::strtod(s.c_str(), &end);
     if (s.empty() || end != s.c_str() + s.size()) return std::nullopt;
     return value;
-}
-
-// A token as messages show it: shortened, unprintable bytes written as \xNN.
-std::string Excerpt(std::string_view token) {
-    std::string out;
-    for (size_t i = 0; i < token.size() && i < 24; ++i) {
-        const unsigned char c = static_cast<unsigned char>(token[i]);
-        if (std::isprint(c)) {
-            out.push_back(static_cast<char>(c));
-        } else {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\x%02X", c);
-            out += buf;
-        }
-    }
-    return token.size() > 24 ? out + "..." : out;
 }
 
 void CheckRange(const FileLoc& loc, const std::string& what, double value, double lo, double hi) {
@@ -474,12 +459,8 @@ Scene ReadNffText(const std::string& name, std::string text, Warnings* warnings)
 }
 
 Scene ReadNffFile(const std::string& path, Warnings* warnings) {
-    if (path == "-") {
-        std::string text((std::istreambuf_iterator<char>(std::cin)),
-                         std::istreambuf_iterator<char>());
-        return ReadNffText("<stdin>", std::move(text), warnings);
-    }
-    return ReadNffText(path, ReadWholeFile(path, FileLoc{}, "scene"), warnings);
+    return ReadNffText(path == "-" ? kStdinName : path, ReadTextFile(path, FileLoc{}, "scene"),
+                       warnings);
 }
 
 bool LooksLikeNff(const std::string& text) {

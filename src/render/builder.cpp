@@ -67,7 +67,10 @@ class Builder {
     // Adds an object; inside a group, returns the group nodes it became.
     std::vector<int> AddObject(const Object& object, const Context& parent);
     std::vector<int> AddGroupObject(const Object& object, Context ctx);
-    int AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx);
+    // `perVertexSurfaces`: a triangle of a block whose records carry their own surfaces (the
+    // object's surface does not apply).
+    int AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx,
+                bool perVertexSurfaces = false);
     std::vector<int> AddQuadric(PrimKind kind, const Object& object, const Context& ctx);
     std::vector<int> AddPolygons(const Object& object, const PolygonBlock& block,
                                  const Context& ctx);
@@ -76,7 +79,8 @@ class Builder {
     std::vector<int> AddText(const Object& object, const TextShape& text, const Context& ctx);
     std::vector<int> AddPatches(const Object& object, const PatchBlock& block, const Context& ctx);
     int AddSmoothTriangle(const Object& object, const Context& ctx, const std::array<Vec3, 3>& p,
-                          const std::array<Vec3, 3>& normal, const std::array<int, 3>& surfaces);
+                          const std::array<Vec3, 3>& normal, const std::array<int, 3>& surfaces,
+                          bool perVertexSurfaces = false);
     int AddLeaf(const Context& ctx, int prim);
     void AddRtraceCsgShading(int group);
     int RtraceNode(const Group& group, int node, RtraceCsgShading* rt,
@@ -149,8 +153,10 @@ RenderScene Builder::Build() {
     return std::move(out_);
 }
 
-int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx) {
-    Prim prim{kind, index, ctx.surface >= 0 ? ctx.surface : object.surface,
+int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Context& ctx,
+                     bool perVertexSurfaces) {
+    const int objectSurface = perVertexSurfaces ? -1 : object.surface;
+    Prim prim{kind, index, ctx.surface >= 0 ? ctx.surface : objectSurface,
               ctx.refraction > 0.0 ? ctx.refraction : object.refraction};
     prim.group = ctx.group;
     prim.textures = ctx.textures;
@@ -162,7 +168,7 @@ int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Conte
     const int added = static_cast<int>(out_.prims.size() - 1);
     if (options_.rtraceCompatible && ctx.group >= 0) {
         const Object* list = ctx.list;
-        Shading own{object.surface, object.refraction, object.textures};
+        Shading own{objectSurface, object.refraction, object.textures};
         if (list && list->surface >= 0) own.surface = list->surface;
         if (list && list->refraction >= 1.0 - 1e-12) own.refraction = list->refraction;
         if (list && !list->textures.empty()) own.textures = list->textures;
@@ -564,13 +570,12 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
         if (options_.cullBackfacesAtRead && glm::dot(gaze, t.normal[0]) >= 0.0 &&
             glm::dot(gaze, t.normal[1]) >= 0.0 && glm::dot(gaze, t.normal[2]) >= 0.0)
             continue;
-        Object perVertex = object;
-        if (block.perVertexSurfaces) perVertex.surface = -1;
         std::array<Vec3, 3> normal;
         for (int i = 0; i < 3; ++i)
             // Normals follow the inverse transpose (the reference moves them as directions).
             normal[i] = ctx.toWorld ? ctx.toWorld->TransformNormal(t.normal[i]) : t.normal[i];
-        const int prim = AddSmoothTriangle(perVertex, ctx, p, normal, t.surface);
+        const int prim =
+            AddSmoothTriangle(object, ctx, p, normal, t.surface, block.perVertexSurfaces);
         if (ctx.group >= 0) leaves.push_back(AddLeaf(ctx, prim));
     }
     return leaves;
@@ -578,9 +583,9 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
 
 int Builder::AddSmoothTriangle(const Object& object, const Context& ctx,
                                const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& normal,
-                               const std::array<int, 3>& surfaces) {
-    const int prim =
-        AddPrim(PrimKind::Triangle, static_cast<int>(out_.smoothTriangles.size()), object, ctx);
+                               const std::array<int, 3>& surfaces, bool perVertexSurfaces) {
+    const int prim = AddPrim(PrimKind::Triangle, static_cast<int>(out_.smoothTriangles.size()),
+                             object, ctx, perVertexSurfaces);
     SmoothTriangle smooth;
     for (int i = 0; i < 3; ++i) smooth.normal[i] = glm::normalize(normal[i]);
     smooth.surface = surfaces;

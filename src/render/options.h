@@ -14,6 +14,11 @@ enum class AntialiasMode { Adaptive = 0, SemiAdaptive = 1, Fixed = 2 };
 // between the corners in front of one they saw. sfftrace's own default tests the whole scene.
 enum class SupersampleScope { Corners = 0, CornersThenScene = 1, Scene = 2 };
 
+// The deepest ray tree a render traces (--depth, s). Each level is a recursive call of the
+// tracer on a render thread's stack; 256 levels stay far inside it, also under the sanitizers
+// (docs/robustness.md).
+constexpr int kMaxShadingLevels = 256;
+
 struct RenderOptions {
     int width = 256, height = 256;
     int samplingLevels = 0;  // p: 0 = mean of the 4 corner rays

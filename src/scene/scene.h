@@ -201,6 +201,11 @@ struct Texture {
     FileLoc loc;
 };
 
+// CSG trees and lists nest at most this deep (the reference's default +C is 256). Building and
+// intersecting a group recurse once per level; the limit keeps that far inside a render
+// thread's stack (docs/robustness.md).
+constexpr int kMaxGroupNesting = 1000;
+
 struct Scene {
     std::string file;
     Camera camera;

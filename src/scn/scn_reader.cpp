@@ -17,6 +17,7 @@
 #include "scn/scn_colors.h"
 #include "scn/scn_preprocess.h"
 #include "sff/reader.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -214,23 +215,51 @@ class Lexer {
     }
 
     // [./~]* word+ [word./]* ending in "." word+ (scn.md §2).
-    size_t FileLength() const {
+    size_t FileLength() {
         size_t p = pos_;
         while (p < text_.size() && std::strchr("./~", text_[p])) ++p;
         const size_t first = p;
         if (p >= text_.size() || !IsWord(text_[p])) return 0;
+        // Every token inside one run of [word./] characters ends its file name at the same
+        // place, so the run is scanned once, not once per token ("a/b/c/..." stays linear).
+        if (first < fileRun_.start || first >= fileRun_.end) fileRun_ = ScanFileRun(first);
+        // The longest name ends where the last run of word characters preceded by a '.' ends.
+        if (fileRun_.dotWordStart > first) return fileRun_.dotWordEnd - pos_;
+        return 0;
+    }
+
+    struct FileRun {
+        size_t start = 0, end = 0;                // [word./]* from a word character
+        size_t dotWordStart = 0, dotWordEnd = 0;  // its last ".word+", if any (start 0: none)
+    };
+
+    FileRun ScanFileRun(size_t first) const {
+        FileRun run;
+        run.start = first;
+        size_t p = first;
         while (p < text_.size() && (IsWord(text_[p]) || text_[p] == '.' || text_[p] == '/')) ++p;
-        for (size_t end = p; end > first + 1; --end) {
-            if (!IsWord(text_[end - 1])) continue;
+        run.end = p;
+        size_t end = p;
+        while (end > first + 1) {
+            if (!IsWord(text_[end - 1])) {
+                --end;
+                continue;
+            }
             size_t q = end;
             while (q > first && IsWord(text_[q - 1])) --q;
-            if (q > first && text_[q - 1] == '.') return end - pos_;
+            if (q > first && text_[q - 1] == '.') {
+                run.dotWordStart = q;
+                run.dotWordEnd = end;
+                break;
+            }
+            end = q;
         }
-        return 0;
+        return run;
     }
 
     std::string name_, text_;
     size_t pos_ = 0;
+    FileRun fileRun_;
     int line_ = 1, col_ = 1;
 };
 
@@ -313,7 +342,7 @@ class ScnParser {
     [[noreturn]] void Fail(const std::string& msg) const { Fail(tok_, msg); }
     [[noreturn]] void ParseError() const {
         Fail(tok_.type == Tok::End ? "parse error at end of input"
-                                   : "parse error at \"" + tok_.text + "\"");
+                                   : "parse error at \"" + Excerpt(tok_.text) + "\"");
     }
     [[noreturn]] void Unsupported(const Token& at, const std::string& what) const {
         Fail(at, "not supported yet: " + what);
@@ -660,7 +689,7 @@ Vec3 ScnParser::Color(bool extended) {
         const std::string n = Take().text;
         for (const ScnColor& e : ScnColorTable())
             if (n == e.name) return e.value;
-        Fail(at, "cannot find COLOR \"" + n + "\"");
+        Fail(at, "cannot find COLOR \"" + Excerpt(n) + "\"");
     } else {
         for (int i = 0; i < 3; ++i) c[i] = extended ? Real() : Unit();
     }
@@ -1749,12 +1778,9 @@ Scene ReadScnText(const std::string& name, std::string text, const std::string& 
 }
 
 Scene ReadScnFile(const std::string& path, Warnings* warnings, const ScnOptions& options) {
-    if (path == "-") {
-        std::string text{std::istreambuf_iterator<char>(std::cin),
-                         std::istreambuf_iterator<char>()};
-        return ReadScnText("-", std::move(text), "", warnings, options);
-    }
-    std::string text = ReadWholeFile(path, FileLoc{path, 0}, "SCN scene");
+    if (path == "-")
+        return ReadScnText("-", ReadTextFile(path, FileLoc{}, "SCN scene"), "", warnings, options);
+    std::string text = ReadTextFile(path, FileLoc{}, "SCN scene");
     const std::string baseDir = std::filesystem::path(path).parent_path().string();
     const PreprocessChoice c = Choose(options, text);
     if (!c.run) return ReadScnSource(path, std::move(text), ScnSourceMap(path), baseDir, warnings);

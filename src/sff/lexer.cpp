@@ -56,21 +56,11 @@ void SffLexer::SkipWhitespace() {
     }
 }
 
-// The word at pos, shortened, with unprintable bytes written as \xNN.
-static std::string Excerpt(const std::string& text, size_t pos) {
-    std::string out;
-    for (size_t i = pos; i < text.size() && i - pos < 24; ++i) {
-        const unsigned char c = static_cast<unsigned char>(text[i]);
-        if (std::isspace(c)) break;
-        if (std::isprint(c)) {
-            out.push_back(static_cast<char>(c));
-        } else {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\x%02X", c);
-            out += buf;
-        }
-    }
-    return out;
+// The token at `pos` (up to the next white space) as a message quotes it.
+static std::string TokenExcerpt(const std::string& text, size_t pos) {
+    size_t end = pos;
+    while (end < text.size() && !std::isspace(static_cast<unsigned char>(text[end]))) ++end;
+    return Excerpt(std::string_view(text).substr(pos, end - pos));
 }
 
 // The line of the last printable character: where a file that ends too early ends.
@@ -161,13 +151,14 @@ double SffLexer::Number(const FieldName& what, double lo, double hi) {
     const char* end = nullptr;
     const double value = ParseNumber(start, text_.c_str() + text_.size(), &end);
     if (end == start)
-        Fail("bad " + what.str() + ": expected a number, found '" + Excerpt(text_, pos_) + "'");
+        Fail("bad " + what.str() + ": expected a number, found '" + TokenExcerpt(text_, pos_) +
+             "'");
     const std::string_view written(start, static_cast<size_t>(end - start));
     pos_ += static_cast<size_t>(end - start);
     if (!std::isfinite(value))
-        Fail("bad " + what.str() + ": '" + std::string(written) + "' is not a finite number");
-    if (value < lo) Fail(what.str() + " " + std::string(written) + " is below " + FormatNumber(lo));
-    if (value > hi) Fail(what.str() + " " + std::string(written) + " is above " + FormatNumber(hi));
+        Fail("bad " + what.str() + ": '" + Excerpt(written) + "' is not a finite number");
+    if (value < lo) Fail(what.str() + " " + Excerpt(written) + " is below " + FormatNumber(lo));
+    if (value > hi) Fail(what.str() + " " + Excerpt(written) + " is above " + FormatNumber(hi));
     return value;
 }
 
@@ -180,6 +171,13 @@ std::string SffLexer::Token(const FieldName& what) {
     if (AtEof()) FailAtEnd("unexpected end of file: expected " + what.str());
     const size_t start = pos_;
     while (!AtEof() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+    // Tokens are file names and texture words; none is longer than a path can be.
+    constexpr size_t kLongestToken = 4096;
+    if (pos_ - start > kLongestToken) {
+        pos_ = start;
+        Fail("bad " + what.str() + ": '" + TokenExcerpt(text_, start) + "' is longer than any " +
+             "name (" + std::to_string(kLongestToken) + " characters)");
+    }
     return text_.substr(start, pos_ - start);
 }
 
@@ -192,7 +190,7 @@ bool SffLexer::AtListEnd(bool numericRecords) {
     if (p >= text_.size() || text_[p] == '\n') return true;
     if (numericRecords && std::isalpha(static_cast<unsigned char>(text_[p]))) {
         if (warnings_)
-            warnings_->Add(Loc(), "'" + Excerpt(text_, p) +
+            warnings_->Add(Loc(), "'" + TokenExcerpt(text_, p) +
                                       "' stands where a record should start: read as the next "
                                       "section's header (the empty line ending the list above "
                                       "is missing)");

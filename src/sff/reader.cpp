@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "sff/lexer.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -66,8 +67,12 @@ class SffReader {
     // the scene, then in the working directory.
     std::unique_ptr<SffLexer> OpenData(const std::string& name, const std::string& what,
                                        const FileLoc& loc);
-    std::string Resolve(const std::string& name) const;
+    // The file a data file name refers to; throws InputError at `loc` when there is none or it
+    // is not a regular file.
+    std::string Resolve(const std::string& name, const std::string& what, const FileLoc& loc) const;
     int AddObject(Object object);
+    // Adds a CSG tree or list and makes it the group that takes the objects that follow.
+    void BeginGroup(Object object);
 
     SffLexer& lex_;
     std::string baseDir_;
@@ -246,6 +251,14 @@ void SffReader::ReadSurface() {
 int SffReader::SurfaceIndex(SffLexer& lex, const FieldName& what, bool allowZero) {
     const double count = static_cast<double>(scene_.surfaces.size());
     return lex.Integer(what, allowZero ? 0.0 : 1.0, count) - 1;
+}
+
+void SffReader::BeginGroup(Object object) {
+    if (groups_.size() >= static_cast<size_t>(kMaxGroupNesting))
+        throw InputError(object.loc, "too many CSG LEVELS: CSG trees and lists nest at most " +
+                                         std::to_string(kMaxGroupNesting) + " levels deep");
+    const int index = AddObject(std::move(object));
+    groups_.push_back({index, false});
 }
 
 int SffReader::AddObject(Object object) {
@@ -528,11 +541,7 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
         } else if (word == "FONT" || word == "ENCODING") {
             cmd.kind = word == "FONT" ? TextCommand::Kind::Font : TextCommand::Kind::Encoding;
             const std::string name = data.Token("TEXT " + word + " file name");
-            cmd.text = Resolve(name);
-            if (cmd.text.empty())
-                data.Fail("unable to open " + word + " (" + name +
-                          "): no such file beside the "
-                          "scene or in the working directory");
+            cmd.text = Resolve(name, word, data.Loc());
         } else if (word == "AT") {
             cmd.kind = TextCommand::Kind::At;
             numbers(3, "AT");
@@ -544,7 +553,7 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
             if (close == open) data.Fail("bad TEXT AT string: the closing quote is missing");
             cmd.text = line.substr(open + 1, close - open - 1);
         } else {
-            data.Fail("unknown TEXT command '" + word +
+            data.Fail("unknown TEXT command '" + Excerpt(word) +
                       "' (SPACING, ORIENTATION, SCALE, FONT, ENCODING, AT)");
         }
         data.Advance();
@@ -599,8 +608,7 @@ void SffReader::ReadCsg() {
         csg.op = static_cast<CsgOp>(lex_.Integer("OBJECT (CSG) OPERATION", 0.0, 2.0));
         object.shape = csg;
         lex_.Advance();
-        const int index = AddObject(std::move(object));
-        groups_.push_back({index, false});
+        BeginGroup(std::move(object));
         return;
     }
     lex_.Advance();
@@ -634,8 +642,7 @@ void SffReader::ReadList() {
         object.refraction = lex_.Number("OBJECT (LIST) REFRACTION factor", 0.0, 300.0);
         object.shape = ListShape{};
         lex_.Advance();
-        const int index = AddObject(std::move(object));
-        groups_.push_back({index, false});
+        BeginGroup(std::move(object));
         return;
     }
     lex_.Advance();
@@ -761,10 +768,7 @@ void SffReader::ReadTexture(bool inlineRecord) {
             t.params.push_back(u);
             t.params.push_back(v);
             const std::string name = lex_.Token("IMAGE MAP file name");
-            t.imageFile = Resolve(name);
-            if (t.imageFile.empty())
-                lex_.Fail("unable to open IMAGE (" + name +
-                          "): no such file beside the scene or in the working directory");
+            t.imageFile = Resolve(name, "IMAGE", lex_.Loc());
             break;
         }
         case TextureType::Gloss:
@@ -780,11 +784,8 @@ void SffReader::ReadTexture(bool inlineRecord) {
 }
 
 ColorMap SffReader::ReadColorMap(const std::string& name) {
-    const std::string path = Resolve(name);
-    if (path.empty())
-        lex_.Fail("unable to open COLOR MAP (" + name +
-                  "): no such file beside the scene or in the working directory");
-    SffLexer map(path, ReadWholeFile(path, lex_.Loc(), "COLOR MAP"), warnings_);
+    const std::string path = Resolve(name, "COLOR MAP", lex_.Loc());
+    SffLexer map(path, ReadTextFile(path, lex_.Loc(), "COLOR MAP"), warnings_);
     ColorMap cm;
     cm.file = path;
     for (int i = 0; i < 256; ++i) {
@@ -798,26 +799,35 @@ ColorMap SffReader::ReadColorMap(const std::string& name) {
     return cm;
 }
 
-std::string SffReader::Resolve(const std::string& name) const {
+std::string SffReader::Resolve(const std::string& name, const std::string& what,
+                               const FileLoc& loc) const {
     namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::path p(name);
-    if (p.is_relative() && !baseDir_.empty()) {
-        const fs::path beside = fs::path(baseDir_) / p;
-        if (fs::is_regular_file(beside, ec)) return beside.string();
+    const fs::path given(name);
+    std::vector<fs::path> places;
+    if (given.is_relative() && !baseDir_.empty()) places.push_back(fs::path(baseDir_) / given);
+    places.push_back(given);
+    for (const fs::path& p : places) {
+        std::error_code ec;
+        const fs::file_status status = fs::status(p, ec);
+        if (!fs::exists(status)) continue;
+        // A FIFO or a device would block or never end: data files are files.
+        if (!fs::is_regular_file(status))
+            throw InputError(loc, "unable to open " + what + " (" + name + "): " +
+                                      (fs::is_directory(status) ? "it is a folder"
+                                       : fs::is_fifo(status)    ? "it is a FIFO"
+                                                                : "it is a device or socket") +
+                                      ", not a regular file");
+        return p.string();
     }
-    if (fs::is_regular_file(p, ec)) return p.string();
-    return {};
+    throw InputError(loc, "unable to open " + what + " (" + name +
+                              "): no such file beside the scene or in the working directory");
 }
 
 std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std::string& what,
                                               const FileLoc& loc) {
     if (name == "-") return nullptr;
-    const std::string path = Resolve(name);
-    if (path.empty())
-        throw InputError(loc, "unable to open " + what + " (" + name +
-                                  "): no such file beside the scene or in the working directory");
-    return std::make_unique<SffLexer>(path, ReadWholeFile(path, loc, what), warnings_);
+    const std::string path = Resolve(name, what, loc);
+    return std::make_unique<SffLexer>(path, ReadTextFile(path, loc, what), warnings_);
 }
 
 }  // namespace
@@ -854,15 +864,6 @@ const char* TextureTypeName(TextureType type) {
     return names[static_cast<int>(type)];
 }
 
-std::string ReadWholeFile(const std::string& path, const FileLoc& loc, const std::string& what) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(loc, "unable to open " + what + " (" + path + ")");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) throw InputError(loc, "error reading " + what + " (" + path + ")");
-    return ss.str();
-}
-
 Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
                   const ReaderOptions& options, Warnings* warnings) {
     SffLexer lexer(name, std::move(text), warnings);
@@ -871,12 +872,10 @@ Scene ReadSffText(const std::string& name, std::string text, const std::string& 
 }
 
 Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warnings* warnings) {
-    if (path == "-") {
-        std::string text((std::istreambuf_iterator<char>(std::cin)),
-                         std::istreambuf_iterator<char>());
-        return ReadSffText("<stdin>", std::move(text), "", options, warnings);
-    }
-    std::string text = ReadWholeFile(path, FileLoc{}, "scene");
+    if (path == "-")
+        return ReadSffText(kStdinName, ReadTextFile(path, FileLoc{}, "scene"), "", options,
+                           warnings);
+    std::string text = ReadTextFile(path, FileLoc{}, "scene");
     const std::string dir = std::filesystem::path(path).parent_path().string();
     return ReadSffText(path, std::move(text), dir.empty() ? "." : dir, options, warnings);
 }

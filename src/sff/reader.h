@@ -29,7 +29,4 @@ Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warning
 Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
                   const ReaderOptions& options, Warnings* warnings);
 
-// Reads a whole file into memory; throws InputError naming `loc` when it cannot be opened.
-std::string ReadWholeFile(const std::string& path, const FileLoc& loc, const std::string& what);
-
 }  // namespace sfft

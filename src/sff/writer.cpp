@@ -1,7 +1,5 @@
 #include "sff/writer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -15,7 +13,7 @@
 
 #include "sff/lexer.h"
 #include "sff/reader.h"
-#include "util/replace_file.h"
+#include "util/staged_files.h"
 
 namespace sfft {
 
@@ -610,25 +608,16 @@ void WriteSffFile(const Scene& scene, const std::string& path) {
     WriteSff(scene, text);  // every check passes before anything is written
     if (path == "-") {
         std::cout << text.str() << std::flush;
-        if (!std::cout) throw InputError("cannot write the scene to standard output");
+        if (!std::cout) throw OutputError("standard output: cannot write the scene");
         return;
     }
-    const std::string temp = path + "." + std::to_string(::getpid()) + ".tmp";
+    StagedFiles staged;
+    const std::string temp = staged.Stage(path);
     std::ofstream file(temp, std::ios::binary | std::ios::trunc);
     file << text.str();
     file.close();
-    const int error = errno;
-    std::error_code ec;
-    if (!file) {
-        std::filesystem::remove(temp, ec);
-        throw InputError("cannot write " + path + ": " + std::strerror(error));
-    }
-    ec = ReplaceFile(temp, path);
-    if (ec) {
-        const std::string reason = ec.message();
-        std::filesystem::remove(temp, ec);
-        throw InputError("cannot write " + path + ": " + reason);
-    }
+    if (!file) throw OutputError(path + ": cannot write: " + std::strerror(errno));
+    staged.Commit();
 }
 
 }  // namespace sfft

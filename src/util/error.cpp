@@ -1,5 +1,8 @@
 #include "util/error.h"
 
+#include <cctype>
+#include <cstdio>
+
 namespace sfft {
 
 const std::string& FileLoc::file() const {
@@ -23,6 +26,21 @@ InputError::InputError(const FileLoc& loc, const std::string& message)
 
 InputError::InputError(const std::string& message)
     : std::runtime_error(message), message_(message) {}
+
+std::string Excerpt(std::string_view text, size_t limit) {
+    std::string out;
+    for (size_t i = 0; i < text.size() && i < limit; ++i) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (std::isprint(c)) {
+            out.push_back(static_cast<char>(c));
+        } else {
+            char escaped[8];
+            std::snprintf(escaped, sizeof escaped, "\\x%02X", c);
+            out += escaped;
+        }
+    }
+    return text.size() > limit ? out + "..." : out;
+}
 
 void Warnings::Add(const FileLoc& loc, const std::string& message) {
     messages_.push_back(WithLocation(loc, "warning: " + message));

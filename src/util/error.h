@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sfft {
@@ -39,6 +40,17 @@ class InputError : public std::runtime_error {
     FileLoc loc_;
     std::string message_;
 };
+
+// A file the run cannot write: the message names the user's path (never a temporary one) and
+// the system's reason, as "PATH: cannot write: REASON".
+class OutputError : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+// A piece of the user's input as a message quotes it: its first `limit` characters, bytes that
+// do not print as \xNN, and "..." where it was cut, so a megabyte token makes no megabyte message.
+std::string Excerpt(std::string_view text, size_t limit = 40);
 
 // Collects warnings so the caller decides where they go (stderr, a test, nowhere).
 class Warnings {

@@ -212,8 +212,18 @@ case("crlf_line_numbers", "bad SURFACE COLOR Green: expected a number, found 'x'
      scene(surfaces=["1 0.5 x 0.5 0.5 0.5 0.5 0.2 0.2 0.2 20 0 0 0 0" + M]).replace("\n", "\r\n"))
 case("comment_lines_line_number", "OBJECT (SPHERE) Radius -2 is below 1e-12",
      scene(objects=[SPHERE, "# a comment line", "# another one", "1 1 1 0 0 0 -2" + M]))
-case("nul_byte", "bad EYE POINT Y: expected a number",
+case("nul_byte", "a NUL byte: this is binary data, not a scene",
      scene(eye="0 \0 10" + M))
+# --- extremes: nesting past the limit, tokens no format allows ---------------------------------
+DEEP = 1001  # kMaxGroupNesting + 1: the innermost opening is the mistake
+case("csg_too_deep", "too many CSG LEVELS: CSG trees and lists nest at most 1000 levels deep",
+     scene(objects=["66 0 0 0 0"] * (DEEP - 1) + ["66 0 0 0 0" + M, SPHERE] +
+           ["66 1", SPHERE, "66 2"] * DEEP))
+case("number_huge", "bad OBJECT (SPHERE) Radius: '" + "1" * 40 + "...' is not a finite number",
+     scene(objects=["1 1 1 0 0 0 " + "1" * 100000 + M]))
+case("name_too_long", "bad OBJECT (POLYGON) file name (or -): '" + "p" * 40 +
+     "...' is longer than any name (4096 characters)",
+     scene(objects=["5 1 1 0 0 0 1 1 1 " + "p" * 5000 + M]))
 case("text_missing_file", "unable to open TEXT (no_such_text.t3d)",
      scene(objects=["7 1 1 no_such_text.t3d" + M]))
 case("patch_missing_file", "unable to open PATCH (no_such_patch.dat)",

@@ -107,6 +107,52 @@ TEST(Cli, Errors) {
               "option d8: distributed ambient depths go up to the shading depth less one (s8)");
 }
 
+// Movie frame names are data: one %d or %0Nd and %% for a percent sign, nothing printf reads.
+TEST(Cli, FrameNamesAreNoFormatStrings) {
+    auto movie = [](const std::string& out, const std::string& mask = "") {
+        std::vector<std::string> args{"--movie-eye", "e.txt", "s.sff", "-o", out};
+        if (!mask.empty()) args.insert(args.end(), {"--mask", mask});
+        return args;
+    };
+    const CliOptions numbered = Parse(movie("f%03d.png", "m%d.pic"));
+    EXPECT_EQ(numbered.outputFrames.Name(7), "f007.png");
+    EXPECT_EQ(numbered.outputFrames.Name(1234), "f1234.png");
+    EXPECT_EQ(numbered.maskFrames.Name(7), "m7.pic");
+    EXPECT_EQ(Parse(movie("100%%-%d.ppm")).outputFrames.Name(2), "100%-2.ppm");
+    const std::string rule =
+        " (a numbered frame name holds one %d or %0Nd, N from 1 to 9, and %% for a percent sign)";
+    EXPECT_EQ(ErrorOf(movie("o%s.ppm")),
+              "the image name 'o%s.ppm': '%s' is not a frame number field" + rule);
+    EXPECT_EQ(ErrorOf(movie("o%n.ppm")),
+              "the image name 'o%n.ppm': '%n' is not a frame number field" + rule);
+    EXPECT_EQ(ErrorOf(movie("o%x.ppm")),
+              "the image name 'o%x.ppm': '%x' is not a frame number field" + rule);
+    EXPECT_EQ(ErrorOf(movie("o%99999999d.ppm")),
+              "the image name 'o%99999999d.ppm': '%9' is not a frame number field" + rule);
+    EXPECT_EQ(ErrorOf(movie("f%d%d.ppm")),
+              "the image name 'f%d%d.ppm': it holds two frame numbers" + rule);
+    EXPECT_EQ(ErrorOf(movie("o%%d.ppm")),
+              "the image name 'o%%d.ppm': it holds no frame number" + rule);
+    EXPECT_EQ(ErrorOf(movie("o%")), "the image name 'o%': '%' is not a frame number field" + rule);
+    EXPECT_EQ(ErrorOf(movie("o%00d.ppm")), "the image name 'o%00d.ppm': '%00' is not %0Nd" + rule);
+    EXPECT_EQ(ErrorOf(movie("f%d.ppm", "m%s.pic")),
+              "the mask name 'm%s.pic': '%s' is not a frame number field" + rule);
+    EXPECT_EQ(
+        ErrorOf(movie("f%d.ppm", "m.pic")),
+        "the mask name 'm.pic' needs a frame number (%d) too: the frames go to numbered files");
+    // Without a movie, and for frames appended to one file, a name is a name.
+    EXPECT_EQ(Parse({"s.sff", "-o", "o%s.ppm"}).output, "o%s.ppm");
+    EXPECT_FALSE(Parse({"s.sff", "-o", "o%s.ppm"}).numberedFrames);
+}
+
+TEST(Cli, RayTreeDepthHasADocumentedMaximum) {
+    EXPECT_EQ(Parse({"s256", "s.sff", "o.pic"}).render.shadingLevels, kMaxShadingLevels);
+    EXPECT_EQ(ErrorOf({"--depth", "3000", "s.sff", "-o", "o.pic"}),
+              "option --depth: 3000 must be a whole number from 1 to 256");
+    EXPECT_EQ(ErrorOf({"s257", "s.sff", "o.pic"}),
+              "option s257: 257 must be a whole number from 1 to 256");
+}
+
 TEST(Cli, ScnPreprocessorAndFormat) {
     using P = ScnOptions::Preprocessor;
     EXPECT_EQ(Parse({"s.scn", "o.pic"}).scn.preprocessor, P::Auto);

@@ -116,7 +116,7 @@ TEST(ImageIo, BytePixelsWriteTheSameFiles) {
         std::filesystem::remove(b);
     }
     const auto tiff = (dir / "sfftrace_bytes.tif").string();
-    EXPECT_THROW(WriteImage(tiff, bytes, ImageFormat::Oiio), InputError);
+    EXPECT_THROW(WriteImage(tiff, bytes, ImageFormat::Oiio), OutputError);
     EXPECT_FALSE(std::filesystem::exists(tiff));
 }
 
@@ -149,12 +149,20 @@ TEST(ImageIo, PngRoundTripsThroughOpenImageIo) {
     std::filesystem::remove(path);
 }
 
+// A failed write names the user's file and the system's reason, never the temporary name.
 TEST(ImageIo, FailedWriteLeavesNoFile) {
     Image img{16, 16, Image::Pixels(16 * 16 * 3, 0.5f)};
-    for (const char* path : {"/nonexistent-dir/x.png", "/nonexistent-dir/x.tif"}) {
-        EXPECT_THROW(WriteImage(path, img, FormatForPath(path, ImageFormat::Pic)), InputError);
+    for (const char* path : {"/nonexistent-dir/x.png", "/nonexistent-dir/x.pic"}) {
+        try {
+            WriteImage(path, img, FormatForPath(path, ImageFormat::Pic));
+            ADD_FAILURE() << path << " was written";
+        } catch (const OutputError& e) {
+            EXPECT_EQ(std::string(e.what()),
+                      std::string(path) + ": cannot write: No such file or directory");
+        }
         EXPECT_FALSE(std::filesystem::exists(path));
     }
+    EXPECT_THROW(WriteImage("/nonexistent-dir/x.tif", img, ImageFormat::Oiio), OutputError);
 }
 
 // Images replace what is at their path: a file (removed first, see ReplaceFile) or a
@@ -184,7 +192,7 @@ TEST(ImageIo, WriteReplacesFilesAndLinksButNotDirectories) {
     EXPECT_EQ(fs::file_size(other), 4u);
     const fs::path sub = dir / "sub.pic";
     fs::create_directory(sub);
-    EXPECT_THROW(WriteImage(sub.string(), img, ImageFormat::Pic), InputError);
+    EXPECT_THROW(WriteImage(sub.string(), img, ImageFormat::Pic), OutputError);
     EXPECT_TRUE(fs::is_directory(sub));
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
     fs::remove_all(dir);
@@ -204,6 +212,91 @@ TEST(ImageIoDeathTest, SignalLeavesNoTemporaryFile) {
             FrameWriter writer(out, ImageFormat::Pic);
             writer.BeginFrame(2, 1);
             if (std::distance(fs::directory_iterator(dir), fs::directory_iterator()) != 1) _exit(2);
+            raise(SIGTERM);
+        },
+        testing::KilledBySignal(SIGTERM), "");
+    EXPECT_TRUE(fs::is_empty(dir));
+    fs::remove_all(dir);
+}
+
+// The files of one run land together: nothing moves into place before Commit, a folder in
+// one target's place stops them all, and what is not committed is removed.
+TEST(StagedFiles, AllOrNothing) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("sfftrace-staged-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    ByteImage img;
+    img.width = 2;
+    img.height = 1;
+    img.pixels.assign(6, 200);
+    const fs::path a = dir / "a.pic", b = dir / "b.png", blocked = dir / "blocked.pic";
+    {
+        StagedFiles staged;
+        WriteImage(a.string(), img, ImageFormat::Pic, &staged);
+        WriteImage(b.string(), img, ImageFormat::Png, &staged);
+        EXPECT_FALSE(fs::exists(a));
+        EXPECT_FALSE(fs::exists(b));
+        staged.Commit();
+    }
+    EXPECT_TRUE(fs::exists(a));
+    EXPECT_TRUE(fs::exists(b));
+    fs::remove(a);
+    fs::remove(b);
+    fs::create_directory(blocked);
+    {
+        StagedFiles staged;
+        WriteImage(a.string(), img, ImageFormat::Pic, &staged);
+        WriteMask(blocked.string(), 2, 1, {0.0f, 1.0f}, &staged);
+        try {
+            staged.Commit();
+            ADD_FAILURE() << "committed over a folder";
+        } catch (const OutputError& e) {
+            EXPECT_EQ(std::string(e.what()), blocked.string() + ": cannot write: Is a directory");
+        }
+    }
+    {
+        StagedFiles staged;  // given up: an error elsewhere in the run
+        WriteImage(b.string(), img, ImageFormat::Png, &staged);
+        EXPECT_THROW(staged.Stage(b.string()), OutputError);  // one target, written twice
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+    EXPECT_TRUE(fs::is_directory(blocked));
+    fs::remove_all(dir);
+}
+
+TEST(StagedFiles, CheckWritableNamesTheReason) {
+    auto message = [](const std::string& target) {
+        try {
+            CheckWritable(target);
+        } catch (const OutputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("writable");
+    };
+    EXPECT_EQ(message("/nonexistent-dir/x.png"),
+              "/nonexistent-dir/x.png: cannot write: No such file or directory");
+    EXPECT_EQ(message(std::filesystem::temp_directory_path().string()),
+              std::filesystem::temp_directory_path().string() + ": cannot write: Is a directory");
+    EXPECT_EQ(message((std::filesystem::temp_directory_path() / "x.png").string()), "writable");
+}
+
+// However many files a run stages (a movie stages one per frame), a signal removes them all.
+TEST(StagedFilesDeathTest, SignalRemovesEveryStagedFile) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("sfftrace-staged-signal-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    EXPECT_EXIT(
+        {
+            StagedFiles staged;
+            for (int frame = 1; frame <= 40; ++frame)
+                std::ofstream(staged.Stage((dir / ("f" + std::to_string(frame) + ".pic")).string()))
+                    << "frame";
+            if (std::distance(fs::directory_iterator(dir), fs::directory_iterator()) != 40)
+                _exit(2);
             raise(SIGTERM);
         },
         testing::KilledBySignal(SIGTERM), "");

@@ -581,10 +581,9 @@ TEST_F(SffWriterTest, FileIsReplacedWholeOrNotAtAll) {
     try {
         WriteSffFile(scene, (dir_ / "missing" / "out.sff").string());
         ADD_FAILURE() << "no error";
-    } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("cannot write " + (dir_ / "missing").string()),
-                  std::string::npos)
-            << e.what();
+    } catch (const OutputError& e) {
+        EXPECT_EQ(std::string(e.what()), (dir_ / "missing" / "out.sff").string() +
+                                             ": cannot write: No such file or directory");
     }
     size_t files = 0;
     for (const auto& entry : fs::directory_iterator(dir_)) files += entry.is_regular_file();

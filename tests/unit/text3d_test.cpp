@@ -114,6 +114,13 @@ TEST(Text3dFont, ErrorsNameFileAndLine) {
         {"/a\n1\n1\nl 0 zz\n", 4, "expected a coordinate of contour 1 of glyph /a, found 'zz'"},
         {"/a\n1\n1\nl nan 0\n", 4, "found 'nan'"},
         {"/a\n2\n1\nl 0 0\n3\nc 0 0\n1 1\n", 7, "the file ends where a coordinate"},
+        // A large count the rest of the file cannot hold is refused before room is made for it.
+        {"/a\n2\n1\nl 0 0\n5000\nc 0 0\n1 1\n", 5,
+         "the number of segments of contour 2 of glyph /a is 5000, more than the rest of the "
+         "file holds (11 bytes)"},
+        {"/a\n1\n2147483647\nl 0 0\n", 3,
+         "the number of segments of contour 1 of glyph /a is 2147483647, more than"},
+        {"/a\n99999\n1\nl 0 0\n", 2, "the number of contours of glyph /a is 99999, more than"},
         {"/a 1 1 l 0 0\n\n9\n", 3, "expected a glyph '/NAME', found '9'"},
         {"\n\n", 0, "no glyphs"},
     };

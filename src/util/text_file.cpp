@@ -1,0 +1,63 @@
+#include "util/text_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+namespace sfft {
+
+namespace {
+
+// Closes the descriptor it owns (not standard input's).
+struct Descriptor {
+    int fd;
+    ~Descriptor() {
+        if (fd > 0) close(fd);
+    }
+};
+
+[[noreturn]] void CannotRead(const std::string& name, const FileLoc& loc,
+                             const std::string& problem, int error) {
+    if (loc.file().empty())
+        throw InputError(FileLoc{name, 0}, problem + ": " + std::strerror(error));
+    throw InputError(loc, problem + " (" + name + "): " + std::strerror(error));
+}
+
+}  // namespace
+
+std::string ReadTextFile(const std::string& path, const FileLoc& loc, const std::string& what) {
+    const bool stdinput = path == "-";
+    const std::string name = stdinput ? kStdinName : path;
+    const Descriptor in{stdinput ? 0 : open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+    if (in.fd < 0) CannotRead(name, loc, "unable to open " + what, errno);
+    struct stat info {};
+    if (fstat(in.fd, &info) == 0 && S_ISDIR(info.st_mode))
+        CannotRead(name, loc, "unable to open " + what, EISDIR);
+    std::string text;
+    constexpr size_t kChunk = 64 * 1024;
+    if (S_ISREG(info.st_mode)) text.reserve(static_cast<size_t>(info.st_size) + kChunk);
+    for (;;) {
+        const size_t start = text.size();
+        text.resize(start + kChunk);
+        const ssize_t got = read(in.fd, &text[start], kChunk);
+        if (got < 0 && errno == EINTR) {
+            text.resize(start);
+            continue;
+        }
+        if (got < 0) CannotRead(name, loc, "error reading " + what, errno);
+        text.resize(start + static_cast<size_t>(got));
+        if (got == 0) break;
+        if (const void* nul = std::memchr(&text[start], '\0', static_cast<size_t>(got))) {
+            const auto at = static_cast<const char*>(nul) - text.data();
+            const int line = 1 + static_cast<int>(std::count(text.data(), text.data() + at, '\n'));
+            throw InputError(FileLoc{name, line}, "a NUL byte: this is binary data, not a " + what);
+        }
+    }
+    return text;
+}
+
+}  // namespace sfft
