@@ -1,8 +1,11 @@
 #include "app/cli.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <functional>
 #include <map>
 
@@ -61,6 +64,54 @@ std::vector<std::string> SplitWords(const std::string& s) {
     return words;
 }
 
+// Edit distance (insertions, deletions, substitutions, swaps of neighbours) of two words.
+size_t EditDistance(const std::string& a, const std::string& b) {
+    std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+    for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+    for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+    for (size_t i = 1; i <= a.size(); ++i)
+        for (size_t j = 1; j <= b.size(); ++j) {
+            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                                d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        }
+    return d[a.size()][b.size()];
+}
+
+// The long option of --help nearest to a mistyped one, within two edits ("" if none).
+std::string NearestLongOption(const std::string& typed) {
+    if (typed.size() > 64) return {};
+    const std::string help = UsageText();
+    std::string best;
+    size_t bestDistance = 3;
+    for (size_t at = help.find("--"); at != std::string::npos; at = help.find("--", at + 2)) {
+        size_t end = at + 2;
+        while (end < help.size() &&
+               (std::isalnum(static_cast<unsigned char>(help[end])) || help[end] == '-'))
+            ++end;
+        const std::string name = help.substr(at, end - at);
+        const size_t distance = EditDistance(typed, name);
+        if (name.size() > 2 && distance < bestDistance) {
+            best = name;
+            bestDistance = distance;
+        }
+    }
+    return best;
+}
+
+// A word before the scene that is no rtrace option word but a file name given once too often:
+// a path, a name with an extension or an existing file, unless it is one of the words that
+// carry a file name (B R M P) or ends in a number (A0.05).
+bool LooksLikeAFile(const std::string& word) {
+    if (word.empty() || std::strchr("BRMP", word[0]) ||
+        std::isdigit(static_cast<unsigned char>(word.back())))
+        return false;
+    std::error_code ec;
+    return word.find('/') != std::string::npos || word.find('.') != std::string::npos ||
+           std::filesystem::exists(word, ec);
+}
+
 struct Parser {
     CliOptions o;
     bool widthSet = false, heightSet = false;
@@ -84,21 +135,23 @@ struct Parser {
     }
 
     // What a word sets, without selecting rtrace's defaults: long options with an rtrace
-    // equivalent go through here.
-    void ApplyWord(const std::string& word) {
-        const std::string& w = word;
+    // equivalent go through here, and their messages name the option as it was typed
+    // (`typed`: --aperture rather than the word P2).
+    void ApplyWord(const std::string& word, const std::string& typed = "") {
+        if (!typed.empty() && word.size() < 2) Bad("option " + typed + " needs a value");
+        const std::string& w = typed.empty() ? word : typed;
         // P alone is C; scn2sff's P<command> is --cpp=COMMAND here (P<number> is the aperture).
-        if (w == "C" || w == "P") return SetPreprocessor(ScnOptions::Preprocessor::Cpp, w);
-        if (w == "M") return SetPreprocessor(ScnOptions::Preprocessor::M4, w);
-        if (w.size() >= 2 && w[0] == '+') {
+        if (word == "C" || word == "P") return SetPreprocessor(ScnOptions::Preprocessor::Cpp, w);
+        if (word == "M") return SetPreprocessor(ScnOptions::Preprocessor::M4, w);
+        if (word.size() >= 2 && word[0] == '+') {
             // +O +L +S +C: the reference's fixed limits; sfftrace has none.
-            if (std::string("OLSC").find(w[1]) == std::string::npos || w.size() < 3)
+            if (std::string("OLSC").find(word[1]) == std::string::npos || word.size() < 3)
                 Bad("unknown option word '" + w + "'");
-            ParseInt(w.substr(2), w, 0, 1 << 30);
+            ParseInt(word.substr(2), w, 0, 1 << 30);
             return;
         }
-        const char letter = w[0];
-        const std::string value = w.substr(1);
+        const char letter = word[0];
+        const std::string value = word.substr(1);
         auto num = [&]() { return ParseNumber(value, w); };
         auto integer = [&](int lo, int hi) { return ParseInt(value, w, lo, hi); };
         RenderOptions& r = o.render;
@@ -203,10 +256,10 @@ struct Parser {
                 break;
             }
             case 'B':
-                FileOption(w, &o.maskOutput);
+                FileOption(word, &o.maskOutput);
                 break;
             case 'R':
-                FileOption(w, &o.rawOutput);
+                FileOption(word, &o.rawOutput);
                 break;
             case 'D':
                 r.ambientRays = integer(2, 1 << 20);
@@ -219,7 +272,7 @@ struct Parser {
                 break;
             }
             case 'M':
-                MovieWord(w);
+                MovieWord(word);
                 break;
             default:
                 Bad("unknown option word '" + w + "' (see --help)");
@@ -245,6 +298,7 @@ struct Parser {
                 break;
             case '+':
                 o.movie.maxFrames = ParseInt(value, w, 1, 1 << 20);
+                o.movie.maxFramesGiven = true;
                 break;
             default:
                 Bad("option " + w +
@@ -282,6 +336,10 @@ struct Parser {
         }
         if (name == "--check-finite") {
             o.checkFinite = true;
+            return;
+        }
+        if (name == "--fit-aspect") {
+            o.fitAspect = true;
             return;
         }
         if (name == "--jitter") {
@@ -353,11 +411,11 @@ struct Parser {
             return;
         }
         if (name == "--threshold") {
-            ApplyWord("S" + value());
+            ApplyWord("S" + value(), name);
             return;
         }
         if (name == "--alias-threshold") {
-            ApplyWord("A" + value());
+            ApplyWord("A" + value(), name);
             return;
         }
         if (name == "--antialias") {
@@ -424,18 +482,19 @@ struct Parser {
         }
         if (name == "--movie-frames") {
             o.movie.maxFrames = ParseInt(value(), name, 1, 1 << 20);
+            o.movie.maxFramesGiven = true;
             return;
         }
         if (name == "--ambient-depth") {
-            ApplyWord("d" + value());
+            ApplyWord("d" + value(), name);
             return;
         }
         if (name == "--ambient-rays") {
-            ApplyWord("D" + value());
+            ApplyWord("D" + value(), name);
             return;
         }
         if (name == "--ambient-cache") {
-            ApplyWord("T" + value());
+            ApplyWord("T" + value(), name);
             return;
         }
         if (name == "--mask") {
@@ -447,11 +506,11 @@ struct Parser {
             return;
         }
         if (name == "--aperture") {
-            ApplyWord("P" + value());
+            ApplyWord("P" + value(), name);
             return;
         }
         if (name == "--focal-distance") {
-            ApplyWord("F" + value());
+            ApplyWord("F" + value(), name);
             return;
         }
         if (name == "--eye-separation") {
@@ -485,7 +544,9 @@ struct Parser {
             texturesSet = true;
             return;
         }
-        Bad("unknown option '" + name + "' (see --help)");
+        const std::string near = NearestLongOption(name);
+        Bad("unknown option '" + name + "'" +
+            (near.empty() ? " (see --help)" : ": did you mean " + near + "?"));
     }
 };
 
@@ -523,7 +584,15 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     if (positional.size() < files)
         Bad(o.output.empty() ? "expected a scene file and an output image (see --help)"
                              : "expected a scene file (see --help)");
-    for (size_t i = 0; i + files < positional.size(); ++i) p.RtraceWord(positional[i]);
+    for (size_t i = 0; i + files < positional.size(); ++i) {
+        const std::string& word = positional[i];
+        if (LooksLikeAFile(word))
+            Bad("one argument too many: '" + word + "' (" +
+                (files == 2 ? "the scene and the image are the last two arguments"
+                            : "with -o, the scene is the last argument") +
+                "; rtrace option words come before)");
+        p.RtraceWord(word);
+    }
     // --cpp=PROGRAM alone asks for the C preprocessor.
     if (!o.scn.command.empty()) {
         if (o.scn.preprocessor == ScnOptions::Preprocessor::None)
@@ -535,6 +604,7 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     if (files == 2) o.output = positional.back();
     if (!o.toSff.empty() && !o.output.empty())
         Bad("--to-sff writes a scene, not an image: give no output image");
+    o.sizeGiven = p.widthSet || p.heightSet;
     if (p.widthSet != p.heightSet) {
         if (p.widthSet)
             o.render.height = o.render.width;
@@ -570,6 +640,19 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     }
     // As in rtrace, an aliasing threshold above 0.9 (in either sign) turns supersampling off.
     if (std::abs(o.render.aliasThreshold) > 0.9) o.render.samplingLevels = 0;
+    const Lens& lens = o.render.lens;
+    if (lens.eye != StereoEye::None && lens.separation == 0.0)
+        o.warnings.push_back(
+            "a stereo eye (--stereo, v1, v2) without an eye separation (--eye-separation, E) "
+            "renders the mono picture");
+    if (o.movie.maxFramesGiven && !o.movie.Active())
+        o.warnings.push_back(
+            "movie frames (--movie-frames, M+) without a movie file (--movie-eye, -look, -up, "
+            "-angles; Me Ml Mu Ma) render one image");
+    if (lens.focalDistance > 0.0 && lens.aperture == 0.0)
+        o.warnings.push_back(
+            "a focal distance (--focal-distance, F) without an aperture (--aperture, P) focuses "
+            "nothing: it only sets the distance that light is attenuated over");
     o.render.wantMask = !o.maskOutput.empty();
     o.render.wantRaw = !o.rawOutput.empty();
     return o;
@@ -583,42 +666,53 @@ std::string UsageText() {
 
 SCENE is an SFF, SCN or NFF file (by extension, else by content; --format sff|scn|nff
 forces it), or - for standard input. IMAGE is written by its extension:
-.pic and .ppm in the reference's formats, .png .tif .exr (linear float) and the other
-formats of OpenImageIO; - writes PIC (or PPM with O1) to standard output.
+.pic and .ppm in the reference's formats, .png .tif .exr (the same values as floats,
+unclamped) and the other formats of OpenImageIO; - writes PIC (or PPM with O1) to standard
+output. All files of a run (image, mask, raw, frames) are written together or not at all.
 
 Options (rtrace word in brackets):
   -o, --output FILE          output image
-  --size WxH                 image size [wW hH], default 256x256
+  --size WxH                 image size [wW hH], default 256x256 (an NFF scene's resolution
+                             where it has one)
+  --fit-aspect               derive the vertical view angle from the horizontal one and the
+                             image's shape, so pixels stay square (rtrace stretches them)
   --width W, --height H      one side; the other copies it when not given
   --samples N                supersampling levels 0..3 [pN], default 0 (mean of 4 corners)
-  --antialias MODE           adaptive | semi | fixed [a0 a1 a2]
+  --antialias MODE           adaptive | semi | fixed [a0 a1 a2], default adaptive
   --supersample-scope S      what adaptive and semi supersampling rays test: corners (the
                              objects seen at the pixel's corners) [i0], corners-then-scene
                              (the whole scene when they meet none of those) [i1], or scene
                              (default for long options; rtrace words default to corners)
   --alias-threshold X        colour difference that triggers supersampling [AX], 0.05
-  --depth N                  ray-tree depth [sN], default 8
+  --depth N                  ray-tree depth 1..256 [sN], default 8
   --threshold X              least ray weight worth tracing [SX], default 0.01
   --shading MODEL            strauss | phong [m1 m0], default strauss
-  --shadows MODE             opaque | translucent | refractive [l0 l1 l2]
+  --shadows MODE             opaque | translucent | refractive [l0 l1 l2], default opaque
   --textures MODE            auto | none | inline | section [t0 t1 t2]; default auto
                              (with rtrace option words the default is rtrace's t0)
   --compat rtrace|fixed      reproduce the reference's picture-changing defects, or fix them;
                              default: rtrace with rtrace option words, fixed otherwise
-  --aperture X               depth of field: lens size as a fraction of the view [PX]
-  --focal-distance X         distance in focus, also the attenuation distance [FX]
-  --stereo left|right        render one eye of a stereo pair [v1 v2]
-  --eye-separation X         eye distance (negative: fraction of the gaze distance) [EX]
-  --backface none|intersect|read   backface culling of polygons and triangles [b0 b1 b2]
+  --aperture X               depth of field: lens size 0..1 as a fraction of the view window
+                             [PX], default 0 (pinhole)
+  --focal-distance X         distance in focus (scene units), also the attenuation distance
+                             [FX], default the eye-to-look distance
+  --stereo left|right        render one eye of a stereo pair [v1 v2] (needs a separation)
+  --eye-separation X         eye distance in scene units (negative: fraction of the gaze
+                             distance) [EX], default 0
+  --backface none|intersect|read   backface culling of polygons and triangles [b0 b1 b2],
+                             default none
   --patches MODE              exact (default) | tessellate[=RATE] (RATE triangles per edge,
                              16) | auto (chord error under a quarter of a pixel)
-  --ambient-depth N          ray depths below N gather distributed ambient rays [dN]
-  --ambient-rays N           distributed ambient rays per hit, 16 [DN]
-  --ambient-cache X          reuse ambient light across similar eye-ray hits [TX]
+  --ambient-depth N          ray depths below N gather distributed ambient rays [dN],
+                             default 0 (off)
+  --ambient-rays N           distributed ambient rays per hit [DN], default 16
+  --ambient-cache X          reuse ambient light across eye-ray hits whose colours differ
+                             by less than X, 0..1 of full scale [TX], default 0 (off)
   --movie-eye FILE, --movie-look FILE, --movie-up FILE, --movie-angles FILE
                              movie mode: one eye / look / up / "H V" per line [Me Ml Mu Ma]
   --movie-frames N           at most N frames, 50 [M+N]; frames go one after another into
-                             a .pic/.ppm file, or to numbered files when IMAGE holds %d
+                             a .pic/.ppm file, or to numbered files when IMAGE holds %d or
+                             %0Nd (frames count from 1; %% is a percent sign)
   --mask FILE                write the background mask [BFILE]
   --raw FILE                 write the corner samples before antialiasing [RFILE]
   --jitter                   jitter sample positions [j1]
@@ -638,13 +732,15 @@ Options (rtrace word in brackets):
   --to-sff FILE              write the scene (SFF or NFF) as SFF that rtrace reads (with t1
                              when it has textures; the title line names the words it needs)
   --stats                    print rays by kind, Mrays/s, time per phase, peak memory,
-                             and the number of pixels that are NaN or infinite
+                             and the number of pixels that are NaN or infinite (to standard
+                             output; to standard error when the image goes there)
   --check-finite             exit with status 3 when any pixel is NaN or infinite (the
                              image is still written); such pixels are always warned about
   -q, --quiet                no progress bar, no warnings
   -h, --help, --version
 Also accepted: n0/n1, i0/i1, O0/O1, V, x, c, I (origin offsets: sfftrace always offsets
-rays robustly) and +O +L +S +C (sfftrace has no fixed limits).
+rays robustly) and +O +L +S +C (sfftrace's own limits: CSG trees and lists nest at most
+256 levels deep, as rtrace's default +C256, and the ray tree is at most 256 deep).
 )";
 }
 

@@ -31,6 +31,10 @@ struct CliOptions {
     bool numberedFrames = false;
     FrameNames outputFrames, maskFrames, rawFrames;
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
+    bool sizeGiven = false;                        // w, h, --size, --width or --height
+    bool fitAspect = false;  // --fit-aspect: the vertical view angle follows the image's shape
+    // What the command line asks for that does nothing by itself, said before the render.
+    std::vector<std::string> warnings;
     bool quiet = false;
     bool stats = false;
     bool checkFinite = false;  // --check-finite: NaN or infinite pixels fail the run

@@ -17,6 +17,8 @@
 #include <thread>
 
 #include "app/cli.h"
+#include "app/foreign_file.h"
+#include "app/image_shape.h"
 #include "app/movie.h"
 #include "embree/embree_scene.h"
 #include "image/image_io.h"
@@ -143,7 +145,7 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     return ReadSffText(kStdinName, std::move(text), "", cli.reader, warnings);
 }
 
-int Run(const sfft::CliOptions& cli) {
+int Run(sfft::CliOptions cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
     for (const auto& [given, numbered] :
@@ -154,6 +156,7 @@ int Run(const sfft::CliOptions& cli) {
     if (!cli.toSff.empty() && cli.toSff != "-") CheckWritable(cli.toSff);
     TbbWarmUp warmUp(cli.render.threads != 1);
     Warnings warnings;
+    for (const std::string& w : cli.warnings) warnings.Add(FileLoc{"sfftrace", 0}, w);
     // Warnings come out before any error, which usually explains them.
     struct PrintWarnings {
         const Warnings& warnings;
@@ -168,8 +171,19 @@ int Run(const sfft::CliOptions& cli) {
     Clock::time_point tRead;
     {
         PrintWarnings print{warnings, cli.quiet};
-        scene = ReadScene(cli, &warnings);
+        try {
+            scene = ReadScene(cli, &warnings);
+        } catch (const InputError&) {
+            // Said only once the scene fails to read: whatever reads is a scene.
+            const std::string kind = cli.scene == "-" ? "" : ForeignFileKind(cli.scene);
+            if (kind.empty()) throw;
+            throw InputError(
+                FileLoc{cli.scene, 0},
+                "this is " + kind +
+                    ", which sfftrace does not read (it reads SFF, SCN and NFF scenes)");
+        }
         tRead = Clock::now();
+        SettleImageShape(&cli, &scene, &warnings);
         if (!cli.toSff.empty()) {
             WriteSffFile(scene, cli.toSff);
             return 0;
@@ -198,7 +212,14 @@ int Run(const sfft::CliOptions& cli) {
     std::vector<Camera> frames{renderScene.camera};
     if (cli.movie.Active()) {
         frames = ReadMovieCameras(cli.movie, sceneCamera);
+        if (cli.movie.maxFramesGiven && static_cast<int>(frames.size()) < cli.movie.maxFrames &&
+            !cli.quiet)
+            std::cerr << "sfftrace: warning: " << cli.movie.maxFrames
+                      << " movie frames asked for (--movie-frames, M+), the movie files hold "
+                      << frames.size() << "\n";
         for (Camera& c : frames) {
+            if (cli.fitAspect)
+                c.halfAngleY = FittedHalfAngleY(c.halfAngleX, cli.render.width, cli.render.height);
             c.eye -= renderScene.worldOrigin;
             c.look -= renderScene.worldOrigin;
         }

@@ -12,6 +12,7 @@ namespace sfft {
 struct MovieFiles {
     std::string eye, look, up, angles;  // empty: not given
     int maxFrames = 50;                 // M+
+    bool maxFramesGiven = false;
 
     bool Active() const { return !eye.empty() || !look.empty() || !up.empty() || !angles.empty(); }
 };

@@ -277,16 +277,19 @@ void NffReader::ReadView(const FileLoc& loc) {
     // aspect is 1, so angle/2 in 0.5..89.5 means angle in 1..179.
     const double angle = Number("view angle", 1.0, 179.0);
     cam.halfAngleX = cam.halfAngleY = angle / 2.0;
-    // hither and the resolution have no SFF counterpart: the image size comes from the command
-    // line, as for an SFF file.
+    // hither has no SFF counterpart; the resolution is the image size where the command line
+    // gives none.
     if (NextIs("hither")) {
         ++next_;
         Number("view hither");
     }
     if (NextIs("resolution")) {
+        ImageSize size;
+        size.loc = Loc();
         ++next_;
-        Count("view resolution width", 1);
-        Count("view resolution height", 1);
+        size.width = Count("view resolution width", 1);
+        size.height = Count("view resolution height", 1);
+        scene_.imageSize = size;
     }
 
     const Vec3 gaze = cam.look - cam.eye;

@@ -201,10 +201,17 @@ struct Texture {
     FileLoc loc;
 };
 
-// CSG trees and lists nest at most this deep (the reference's default +C is 256). Building and
-// intersecting a group recurse once per level; the limit keeps that far inside a render
-// thread's stack (docs/robustness.md).
-constexpr int kMaxGroupNesting = 1000;
+// CSG trees and lists nest at most this deep: the reference's own default (+C 256). Building
+// and intersecting a group recurse once per level, and this depth stays inside a thread's
+// stack also under the sanitizers (docs/robustness.md).
+constexpr int kMaxGroupNesting = 256;
+
+// The image size a scene asks for (NFF's resolution line), used where the command line gives
+// none.
+struct ImageSize {
+    int width = 0, height = 0;
+    FileLoc loc;
+};
 
 struct Scene {
     std::string file;
@@ -215,6 +222,7 @@ struct Scene {
     std::vector<Object> objects;
     std::vector<int> roots;  // top-level objects
     std::vector<Texture> textures;
+    std::optional<ImageSize> imageSize;
 };
 
 }  // namespace sfft

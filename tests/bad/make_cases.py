@@ -215,8 +215,8 @@ case("comment_lines_line_number", "OBJECT (SPHERE) Radius -2 is below 1e-12",
 case("nul_byte", "a NUL byte: this is binary data, not a scene",
      scene(eye="0 \0 10" + M))
 # --- extremes: nesting past the limit, tokens no format allows ---------------------------------
-DEEP = 1001  # kMaxGroupNesting + 1: the innermost opening is the mistake
-case("csg_too_deep", "too many CSG LEVELS: CSG trees and lists nest at most 1000 levels deep",
+DEEP = 257  # kMaxGroupNesting + 1: the innermost opening is the mistake
+case("csg_too_deep", "too many CSG LEVELS: CSG trees and lists nest at most 256 levels deep",
      scene(objects=["66 0 0 0 0"] * (DEEP - 1) + ["66 0 0 0 0" + M, SPHERE] +
            ["66 1", SPHERE, "66 2"] * DEEP))
 case("number_huge", "bad OBJECT (SPHERE) Radius: '" + "1" * 40 + "...' is not a finite number",

@@ -145,6 +145,61 @@ TEST(Cli, FrameNamesAreNoFormatStrings) {
     EXPECT_FALSE(Parse({"s.sff", "-o", "o%s.ppm"}).numberedFrames);
 }
 
+// Mistakes say what was typed: the long option's own name, the option meant, the extra file.
+TEST(Cli, ErrorsSayWhatWasTyped) {
+    EXPECT_EQ(ErrorOf({"--sampels", "2", "s.sff", "-o", "o.png"}),
+              "unknown option '--sampels': did you mean --samples?");
+    EXPECT_EQ(ErrorOf({"--dpeth", "2", "s.sff", "-o", "o.png"}),
+              "unknown option '--dpeth': did you mean --depth?");
+    EXPECT_EQ(ErrorOf({"--xyzzy", "s.sff", "-o", "o.png"}),
+              "unknown option '--xyzzy' (see --help)");
+    EXPECT_EQ(ErrorOf({"--aperture", "2", "s.sff", "-o", "o.png"}),
+              "option --aperture: the focal aperture must lie from 0 to 1");
+    EXPECT_EQ(ErrorOf({"--aperture", "x", "s.sff", "-o", "o.png"}),
+              "option --aperture: 'x' is not a number");
+    EXPECT_EQ(ErrorOf({"--aperture", "", "s.sff", "-o", "o.png"}),
+              "option --aperture needs a value");
+    EXPECT_EQ(ErrorOf({"P2", "s.sff", "o.png"}),
+              "option P2: the focal aperture must lie from 0 to 1");
+    EXPECT_EQ(ErrorOf({"w64", "dir/a.sff", "dir/b.sff", "o.pic"}),
+              "one argument too many: 'dir/a.sff' (the scene and the image are the last two "
+              "arguments; rtrace option words come before)");
+    EXPECT_EQ(ErrorOf({"a.sff", "b.sff", "-o", "o.pic"}),
+              "one argument too many: 'a.sff' (with -o, the scene is the last argument; rtrace "
+              "option words come before)");
+    // Words that carry a file name, and numbers, are option words.
+    EXPECT_EQ(Parse({"Bm.pic", "Rr.ppm", "Mee.txt", "A0.05", "s.sff", "o.pic"}).maskOutput,
+              "m.pic");
+}
+
+// Options that do nothing by themselves say so; with what they need, they say nothing.
+TEST(Cli, OptionsThatDoNothingAloneWarn) {
+    auto warnings = [](std::vector<std::string> args) {
+        args.insert(args.end(), {"s.sff", "-o", "o.png"});
+        return Parse(args).warnings;
+    };
+    EXPECT_EQ(warnings({"--stereo", "left"}),
+              std::vector<std::string>{
+                  "a stereo eye (--stereo, v1, v2) without an eye separation (--eye-separation, "
+                  "E) renders the mono picture"});
+    EXPECT_TRUE(warnings({"--stereo", "left", "--eye-separation", "0.1"}).empty());
+    EXPECT_EQ(warnings({"v2"}).size(), 1u);
+    EXPECT_EQ(warnings({"--movie-frames", "10"}),
+              std::vector<std::string>{
+                  "movie frames (--movie-frames, M+) without a movie file (--movie-eye, -look, "
+                  "-up, -angles; Me Ml Mu Ma) render one image"});
+    EXPECT_TRUE(warnings({"--movie-frames", "10", "--movie-eye", "e.txt"}).empty());
+    EXPECT_EQ(warnings({"F3"}),
+              std::vector<std::string>{
+                  "a focal distance (--focal-distance, F) without an aperture (--aperture, P) "
+                  "focuses nothing: it only sets the distance that light is attenuated over"});
+    EXPECT_TRUE(warnings({"--focal-distance", "3", "--aperture", "0.1"}).empty());
+    EXPECT_TRUE(warnings({}).empty());
+    EXPECT_TRUE(Parse({"--fit-aspect", "s.sff", "-o", "o.png"}).fitAspect);
+    EXPECT_FALSE(Parse({"s.sff", "-o", "o.png"}).sizeGiven);
+    EXPECT_TRUE(Parse({"w300", "s.sff", "o.png"}).sizeGiven);
+}
+
 TEST(Cli, RayTreeDepthHasADocumentedMaximum) {
     EXPECT_EQ(Parse({"s256", "s.sff", "o.pic"}).render.shadingLevels, kMaxShadingLevels);
     EXPECT_EQ(ErrorOf({"--depth", "3000", "s.sff", "-o", "o.pic"}),
