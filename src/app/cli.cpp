@@ -613,6 +613,7 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     }
     // rtrace reads no textures unless told to; sfftrace's own default finds them.
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
+    o.reader.strictNumbers = !p.rtraceWords;
     if (!p.compatSet) o.build.rtraceCompatible = p.rtraceWords;
     if (!p.scopeSet)
         o.render.supersampleScope =
@@ -663,6 +664,7 @@ std::string UsageText() {
        sfftrace [options] SCENE --to-sff OUT.sff
        sfftrace [options] SCENE -o IMAGE
        sfftrace [rtrace option words] SCENE IMAGE      (drop-in for rtrace)
+       sfftrace convert IN OUT                         (an image into another format)
 
 SCENE is an SFF, SCN or NFF file (by extension, else by content; --format sff|scn|nff
 forces it), or - for standard input. IMAGE is written by its extension:

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "app/cli.h"
+#include "app/convert.h"
 #include "app/foreign_file.h"
 #include "app/image_shape.h"
 #include "app/movie.h"
@@ -344,6 +345,14 @@ int Run(sfft::CliOptions cli) {
 int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
+        if (!args.empty() && args[0] == "convert") {
+            if (args.size() != 3)
+                throw sfft::InputError(
+                    "usage: sfftrace convert IN OUT (an image into another "
+                    "format, by OUT's extension)");
+            sfft::ConvertImage(args[1], args[2]);
+            return 0;
+        }
         const sfft::CliOptions cli = sfft::ParseCommandLine(args);
         if (cli.showHelp) {
             std::cout << sfft::UsageText();

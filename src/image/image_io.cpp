@@ -81,7 +81,7 @@ const SfftOiioApi& Oiio() {
 // Writes `image` to `temp` through OpenImageIO; errors name `target`, the user's file.
 void WriteWithOiio(const std::string& temp, const std::string& target, const Image& image,
                    int channels = 3) {
-    // Floating-point formats keep linear, unclamped values; integer ones get the reference's
+    // Floating-point formats keep the display values, unclamped; integer ones get the reference's
     // 8-bit bytes (the reference writes no gamma).
     const std::string ext = Lower(std::filesystem::path(target).extension().string());
     const bool floatFormat = ext == ".exr" || ext == ".hdr";
@@ -310,7 +310,7 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
 
 Image ReadPic(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError("unable to open IMAGE (" + path + ")");
+    if (!in) throw InputError("unable to open IMAGE (" + path + "): " + std::strerror(errno));
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (bytes.size() < 4) throw InputError(path + ": truncated PIC header");
     auto u8 = [&](size_t i) { return static_cast<unsigned char>(bytes[i]); };
@@ -327,24 +327,31 @@ Image ReadPic(const std::string& path) {
     return image;
 }
 
-Image ReadImage(const std::string& path) {
-    if (FormatForPath(path, ImageFormat::Oiio) == ImageFormat::Pic) return ReadPic(path);
+Image ReadImage(const std::string& path, bool* eightBit) {
+    if (FormatForPath(path, ImageFormat::Oiio) == ImageFormat::Pic) {
+        if (eightBit) *eightBit = true;
+        return ReadPic(path);
+    }
     struct Buffer {
         std::vector<float> all;
         int width = 0, height = 0, channels = 0;
+        bool eightBit = false;
     } buffer;
-    const auto allocate = [](void* context, int width, int height, int channels) -> float* {
+    const auto allocate = [](void* context, int width, int height, int channels,
+                             int isEightBit) -> float* {
         auto& b = *static_cast<Buffer*>(context);
         if (width <= 0 || height <= 0 || channels <= 0 ||
             static_cast<double>(width) * height * channels > 1e9)
             return nullptr;
         b.width = width, b.height = height, b.channels = channels;
+        b.eightBit = isEightBit != 0;
         b.all.resize(static_cast<size_t>(width) * height * channels);
         return b.all.data();
     };
     char error[512] = "";
     if (Oiio().read(path.c_str(), &buffer, allocate, error, sizeof error) != 0)
         throw InputError("cannot read IMAGE (" + path + "): " + error);
+    if (eightBit) *eightBit = buffer.eightBit;
     Image image;
     image.width = buffer.width;
     image.height = buffer.height;

@@ -21,6 +21,11 @@ enum class ImageFormat { Pic, Ppm, Png, Oiio };
 // without extension.
 ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
 
+// The reference's display values (what its 8-bit files hold, over 256) go to every format:
+// PIC, PPM, PNG and OpenImageIO's 8-bit formats quantise them as the reference does, EXR and
+// HDR keep them as floats, unclamped (they are not linear light: the attribute sfftrace:values
+// says so in the file).
+//
 // Writes the image. Files are written to a temporary name beside the target and renamed with
 // the other files of `staged` when it commits them (at once without `staged`), so a failed
 // write never leaves a partial image. "-" writes PIC or PPM bytes to stdout. Throws
@@ -65,7 +70,9 @@ class FrameWriter {
 // Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).
 Image ReadPic(const std::string& path);
 
-// Reads any image OpenImageIO reads, or a PIC file, as float RGB in 0..1.
-Image ReadImage(const std::string& path);
+// Reads any image OpenImageIO reads, or a PIC file, as float RGB in 0..1 (a PIC's bytes as
+// byte/256, as the reference reads them; OpenImageIO's 8-bit files as byte/255). `eightBit`,
+// when given, says whether the file held 8-bit values.
+Image ReadImage(const std::string& path, bool* eightBit = nullptr);
 
 }  // namespace sfft

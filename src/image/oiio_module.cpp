@@ -69,8 +69,16 @@ int Write(const char* path, int width, int height, int channels, int isFloat, co
         return Fail(error, errorSize,
                     "no image writer for this file extension (" + OIIO::geterror() + ")");
     const OIIO::TypeDesc type = isFloat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
-    if (!output->open(path, OIIO::ImageSpec(width, height, channels, type)) ||
-        !output->write_image(type, pixels) || !output->close())
+    OIIO::ImageSpec spec(width, height, channels, type);
+    if (isFloat) {
+        // The reference's values are what its 8-bit files hold, divided by 256: display values
+        // with no transfer function of their own, viewed as sRGB like the PNG of the same
+        // render. Said in the file (OpenImageIO's EXR writer keeps no colour space tag).
+        spec.attribute("sfftrace:values",
+                       "display values as the reference computes them (8-bit level = "
+                       "round(clamp(256 v, 0, 255))), sRGB-encoded, not linear light");
+    }
+    if (!output->open(path, spec) || !output->write_image(type, pixels) || !output->close())
         return Fail(error, errorSize, output->geterror());
     return 0;
 }
@@ -81,7 +89,8 @@ int Read(const char* path, void* context, SfftOiioAllocate allocate, char* error
     auto input = OIIO::ImageInput::open(path);
     if (!input) return Fail(error, errorSize, WithPrinted(OIIO::geterror(), printed.Release()));
     const OIIO::ImageSpec& spec = input->spec();
-    float* pixels = allocate(context, spec.width, spec.height, spec.nchannels);
+    float* pixels = allocate(context, spec.width, spec.height, spec.nchannels,
+                             spec.format == OIIO::TypeDesc::UINT8);
     if (!pixels) return Fail(error, errorSize, "image too large");
     if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels))
         return Fail(error, errorSize, WithPrinted(input->geterror(), printed.Release()));

@@ -8,14 +8,17 @@
 
 extern "C" {
 
-// Called by Read with the image's size once known; returns room for width*height*channels
-// floats, or nullptr to abandon the read.
-typedef float* (*SfftOiioAllocate)(void* context, int width, int height, int channels);
+// Called by Read with the image's size once known (eightBit: the file holds 8-bit values,
+// read as value/255); returns room for width*height*channels floats, or nullptr to abandon
+// the read.
+typedef float* (*SfftOiioAllocate)(void* context, int width, int height, int channels,
+                                   int eightBit);
 
 struct SfftOiioApi {
     int version;  // kSfftOiioApiVersion of the module's build
     // Writes interleaved pixels (channels per pixel, top row first): bytes when isFloat is 0,
-    // floats otherwise. Returns 0 on success, else fills `error`.
+    // floats otherwise, these tagged as the display values they are (image_io.h). Returns 0
+    // on success, else fills `error`.
     int (*write)(const char* path, int width, int height, int channels, int isFloat,
                  const void* pixels, char* error, std::size_t errorSize);
     // Reads every channel as floats into the buffer `allocate` returns. 0 on success.
@@ -27,5 +30,5 @@ struct SfftOiioApi {
 const SfftOiioApi* sfftrace_oiio_api(void);
 }
 
-constexpr int kSfftOiioApiVersion = 1;
+constexpr int kSfftOiioApiVersion = 2;
 constexpr const char* kSfftOiioModuleName = "libsfftrace_oiio.so";

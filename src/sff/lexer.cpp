@@ -154,6 +154,15 @@ double SffLexer::Number(const FieldName& what, double lo, double hi) {
         Fail("bad " + what.str() + ": expected a number, found '" + TokenExcerpt(text_, pos_) +
              "'");
     const std::string_view written(start, static_cast<size_t>(end - start));
+    const char* textEnd = text_.c_str() + text_.size();
+    if (end < textEnd && std::strchr("0123456789.+-", *end) && *end != '\0') {
+        const std::string glued = TokenExcerpt(text_, pos_);
+        if (strictNumbers_) Fail("bad " + what.str() + ": '" + glued + "' is not a number");
+        if (warnings_)
+            warnings_->Add(Loc(), "'" + glued + "' is read as " + std::string(written) +
+                                      " and then what follows it, as rtrace reads it (a typing "
+                                      "mistake?)");
+    }
     pos_ += static_cast<size_t>(end - start);
     if (!std::isfinite(value))
         Fail("bad " + what.str() + ": '" + Excerpt(written) + "' is not a finite number");

@@ -41,7 +41,10 @@ class SffLexer {
 
     // Reads a number (skipping any white space, newlines included) and checks lo <= x <= hi.
     // `what` names the field as the reference does, e.g. "SURFACE SPECULARITY PHONG factor".
+    // A number glued to the start of another ("1.2.3", "1-2") is read as the reference's
+    // fscanf reads it, as two, with a warning; with strict numbers it is an error.
     double Number(const FieldName& what, double lo, double hi);
+    void SetStrictNumbers(bool strict) { strictNumbers_ = strict; }
     // A number that the reference rounds to an integer.
     int Integer(const FieldName& what, double lo, double hi);
     // A white-space delimited word (a file name or "-").
@@ -84,6 +87,7 @@ class SffLexer {
     size_t pos_ = 0;
     int line_ = 1;
     bool listEndedByHeader_ = false;
+    bool strictNumbers_ = false;
     Warnings* warnings_;
 };
 

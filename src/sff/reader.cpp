@@ -786,6 +786,7 @@ void SffReader::ReadTexture(bool inlineRecord) {
 ColorMap SffReader::ReadColorMap(const std::string& name) {
     const std::string path = Resolve(name, "COLOR MAP", lex_.Loc());
     SffLexer map(path, ReadTextFile(path, lex_.Loc(), "COLOR MAP"), warnings_);
+    map.SetStrictNumbers(options_.strictNumbers);
     ColorMap cm;
     cm.file = path;
     for (int i = 0; i < 256; ++i) {
@@ -827,7 +828,9 @@ std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std
                                               const FileLoc& loc) {
     if (name == "-") return nullptr;
     const std::string path = Resolve(name, what, loc);
-    return std::make_unique<SffLexer>(path, ReadTextFile(path, loc, what), warnings_);
+    auto data = std::make_unique<SffLexer>(path, ReadTextFile(path, loc, what), warnings_);
+    data->SetStrictNumbers(options_.strictNumbers);
+    return data;
 }
 
 }  // namespace
@@ -867,6 +870,7 @@ const char* TextureTypeName(TextureType type) {
 Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
                   const ReaderOptions& options, Warnings* warnings) {
     SffLexer lexer(name, std::move(text), warnings);
+    lexer.SetStrictNumbers(options.strictNumbers);
     SffReader reader(lexer, baseDir, options, warnings);
     return reader.Read();
 }

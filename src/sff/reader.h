@@ -18,6 +18,9 @@ enum class TextureMode {
 
 struct ReaderOptions {
     TextureMode textures = TextureMode::Auto;
+    // A number glued to another ("1.2.3") is an error, not read as rtrace reads it (two
+    // numbers, with a warning): the default of sfftrace's own options.
+    bool strictNumbers = false;
 };
 
 // Reads a scene file; "-" reads standard input. Data files named in the scene are looked up

@@ -78,6 +78,10 @@ add_test(NAME cli.movie
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/movie_check.py
           --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)
 
+add_test(NAME cli.convert
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/image_convert_check.py
+          --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)
+
 # The bundled scenes have golden images of their own.
 add_test(NAME golden.bundled
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/golden_check.py

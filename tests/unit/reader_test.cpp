@@ -199,6 +199,35 @@ TEST(Reader, NumbersReadAsStrtodReadsThem) {
 
 // Short decimals (up to 15 digits, no exponent) are read as an integer over a power of ten;
 // every such number, and each longer one the general readers take, must be strtod's double.
+// "1.2.3" in a triangle: rtrace's fscanf reads 1.2 and .3 and goes on; sfftrace says so with
+// rtrace words, and refuses it with its own options (strict numbers).
+TEST(Reader, GluedNumbersWarnOrFail) {
+    const std::string body = std::string(kLightsAndSurfaces) +
+                             "Objects\n"
+                             "6 1 1 0 0 0 1 1 1 -\n"
+                             "0 0 0 0 0 1\n"
+                             "1 0 0 0 0 1\n"
+                             "0 1.2.3 0 0 1\n\n\n";
+    Warnings warnings;
+    ReaderOptions options;
+    const Scene scene = ReadSffText("t.sff", std::string(kHeader) + body, "", options, &warnings);
+    const auto& block = std::get<TriangleBlock>(scene.objects[0].shape);
+    EXPECT_DOUBLE_EQ(block.triangles[0].position[2].y, 1.2);
+    EXPECT_DOUBLE_EQ(block.triangles[0].position[2].z, 0.3);
+    ASSERT_EQ(warnings.All().size(), 1u);
+    EXPECT_EQ(warnings.All()[0],
+              "t.sff:19: warning: '1.2.3' is read as 1.2 and then what follows it, as rtrace "
+              "reads it (a typing mistake?)");
+    options.strictNumbers = true;
+    try {
+        ReadSffText("t.sff", std::string(kHeader) + body, "", options, &warnings);
+        ADD_FAILURE() << "1.2.3 read with strict numbers";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "t.sff:19: bad OBJECT (TRIANGLE) VERTEX Coord Y: '1.2.3' is not a number");
+    }
+}
+
 TEST(Reader, ShortDecimalsReadAsStrtodReadsThem) {
     std::mt19937_64 random(7);
     std::string text;

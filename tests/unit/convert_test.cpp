@@ -1,0 +1,50 @@
+#include "app/convert.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "image/image_io.h"
+
+namespace sfft {
+namespace {
+
+std::string Bytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A PIC converted to PNG and back is the same file; the PNG holds the bytes a render of the
+// same picture writes to PNG.
+TEST(Convert, PicThroughPngIsByteForByte) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("sfftrace-convert-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    ByteImage image;
+    image.width = 16;
+    image.height = 9;
+    for (int i = 0; i < 16 * 9 * 3; ++i) image.pixels.push_back(static_cast<unsigned char>(i * 37));
+    WriteImage((dir / "a.pic").string(), image, ImageFormat::Pic);
+    WriteImage((dir / "render.png").string(), image, ImageFormat::Png);
+    ConvertImage((dir / "a.pic").string(), (dir / "a.png").string());
+    EXPECT_EQ(Bytes(dir / "a.png"), Bytes(dir / "render.png"));
+    ConvertImage((dir / "a.png").string(), (dir / "b.pic").string());
+    EXPECT_EQ(Bytes(dir / "b.pic"), Bytes(dir / "a.pic"));
+    ConvertImage((dir / "a.png").string(), (dir / "c.ppm").string());
+    ConvertImage((dir / "c.ppm").string(), (dir / "c.pic").string());
+    EXPECT_EQ(Bytes(dir / "c.pic"), Bytes(dir / "a.pic"));
+    EXPECT_THROW(ConvertImage((dir / "missing.pic").string(), (dir / "x.png").string()),
+                 InputError);
+    EXPECT_THROW(ConvertImage((dir / "a.pic").string(), (dir / "no" / "x.png").string()),
+                 OutputError);
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sfft
