@@ -613,7 +613,7 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     }
     // rtrace reads no textures unless told to; sfftrace's own default finds them.
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
-    o.reader.strictNumbers = !p.rtraceWords;
+    o.reader.strict = !p.rtraceWords;
     if (!p.compatSet) o.build.rtraceCompatible = p.rtraceWords;
     if (!p.scopeSet)
         o.render.supersampleScope =

@@ -54,8 +54,10 @@ class SffReader {
                                     bool perVertexSurfaces);
     PatchBlock ReadPatchBlock(SffLexer& data, const Vec3& origin, const Vec3& scale);
     TextShape ReadTextCommands(SffLexer& data);
+    // The vertex lines of a block whose indices reach `needed`, the highest at `neededAt`.
     std::vector<Vec3> ReadVertexPool(SffLexer& data, const char* kind, int needed,
-                                     const Vec3& origin, const Vec3& scale);
+                                     const FileLoc& neededAt, const Vec3& origin,
+                                     const Vec3& scale);
     ColorMap ReadColorMap(const std::string& name);
 
     Vec3 ReadVec3(SffLexer& lex, const FieldName& what, double lo, double hi, const char* x = "X",
@@ -428,7 +430,8 @@ ConeShape SffReader::ReadCone() {
 }
 
 std::vector<Vec3> SffReader::ReadVertexPool(SffLexer& data, const char* kind, int needed,
-                                            const Vec3& origin, const Vec3& scale) {
+                                            const FileLoc& neededAt, const Vec3& origin,
+                                            const Vec3& scale) {
     std::vector<Vec3> vertices;
     vertices.reserve(static_cast<size_t>(std::min(needed, kMaxReserve)));
     const FieldName what = ShapeWhat(kind, "VERTEX");
@@ -440,24 +443,36 @@ std::vector<Vec3> SffReader::ReadVertexPool(SffLexer& data, const char* kind, in
         vertices.push_back(v * scale + origin);
         data.Advance();
     }
+    // Said where the index is: a mistyped index is the likelier mistake than a missing line.
     if (static_cast<int>(vertices.size()) < needed)
-        data.Fail(std::string("not enough OBJECT (") + kind +
-                  ") VERTEX Coordinates: " + std::to_string(vertices.size()) +
-                  " given, the indices use " + std::to_string(needed));
+        throw InputError(neededAt, std::string("OBJECT (") + kind + ") VERTEX ID " +
+                                       std::to_string(needed) + " is beyond the block's " +
+                                       std::to_string(vertices.size()) +
+                                       " VERTEX Coordinates (not enough of them, or a wrong "
+                                       "index)");
     return vertices;
 }
 
 PolygonBlock SffReader::ReadPolygonBlock(SffLexer& data, const Vec3& origin, const Vec3& scale) {
     PolygonBlock block;
     int highest = 0;
+    FileLoc highestAt;
     while (!data.AtListEnd()) {
         block.polygonLocs.push_back(data.Loc());
         const int count = data.Integer("OBJECT (POLYGON) VERTICES Polygon", 3.0, kScaleMax);
+        const int countLine = data.Loc().line;
         std::vector<int> polygon;
         polygon.reserve(static_cast<size_t>(std::min(count, kMaxReserve)));
         for (int i = 0; i < count; ++i) {
             const int index = data.Integer("OBJECT (POLYGON) VERTEX ID", 1.0, kScaleMax);
-            highest = std::max(highest, index);
+            if (options_.strict && data.Loc().line != countLine)
+                data.FailAt(countLine, "OBJECT (POLYGON) VERTICES Polygon " +
+                                           std::to_string(count) + ", but its line holds " +
+                                           std::to_string(i) + " VERTEX IDs");
+            if (index > highest) {
+                highest = index;
+                highestAt = data.Loc();
+            }
             polygon.push_back(index - 1);
         }
         block.polygons.push_back(std::move(polygon));
@@ -465,19 +480,23 @@ PolygonBlock SffReader::ReadPolygonBlock(SffLexer& data, const Vec3& origin, con
     }
     if (block.polygons.empty()) data.Fail("no polygons in the POLYGON block");
     data.EndList();
-    block.vertices = ReadVertexPool(data, "POLYGON", highest, origin, scale);
+    block.vertices = ReadVertexPool(data, "POLYGON", highest, highestAt, origin, scale);
     return block;
 }
 
 PatchBlock SffReader::ReadPatchBlock(SffLexer& data, const Vec3& origin, const Vec3& scale) {
     PatchBlock block;
     int highest = 0;
+    FileLoc highestAt;
     while (!data.AtListEnd()) {
         block.patchLocs.push_back(data.Loc());
         std::array<int, 12> patch;
         for (int& index : patch) {
             index = data.Integer("OBJECT (PATCH) VERTEX ID", 1.0, kScaleMax);
-            highest = std::max(highest, index);
+            if (index > highest) {
+                highest = index;
+                highestAt = data.Loc();
+            }
             --index;
         }
         block.patches.push_back(patch);
@@ -485,7 +504,7 @@ PatchBlock SffReader::ReadPatchBlock(SffLexer& data, const Vec3& origin, const V
     }
     if (block.patches.empty()) data.Fail("no patches in the PATCH block");
     data.EndList();
-    block.vertices = ReadVertexPool(data, "PATCH", highest, origin, scale);
+    block.vertices = ReadVertexPool(data, "PATCH", highest, highestAt, origin, scale);
     return block;
 }
 
@@ -786,7 +805,7 @@ void SffReader::ReadTexture(bool inlineRecord) {
 ColorMap SffReader::ReadColorMap(const std::string& name) {
     const std::string path = Resolve(name, "COLOR MAP", lex_.Loc());
     SffLexer map(path, ReadTextFile(path, lex_.Loc(), "COLOR MAP"), warnings_);
-    map.SetStrictNumbers(options_.strictNumbers);
+    map.SetStrictNumbers(options_.strict);
     ColorMap cm;
     cm.file = path;
     for (int i = 0; i < 256; ++i) {
@@ -829,7 +848,7 @@ std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std
     if (name == "-") return nullptr;
     const std::string path = Resolve(name, what, loc);
     auto data = std::make_unique<SffLexer>(path, ReadTextFile(path, loc, what), warnings_);
-    data->SetStrictNumbers(options_.strictNumbers);
+    data->SetStrictNumbers(options_.strict);
     return data;
 }
 
@@ -870,7 +889,7 @@ const char* TextureTypeName(TextureType type) {
 Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
                   const ReaderOptions& options, Warnings* warnings) {
     SffLexer lexer(name, std::move(text), warnings);
-    lexer.SetStrictNumbers(options.strictNumbers);
+    lexer.SetStrictNumbers(options.strict);
     SffReader reader(lexer, baseDir, options, warnings);
     return reader.Read();
 }

@@ -18,9 +18,11 @@ enum class TextureMode {
 
 struct ReaderOptions {
     TextureMode textures = TextureMode::Auto;
-    // A number glued to another ("1.2.3") is an error, not read as rtrace reads it (two
-    // numbers, with a warning): the default of sfftrace's own options.
-    bool strictNumbers = false;
+    // Typing mistakes that rtrace's fscanf reads on through are errors at the line that holds
+    // them (the default of sfftrace's own options): a number glued to another ("1.2.3", read
+    // by rtrace as two, with a warning here otherwise), and a polygon whose vertex count runs
+    // past the indices on its line (rtrace takes the next line's numbers).
+    bool strict = false;
 };
 
 // Reads a scene file; "-" reads standard input. Data files named in the scene are looked up

@@ -107,15 +107,22 @@ POLY = "5 1 1 0 0 0 1 1 1 - polygon"
 SQ = ["0 0 0", "1 0 0", "1 1 0", "0 1 0"]
 case("polygon_too_many_vertices", "too many OBJECT (POLYGON) VERTEX Coordinates",
      scene(objects=[POLY, "3 1 2 3", "", "0 0 0", "1 0 0", "0 1 0", "1 1 0" + M, "", SPHERE]))
-case("polygon_not_enough_vertices", "not enough OBJECT (POLYGON) VERTEX Coordinates: 3 given, the indices use 4",
-     scene(objects=[POLY, "4 1 2 3 4", "", "0 0 0", "1 0 0", "1 1 0", "" + M, SPHERE]))
+# An index beyond the vertex lines is said at the index's line.
+case("polygon_not_enough_vertices",
+     "OBJECT (POLYGON) VERTEX ID 4 is beyond the block's 3 VERTEX Coordinates",
+     scene(objects=[POLY, "4 1 2 3 4" + M, "", "0 0 0", "1 0 0", "1 1 0", "", SPHERE]))
+# With sfftrace's own options a polygon's indices stay on its line (rtrace reads on).
+case("polygon_count_past_line",
+     "OBJECT (POLYGON) VERTICES Polygon 4, but its line holds 3 VERTEX IDs",
+     scene(objects=[POLY, "4 1 2 3" + M, "3 1 2 3", "", "0 0 0", "1 0 0", "1 1 0", "", SPHERE]),
+     options="--size 64x64")
 case("polygon_two_vertices", "OBJECT (POLYGON) VERTICES Polygon 2 is below 3",
      scene(objects=[POLY, "2 1 2" + M, "", "0 0 0", "1 0 0", "", SPHERE]))
 case("polygon_vertex_index_zero", "OBJECT (POLYGON) VERTEX ID 0 is below 1",
      scene(objects=[POLY, "3 0 1 2" + M, "", "0 0 0", "1 0 0", "1 1 0", "", SPHERE]))
 case("polygon_vertex_index_huge",
-     "not enough OBJECT (POLYGON) VERTEX Coordinates: 4 given, the indices use 2000000000",
-     scene(objects=[POLY, "4 1 2 3 2000000000", ""] + SQ + ["" + M, SPHERE]))
+     "OBJECT (POLYGON) VERTEX ID 2000000000 is beyond the block's 4 VERTEX Coordinates",
+     scene(objects=[POLY, "4 1 2 3 2000000000" + M, ""] + SQ + ["", SPHERE]))
 # "5 1000000000": a count of 10^9 with a 4-index line. Indices wrap over lines (sff.md 7),
 # so the reader goes on into the vertex lines and stops at the first 0 coordinate.
 case("polygon_huge_count", "OBJECT (POLYGON) VERTEX ID 0 is below 1",
@@ -183,8 +190,8 @@ case("truncated_before_objects", "the file ends before its Objects section", lin
      line=13)
 case("truncated_mid_record", "unexpected end of file: expected OBJECT (SPHERE) CENTER Z",
      lines_of(full, 15) + "1 1 1 0 0\n", line=16)
-case("truncated_mid_polygon", "not enough OBJECT (POLYGON) VERTEX Coordinates: 2 given, the indices use 4",
-     lines_of(full, 15) + POLY + "\n4 1 2 3 4\n\n0 0 0\n1 0 0\n", line=21)
+case("truncated_mid_polygon", "OBJECT (POLYGON) VERTEX ID 4 is beyond the block's 2 VERTEX Coordinates",
+     lines_of(full, 15) + POLY + "\n4 1 2 3 4\n\n0 0 0\n1 0 0\n", line=17)
 case("no_surfaces", "no SURFACES", scene(surfaces=[]), line=13)
 case("no_objects", "no OBJECTS", scene(objects=[], tail=["", "End"]), line=16)
 case("no_objects_eof", "no OBJECTS", lines_of(full, 15), line=16)
@@ -228,9 +235,9 @@ case("text_missing_file", "unable to open TEXT (no_such_text.t3d)",
      scene(objects=["7 1 1 no_such_text.t3d" + M]))
 case("patch_missing_file", "unable to open PATCH (no_such_patch.dat)",
      scene(objects=["3 1 1 0 0 0 1 1 1 no_such_patch.dat" + M]))
-case("polygon_data_short", "not enough OBJECT (POLYGON) VERTEX Coordinates: 3 given, the indices use 4",
+case("polygon_data_short", "OBJECT (POLYGON) VERTEX ID 4 is beyond the block's 3 VERTEX Coordinates",
      scene(objects=["5 1 1 0 0 0 1 1 1 polygon_data_short.dat"]), line=-1,
-     extra={"polygon_data_short.dat": ("4 1 2 3 4\n\n0 0 0\n1 0 0\n1 1 0\n", 6)})
+     extra={"polygon_data_short.dat": ("4 1 2 3 4\n\n0 0 0\n1 0 0\n1 1 0\n", 1)})
 case("colormap_short", "COLOR MAP has 3 entries; it needs 256 lines of R G B",
      scene(tail=TEX + ["4 1 " + IDENT + " colormap_short.map"]), options="w64 h64 t2", line=-1,
      extra={"colormap_short.map": ("0 0 0\n128 128 128\n255 255 255\n", 4)})

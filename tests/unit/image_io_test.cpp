@@ -13,6 +13,24 @@
 namespace sfft {
 namespace {
 
+// A new, empty folder of this process under the temporary directory.
+std::filesystem::path ScratchDir(const std::string& name) {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("sfftrace-" + name + "-" + std::to_string(getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+// A 2x1 image of one grey.
+ByteImage TwoPixels() {
+    ByteImage img;
+    img.width = 2;
+    img.height = 1;
+    img.pixels.assign(6, 200);
+    return img;
+}
+
 TEST(ImageIo, ReferenceQuantisation) {
     EXPECT_EQ(QuantizeByte(0.5f), 128);
     EXPECT_EQ(QuantizeByte(255.5f / 256.0f), 255);
@@ -169,14 +187,8 @@ TEST(ImageIo, FailedWriteLeavesNoFile) {
 // symbolic link (the link itself, as rename does); a directory stays and the write fails.
 TEST(ImageIo, WriteReplacesFilesAndLinksButNotDirectories) {
     namespace fs = std::filesystem;
-    const fs::path dir =
-        fs::temp_directory_path() / ("sfftrace-replace-" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    ByteImage img;
-    img.width = 2;
-    img.height = 1;
-    img.pixels.assign(6, 200);
+    const fs::path dir = ScratchDir("replace");
+    const ByteImage img = TwoPixels();
     const fs::path fresh = dir / "fresh.pic", file = dir / "a.pic";
     WriteImage(fresh.string(), img, ImageFormat::Pic);
     const auto size = fs::file_size(fresh);
@@ -202,10 +214,7 @@ TEST(ImageIo, WriteReplacesFilesAndLinksButNotDirectories) {
 // process then must not leave its temporary file behind.
 TEST(ImageIoDeathTest, SignalLeavesNoTemporaryFile) {
     namespace fs = std::filesystem;
-    const fs::path dir =
-        fs::temp_directory_path() / ("sfftrace-signal-" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const fs::path dir = ScratchDir("signal");
     const std::string out = (dir / "out.pic").string();
     EXPECT_EXIT(
         {
@@ -223,14 +232,8 @@ TEST(ImageIoDeathTest, SignalLeavesNoTemporaryFile) {
 // one target's place stops them all, and what is not committed is removed.
 TEST(StagedFiles, AllOrNothing) {
     namespace fs = std::filesystem;
-    const fs::path dir =
-        fs::temp_directory_path() / ("sfftrace-staged-" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    ByteImage img;
-    img.width = 2;
-    img.height = 1;
-    img.pixels.assign(6, 200);
+    const fs::path dir = ScratchDir("staged");
+    const ByteImage img = TwoPixels();
     const fs::path a = dir / "a.pic", b = dir / "b.png", blocked = dir / "blocked.pic";
     {
         StagedFiles staged;
@@ -285,10 +288,7 @@ TEST(StagedFiles, CheckWritableNamesTheReason) {
 // However many files a run stages (a movie stages one per frame), a signal removes them all.
 TEST(StagedFilesDeathTest, SignalRemovesEveryStagedFile) {
     namespace fs = std::filesystem;
-    const fs::path dir =
-        fs::temp_directory_path() / ("sfftrace-staged-signal-" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const fs::path dir = ScratchDir("staged-signal");
     EXPECT_EXIT(
         {
             StagedFiles staged;

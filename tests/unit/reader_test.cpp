@@ -218,7 +218,7 @@ TEST(Reader, GluedNumbersWarnOrFail) {
     EXPECT_EQ(warnings.All()[0],
               "t.sff:19: warning: '1.2.3' is read as 1.2 and then what follows it, as rtrace "
               "reads it (a typing mistake?)");
-    options.strictNumbers = true;
+    options.strict = true;
     try {
         ReadSffText("t.sff", std::string(kHeader) + body, "", options, &warnings);
         ADD_FAILURE() << "1.2.3 read with strict numbers";
@@ -276,7 +276,8 @@ TEST(Reader, ErrorsNameFileLineAndField) {
     EXPECT_EQ(
         ErrorOf(std::string(kLightsAndSurfaces) +
                 "Objects\n5 1 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n0 0 0\n1 0 0\n1 1 0\n\n"),
-        "t.sff:22: not enough OBJECT (POLYGON) VERTEX Coordinates: 3 given, the indices use 4");
+        "t.sff:17: OBJECT (POLYGON) VERTEX ID 4 is beyond the block's 3 VERTEX Coordinates (not "
+        "enough of them, or a wrong index)");
     EXPECT_EQ(
         ErrorOf(std::string(kLightsAndSurfaces) + "Objects\n5 1 1 0 0 0 1 1 1 nofile.dat\n"),
         "t.sff:16: unable to open POLYGON (nofile.dat): no such file beside the scene or in the "
