@@ -228,6 +228,31 @@ TEST(ImageIoDeathTest, SignalLeavesNoTemporaryFile) {
     fs::remove_all(dir);
 }
 
+// libpng prints its own errors to stderr; a truncated PNG's must reach the user only through
+// the located message the reader builds.
+TEST(ImageIo, TruncatedPngSaysSoThroughItsError) {
+    const std::filesystem::path dir = ScratchDir("truncated-png");
+    const std::string full = (dir / "full.png").string(), cut = (dir / "cut.png").string();
+    Image img{32, 32, Image::Pixels(32 * 32 * 3, 0.5f)};
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<float>(i % 7) / 7;
+    WriteImage(full, img, ImageFormat::Png);
+    std::ifstream in(full, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    testing::internal::CaptureStderr();
+    std::string message;
+    try {
+        ReadImage(cut);
+    } catch (const InputError& e) {
+        message = e.what();
+    }
+    const std::string printed = testing::internal::GetCapturedStderr();
+    EXPECT_NE(message.find("cannot read IMAGE (" + cut + ")"), std::string::npos) << message;
+    EXPECT_NE(message.find("Read error"), std::string::npos) << message;
+    EXPECT_EQ(printed, "");
+    std::filesystem::remove_all(dir);
+}
+
 // The files of one run land together: nothing moves into place before Commit, a folder in
 // one target's place stops them all, and what is not committed is removed.
 TEST(StagedFiles, AllOrNothing) {
