@@ -144,7 +144,8 @@ struct Parser {
         if (word == "C" || word == "P") return SetPreprocessor(ScnOptions::Preprocessor::Cpp, w);
         if (word == "M") return SetPreprocessor(ScnOptions::Preprocessor::M4, w);
         if (word.size() >= 2 && word[0] == '+') {
-            // +O +L +S +C: the reference's fixed limits; sfftrace has none.
+            // +O +L +S +C: the reference's table sizes; sfftrace sizes its tables itself, and its
+            // limits are its own (kMaxGroupNesting, kMaxShadingLevels).
             if (std::string("OLSC").find(word[1]) == std::string::npos || word.size() < 3)
                 Bad("unknown option word '" + w + "'");
             ParseInt(word.substr(2), w, 0, 1 << 30);
