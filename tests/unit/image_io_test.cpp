@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -242,6 +246,10 @@ TEST(ImageIo, TruncatedPngSaysSoThroughItsError) {
     testing::internal::CaptureStderr();
     std::string message;
     try {
+#if defined(__SANITIZE_ADDRESS__)
+        // OpenImageIO's PNG reader leaks a string when libpng jumps out of a truncated file.
+        __lsan::ScopedDisabler notOurLeak;
+#endif
         ReadImage(cut);
     } catch (const InputError& e) {
         message = e.what();
