@@ -66,17 +66,32 @@ bool RingNeighbours(int e, int f, int m) {
     return f == (e + 1) % m || e == (f + 1) % m;
 }
 
+// Two edges of the ring that are not ring neighbours and that SegmentsCross calls crossing.
+bool EdgesCross(const std::vector<Point2>& p, int e, int f) {
+    const int m = static_cast<int>(p.size());
+    return !RingNeighbours(e, f, m) && SegmentsCross(p[e], p[(e + 1) % m], p[f], p[(f + 1) % m]);
+}
+
+// The bounds of the finite points (infinite bounds, lower above upper, when there are none).
+struct Box2 {
+    double x0, y0, x1, y1;
+};
+Box2 FiniteBounds(const std::vector<Point2>& p) {
+    const double inf = std::numeric_limits<double>::infinity();
+    Box2 b{inf, inf, -inf, -inf};
+    for (const Point2& q : p)
+        if (Finite(q)) {
+            b.x0 = std::min(b.x0, q.x), b.x1 = std::max(b.x1, q.x);
+            b.y0 = std::min(b.y0, q.y), b.y1 = std::max(b.y1, q.y);
+        }
+    return b;
+}
+
 // Two vertices (nearly) at one point: where one has both its edges before it in the sweep and
 // the other both after, the sweep never sets one's edges against the other's, and the signs
 // SegmentsCross takes for them may be rounding noise.
 bool NearbyVertices(const std::vector<Point2>& p) {
-    const double inf = std::numeric_limits<double>::infinity();
-    double x0 = inf, y0 = inf, x1 = -inf, y1 = -inf;
-    for (const Point2& q : p)
-        if (Finite(q)) {
-            x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
-            y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
-        }
+    const auto [x0, y0, x1, y1] = FiniteBounds(p);
     const double near = 1e-9 * std::max(x1 - x0, y1 - y0);
     if (!(near > 0.0)) return false;
     // By columns `near` wide, then upwards: a point's neighbour within `near` is the next one
@@ -219,8 +234,7 @@ bool InfiniteEdgesCross(const std::vector<Point2>& p) {
         const Point2 &a = p[e], &b = p[(e + 1) % m];
         if ((Finite(a) && Finite(b)) || nan(a) || nan(b)) continue;
         for (int f = 0; f < m; ++f)
-            if (f != e && !RingNeighbours(e, f, m) && SegmentsCross(a, b, p[f], p[(f + 1) % m]))
-                return true;
+            if (f != e && EdgesCross(p, e, f)) return true;
     }
     return false;
 }
@@ -232,13 +246,7 @@ bool InfiniteEdgesCross(const std::vector<Point2>& p) {
 // so the signs are exact and a crossing of theirs is the sweep's to find.
 bool CollinearEdgesCross(const std::vector<Point2>& p) {
     const int m = static_cast<int>(p.size());
-    const double inf = std::numeric_limits<double>::infinity();
-    double x0 = inf, y0 = inf, x1 = -inf, y1 = -inf;
-    for (const Point2& q : p)
-        if (Finite(q)) {
-            x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
-            y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
-        }
+    const auto [x0, y0, x1, y1] = FiniteBounds(p);
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1), pi = std::acos(-1.0);
     // Far wider than the noise, which leaves such edges' directions within about 1e-15 of each
     // other and their offsets within about 1e-15 of the extent.
@@ -279,16 +287,14 @@ bool CollinearEdgesCross(const std::vector<Point2>& p) {
                  ++v) {
                 const int e = lines[u].edge, f = lines[v].edge;
                 if (e != f && std::abs(lines[u].angle - lines[v].angle) <= angleTolerance &&
-                    !RingNeighbours(e, f, m) &&
-                    SegmentsCross(p[e], p[(e + 1) % m], p[f], p[(f + 1) % m]))
+                    EdgesCross(p, e, f))
                     return true;
             }
             for (size_t v = u; v-- > i && lines[u].offset - lines[v].offset <= offsetTolerance;) {
                 const int e = lines[u].edge, f = lines[v].edge;
                 if (!lines[v].axis) continue;
                 if (e != f && std::abs(lines[u].angle - lines[v].angle) <= angleTolerance &&
-                    !RingNeighbours(e, f, m) &&
-                    SegmentsCross(p[e], p[(e + 1) % m], p[f], p[(f + 1) % m]))
+                    EdgesCross(p, e, f))
                     return true;
             }
         }
@@ -302,13 +308,7 @@ bool CollinearEdgesCross(const std::vector<Point2>& p) {
 // edges that SegmentsCross calls crossing always share one.
 bool GridFindsCrossing(const std::vector<Point2>& p) {
     const int m = static_cast<int>(p.size());
-    const double inf = std::numeric_limits<double>::infinity();
-    double x0 = inf, y0 = inf, x1 = -inf, y1 = -inf;
-    for (const Point2& q : p)
-        if (Finite(q)) {
-            x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
-            y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
-        }
+    const auto [x0, y0, x1, y1] = FiniteBounds(p);
     const double w = x1 - x0, h = y1 - y0;
     if (!(w >= 0.0) || !(h >= 0.0)) return false;  // no finite point
     double cell = std::sqrt(w * h / m);
@@ -354,9 +354,7 @@ bool GridFindsCrossing(const std::vector<Point2>& p) {
         for (size_t u = i; u < j; ++u)
             for (size_t v = u + 1; v < j; ++v) {
                 const int e = entries[u].second, f = entries[v].second;
-                if (!RingNeighbours(e, f, m) &&
-                    SegmentsCross(p[e], p[(e + 1) % m], p[f], p[(f + 1) % m]))
-                    return true;
+                if (EdgesCross(p, e, f)) return true;
             }
     }
     return false;

@@ -73,9 +73,9 @@ const SfftOiioApi& Oiio() {
     return api;
 }
 
-// "PATH: cannot write: REASON" for the user's path `target`.
+// Errors name the user's path `target`, never the temporary file written for it.
 [[noreturn]] void CannotWrite(const std::string& target, const std::string& reason) {
-    throw OutputError(target + ": cannot write: " + reason);
+    throw OutputError::CannotWrite(target, reason);
 }
 
 // Writes `image` to `temp` through OpenImageIO; errors name `target`, the user's file.

@@ -616,7 +616,7 @@ void WriteSffFile(const Scene& scene, const std::string& path) {
     std::ofstream file(temp, std::ios::binary | std::ios::trunc);
     file << text.str();
     file.close();
-    if (!file) throw OutputError(path + ": cannot write: " + std::strerror(errno));
+    if (!file) throw OutputError::CannotWrite(path, std::strerror(errno));
     staged.Commit();
 }
 

@@ -46,6 +46,10 @@ class InputError : public std::runtime_error {
 class OutputError : public std::runtime_error {
   public:
     using std::runtime_error::runtime_error;
+    // "PATH: cannot write: REASON".
+    static OutputError CannotWrite(const std::string& path, const std::string& reason) {
+        return OutputError(path + ": cannot write: " + reason);
+    }
 };
 
 // A piece of the user's input as a message quotes it: its first `limit` characters, bytes that

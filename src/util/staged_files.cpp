@@ -79,12 +79,12 @@ void CheckWritable(const std::string& target) {
     namespace fs = std::filesystem;
     std::error_code ec;
     if (fs::is_directory(target, ec))
-        throw OutputError(target + ": cannot write: " +
-                          std::make_error_code(std::errc::is_a_directory).message());
+        throw OutputError::CannotWrite(target,
+                                       std::make_error_code(std::errc::is_a_directory).message());
     const fs::path folder = fs::path(target).parent_path();
     const std::string dir = folder.empty() ? "." : folder.string();
     if (access(dir.c_str(), W_OK | X_OK) != 0)
-        throw OutputError(target + ": cannot write: " + std::strerror(errno));
+        throw OutputError::CannotWrite(target, std::strerror(errno));
 }
 
 StagedFiles::~StagedFiles() {
@@ -105,12 +105,6 @@ std::string StagedFiles::Stage(const std::string& target) {
     return files_.back().temp->path();
 }
 
-const std::string& StagedFiles::TargetOf(const std::string& temp) const {
-    for (const File& file : files_)
-        if (file.temp->path() == temp) return file.target;
-    return temp;
-}
-
 void StagedFiles::Commit() {
     // A folder in a target's place is the one failure a rename can meet that writing the
     // temporary beside it did not: refuse before any file moves.
@@ -118,9 +112,9 @@ void StagedFiles::Commit() {
     for (size_t done = 0; done < files_.size(); ++done) {
         const std::error_code ec = ReplaceFile(files_[done].temp->path(), files_[done].target);
         if (ec) {
-            const std::string message = files_[done].target + ": cannot write: " + ec.message();
+            const OutputError error = OutputError::CannotWrite(files_[done].target, ec.message());
             files_.erase(files_.begin(), files_.begin() + static_cast<long>(done));
-            throw OutputError(message);
+            throw error;
         }
     }
     files_.clear();

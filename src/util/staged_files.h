@@ -54,8 +54,6 @@ class StagedFiles {
     // A new hidden name beside `target`, with its extension (image writers choose their format
     // by it) and this process's id. Throws OutputError when the run already writes `target`.
     std::string Stage(const std::string& target);
-    // The target a temporary name stands for (messages name the user's file, never ours).
-    const std::string& TargetOf(const std::string& temp) const;
     // Renames the staged files onto their targets, in the order staged. Throws OutputError
     // naming the first target that cannot be replaced; the temporaries left are removed.
     void Commit();
