@@ -803,11 +803,10 @@ void SffReader::ReadTexture(bool inlineRecord) {
 }
 
 ColorMap SffReader::ReadColorMap(const std::string& name) {
-    const std::string path = Resolve(name, "COLOR MAP", lex_.Loc());
-    SffLexer map(path, ReadTextFile(path, lex_.Loc(), "COLOR MAP"), warnings_);
-    map.SetStrictNumbers(options_.strict);
+    const std::unique_ptr<SffLexer> data = OpenData(name, "COLOR MAP", lex_.Loc());
+    SffLexer& map = *data;
     ColorMap cm;
-    cm.file = path;
+    cm.file = map.FileName();
     for (int i = 0; i < 256; ++i) {
         if (map.AtEnd())
             map.Fail("COLOR MAP has " + std::to_string(i) +
