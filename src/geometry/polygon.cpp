@@ -91,7 +91,8 @@ Box2 FiniteBounds(const std::vector<Point2>& p) {
 // the other both after, the sweep never sets one's edges against the other's, and the signs
 // SegmentsCross takes for them may be rounding noise.
 bool NearbyVertices(const std::vector<Point2>& p) {
-    const auto [x0, y0, x1, y1] = FiniteBounds(p);
+    const Box2 box = FiniteBounds(p);
+    const double x0 = box.x0, y0 = box.y0, x1 = box.x1, y1 = box.y1;
     const double near = 1e-9 * std::max(x1 - x0, y1 - y0);
     if (!(near > 0.0)) return false;
     // By columns `near` wide, then upwards: a point's neighbour within `near` is the next one
@@ -246,7 +247,8 @@ bool InfiniteEdgesCross(const std::vector<Point2>& p) {
 // so the signs are exact and a crossing of theirs is the sweep's to find.
 bool CollinearEdgesCross(const std::vector<Point2>& p) {
     const int m = static_cast<int>(p.size());
-    const auto [x0, y0, x1, y1] = FiniteBounds(p);
+    const Box2 box = FiniteBounds(p);
+    const double x0 = box.x0, y0 = box.y0, x1 = box.x1, y1 = box.y1;
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1), pi = std::acos(-1.0);
     // Far wider than the noise, which leaves such edges' directions within about 1e-15 of each
     // other and their offsets within about 1e-15 of the extent.
@@ -308,7 +310,9 @@ bool CollinearEdgesCross(const std::vector<Point2>& p) {
 // edges that SegmentsCross calls crossing always share one.
 bool GridFindsCrossing(const std::vector<Point2>& p) {
     const int m = static_cast<int>(p.size());
-    const auto [x0, y0, x1, y1] = FiniteBounds(p);
+    // Named copies: a lambda below may capture them (C++17 lambdas take no structured bindings).
+    const Box2 box = FiniteBounds(p);
+    const double x0 = box.x0, y0 = box.y0, x1 = box.x1, y1 = box.y1;
     const double w = x1 - x0, h = y1 - y0;
     if (!(w >= 0.0) || !(h >= 0.0)) return false;  // no finite point
     double cell = std::sqrt(w * h / m);
