@@ -26,6 +26,7 @@ foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
 endforeach()
 find_package(OpenSubdiv 3.5 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 # Keep double-precision results independent of the compiler's FMA contraction choices.
@@ -53,7 +54,8 @@ list(REMOVE_ITEM SFFTRACE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.
      ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/osd_module.cpp)
 add_library(sfftrace_core STATIC ${SFFTRACE_CORE_SOURCES})
 target_include_directories(sfftrace_core PUBLIC src)
-target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm ZLIB::ZLIB ${CMAKE_DL_LIBS})
+target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm ZLIB::ZLIB
+                      nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
 add_dependencies(sfftrace_core sfftrace_oiio sfftrace_osd)
 

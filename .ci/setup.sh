@@ -9,7 +9,7 @@ mode="${1:-demo}"
 
 packages=(cmake ninja-build g++ cpp pkg-config python3 libembree-dev libopenimageio-dev
           openimageio-tools libglm-dev libosd-dev libtbb-dev zlib1g-dev libgtest-dev
-          libbenchmark-dev)
+          libbenchmark-dev nlohmann-json3-dev)
 # The fuzz targets need clang and its libFuzzer runtime.
 if [ "$mode" = test ]; then packages+=(clang libclang-rt-14-dev); fi
 missing=()

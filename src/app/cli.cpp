@@ -10,6 +10,7 @@
 #include <map>
 
 #include "geometry/patch_tessellation.h"
+#include "util/edit_distance.h"
 #include "util/error.h"
 
 namespace sfft {
@@ -62,21 +63,6 @@ std::vector<std::string> SplitWords(const std::string& s) {
     }
     if (!w.empty()) words.push_back(w);
     return words;
-}
-
-// Edit distance (insertions, deletions, substitutions, swaps of neighbours) of two words.
-size_t EditDistance(const std::string& a, const std::string& b) {
-    std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
-    for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
-    for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
-    for (size_t i = 1; i <= a.size(); ++i)
-        for (size_t j = 1; j <= b.size(); ++j) {
-            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
-                                d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-        }
-    return d[a.size()][b.size()];
 }
 
 // The long option of --help nearest to a mistyped one, within two edits ("" if none).
@@ -666,6 +652,8 @@ std::string UsageText() {
        sfftrace [options] SCENE -o IMAGE
        sfftrace [rtrace option words] SCENE IMAGE      (drop-in for rtrace)
        sfftrace convert IN OUT                         (an image into another format)
+       sfftrace diff REFERENCE IMAGE [options]         (compare two images, as idiff does)
+       sfftrace report DIR -o REPORT.html              (the image tests of a build, in a page)
 
 SCENE is an SFF, SCN or NFF file (by extension, else by content; --format sff|scn|nff
 forces it), or - for standard input. IMAGE is written by its extension:

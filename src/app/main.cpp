@@ -18,6 +18,7 @@
 
 #include "app/cli.h"
 #include "app/convert.h"
+#include "app/diff.h"
 #include "app/foreign_file.h"
 #include "app/image_shape.h"
 #include "app/movie.h"
@@ -345,6 +346,8 @@ int Run(sfft::CliOptions cli) {
 int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
+        if (!args.empty() && args[0] == "diff")
+            return sfft::RunDiff({args.begin() + 1, args.end()}, std::cout, std::cerr);
         if (!args.empty() && args[0] == "convert") {
             if (args.size() != 3)
                 throw sfft::InputError(

@@ -14,12 +14,19 @@
 #include <sstream>
 #include <type_traits>
 
-#include "image/oiio_module.h"
+#include "image/oiio_loader.h"
 #include "util/error.h"
 #include "util/module.h"
 #include "util/staged_files.h"
 
 namespace sfft {
+
+const SfftOiioApi& OiioModule() {
+    static const SfftOiioApi& api =
+        LoadModuleApi<SfftOiioApi>(kSfftOiioModuleName, "sfftrace_oiio_api",
+                                   "this image format (OpenImageIO)", kSfftOiioApiVersion);
+    return api;
+}
 
 namespace {
 
@@ -65,14 +72,6 @@ void EmitPicOrPpm(const AnyImage& image, ImageFormat format,
     }
 }
 
-// The OpenImageIO module, loaded on first use.
-const SfftOiioApi& Oiio() {
-    static const SfftOiioApi& api =
-        LoadModuleApi<SfftOiioApi>(kSfftOiioModuleName, "sfftrace_oiio_api",
-                                   "this image format (OpenImageIO)", kSfftOiioApiVersion);
-    return api;
-}
-
 // Errors name the user's path `target`, never the temporary file written for it.
 [[noreturn]] void CannotWrite(const std::string& target, const std::string& reason) {
     throw OutputError::CannotWrite(target, reason);
@@ -92,8 +91,8 @@ void WriteWithOiio(const std::string& temp, const std::string& target, const Ima
     }
     char error[512] = "";
     const void* pixels = floatFormat ? static_cast<const void*>(image.pixels.data()) : bytes.data();
-    if (Oiio().write(temp.c_str(), image.width, image.height, channels, floatFormat, pixels, error,
-                     sizeof error) != 0) {
+    if (OiioModule().write(temp.c_str(), image.width, image.height, channels, floatFormat, pixels,
+                           error, sizeof error) != 0) {
         std::string reason = error;
         for (size_t at = reason.find(temp); at != std::string::npos; at = reason.find(temp, at))
             reason.replace(at, temp.size(), target);
@@ -349,7 +348,7 @@ Image ReadImage(const std::string& path, bool* eightBit) {
         return b.all.data();
     };
     char error[512] = "";
-    if (Oiio().read(path.c_str(), &buffer, allocate, error, sizeof error) != 0)
+    if (OiioModule().read(path.c_str(), &buffer, allocate, error, sizeof error) != 0)
         throw InputError("cannot read IMAGE (" + path + "): " + error);
     if (eightBit) *eightBit = buffer.eightBit;
     Image image;

@@ -1,9 +1,15 @@
 // libsfftrace_oiio: OpenImageIO behind the C interface of oiio_module.h (see there for why).
 #include "image/oiio_module.h"
 
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -100,7 +106,183 @@ int Read(const char* path, void* context, SfftOiioAllocate allocate, char* error
     return 0;
 }
 
-const SfftOiioApi kApi = {kSfftOiioApiVersion, Write, Read};
+// The image a comparison reads: the file, as idiff reads it (its ImageCache with
+// forcefloat), or the caller's pixels.
+bool Load(const SfftOiioImageSource& source, OIIO::ImageBuf& image, std::string& error) {
+    if (source.bytes) {
+        OIIO::ImageBuf bytes(
+            OIIO::ImageSpec(source.width, source.height, source.channels, OIIO::TypeDesc::UINT8));
+        bytes.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, source.bytes);
+        return OIIO::ImageBufAlgo::copy(image, bytes, OIIO::TypeDesc::FLOAT);
+    }
+    StderrCapture printed;
+    image.reset(source.path);
+    if (!image.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
+        error = WithPrinted(image.geterror(), printed.Release());
+        return false;
+    }
+    if (image.deep()) {
+        error = "deep images are not compared";
+        return false;
+    }
+    return true;
+}
+
+void BoxBlur(OIIO::ImageBuf& image, int radius) {
+    const float width = 2.0f * radius + 1.0f;
+    const OIIO::ImageBuf kernel = OIIO::ImageBufAlgo::make_kernel("box", width, width);
+    image = OIIO::ImageBufAlgo::convolve(image, kernel);
+}
+
+// Makes `image` equal to `reference` where the mask is black, so those pixels never differ;
+// returns how many of the reference's pixels it covered.
+unsigned long long ApplyMask(const OIIO::ImageBuf& mask, const OIIO::ImageBuf& reference,
+                             OIIO::ImageBuf& image) {
+    const OIIO::ROI both = OIIO::roi_intersection(reference.roi(), image.roi());
+    const int channels = std::min(reference.nchannels(), image.nchannels());
+    std::vector<float> value(std::max(reference.nchannels(), mask.nchannels()));
+    unsigned long long masked = 0;
+    for (OIIO::ImageBuf::ConstIterator<float> m(mask); !m.done(); ++m) {
+        bool black = true;
+        for (int c = 0; c < mask.nchannels() && black; ++c) black = m[c] == 0.0f;
+        if (!black) continue;
+        ++masked;
+        if (!both.contains(m.x(), m.y())) continue;
+        reference.getpixel(m.x(), m.y(), value.data(), reference.nchannels());
+        float* pixel = static_cast<float*>(image.pixeladdr(m.x(), m.y()));
+        std::copy(value.begin(), value.begin() + channels, pixel);
+    }
+    return masked;
+}
+
+// |reference - image| in RGB, an alpha (or any further channel's) difference added to all three.
+OIIO::ImageBuf DifferenceImage(const OIIO::ImageBuf& reference, const OIIO::ImageBuf& image,
+                               float scale) {
+    const OIIO::ImageBuf absolute = OIIO::ImageBufAlgo::absdiff(reference, image);
+    const OIIO::ROI roi = absolute.roi();
+    OIIO::ImageBuf rgb(OIIO::ImageSpec(roi.width(), roi.height(), 3, OIIO::TypeDesc::FLOAT));
+    const int channels = absolute.nchannels();
+    std::vector<float> d(channels);
+    for (int y = roi.ybegin; y < roi.yend; ++y)
+        for (int x = roi.xbegin; x < roi.xend; ++x) {
+            absolute.getpixel(x, y, d.data(), channels);
+            const int colours = channels >= 3 ? 3 : 1;
+            float extra = 0.0f;
+            for (int c = colours; c < channels; ++c) extra = std::max(extra, d[c]);
+            float out[3];
+            for (int c = 0; c < 3; ++c) out[c] = (d[colours == 3 ? c : 0] + extra) * scale;
+            rgb.setpixel(x - roi.xbegin, y - roi.ybegin, out, 3);
+        }
+    return rgb;
+}
+
+bool WriteDifference(const OIIO::ImageBuf& difference, const char* path, std::string& error) {
+    OIIO::ImageBuf out = difference;
+    const std::string extension = OIIO::Strutil::lower(OIIO::Filesystem::extension(path));
+    if (extension != ".exr" && extension != ".hdr") out.set_write_format(OIIO::TypeDesc::UINT8);
+    if (out.write(path)) return true;
+    error = out.geterror();
+    return false;
+}
+
+std::string ChannelName(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, int channel) {
+    if (channel < static_cast<int>(a.spec().channelnames.size()))
+        return a.spec().channelnames[channel];
+    if (channel < static_cast<int>(b.spec().channelnames.size()))
+        return b.spec().channelnames[channel];
+    return OIIO::Strutil::fmt::format("channel {}", channel);
+}
+
+std::string ValuesAt(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, int x, int y) {
+    std::string text;
+    for (const OIIO::ImageBuf* image : {&a, &b}) {
+        if (image == &b) text += " vs ";
+        for (int c = 0; c < image->nchannels(); ++c)
+            text +=
+                OIIO::Strutil::fmt::format("{}{}", c ? ", " : "", image->getchannel(x, y, 0, c));
+    }
+    return text;
+}
+
+int Compare(const SfftOiioCompareRequest* request, SfftOiioCompareResult* result, char* error,
+            std::size_t errorSize) {
+    *result = SfftOiioCompareResult{};
+    std::string message;
+    const auto fail = [&](int input) {
+        result->failedInput = input;
+        return Fail(error, errorSize, message);
+    };
+    OIIO::ImageBuf reference, image, mask;
+    if (!Load(request->reference, reference, message)) return fail(kSfftOiioReference);
+    if (!Load(request->image, image, message)) return fail(kSfftOiioImage);
+    const bool masked = request->mask.path || request->mask.bytes;
+    if (masked) {
+        if (!Load(request->mask, mask, message)) return fail(kSfftOiioMask);
+        if (mask.roi().width() != reference.roi().width() ||
+            mask.roi().height() != reference.roi().height()) {
+            message = OIIO::Strutil::fmt::format("the mask is {} x {}, the reference {} x {}",
+                                                 mask.roi().width(), mask.roi().height(),
+                                                 reference.roi().width(), reference.roi().height());
+            return fail(kSfftOiioMask);
+        }
+    }
+    result->referenceWidth = reference.spec().width;
+    result->referenceHeight = reference.spec().height;
+    result->referenceChannels = reference.nchannels();
+    result->imageWidth = image.spec().width;
+    result->imageHeight = image.spec().height;
+    result->imageChannels = image.nchannels();
+
+    if (request->blurRadius > 0) {
+        BoxBlur(reference, request->blurRadius);
+        BoxBlur(image, request->blurRadius);
+    }
+    if (masked) result->maskedPixels = ApplyMask(mask, reference, image);
+
+    const OIIO::ImageBufAlgo::CompareResults cr =
+        OIIO::ImageBufAlgo::compare(reference, image, request->fail, request->warn,
+                                    request->failRelative, request->warnRelative);
+    // cr.error also says that some pixel failed; only a message means the comparison did not run.
+    if (reference.has_error()) {
+        message = reference.geterror();
+        return fail(kSfftOiioImage);
+    }
+    result->meanError = cr.meanerror;
+    result->rmsError = cr.rms_error;
+    result->psnr = cr.PSNR;
+    result->maxError = cr.maxerror;
+    result->maxX = cr.maxx;
+    result->maxY = cr.maxy;
+    result->maxChannel = cr.maxc;
+    result->warned = cr.nwarn;
+    result->failed = cr.nfail;
+    if (result->maskedPixels > 0) {
+        // compare averaged over every pixel of the union; the masked ones added no error.
+        const double all =
+            static_cast<double>(OIIO::roi_union(reference.roi(), image.roi()).npixels());
+        const double unmasked = all - static_cast<double>(result->maskedPixels);
+        const double factor = unmasked > 0 ? all / unmasked : 0.0;
+        result->meanError *= factor;
+        result->rmsError *= std::sqrt(factor);
+        result->psnr = result->rmsError > 0 ? cr.PSNR - 10.0 * std::log10(factor) : INFINITY;
+    }
+    std::snprintf(result->maxChannelName, sizeof result->maxChannelName, "%s",
+                  ChannelName(reference, image, cr.maxc).c_str());
+    std::snprintf(result->valuesAtMax, sizeof result->valuesAtMax, "%s",
+                  ValuesAt(reference, image, cr.maxx, cr.maxy).c_str());
+
+    if (request->differencePath &&
+        !WriteDifference(DifferenceImage(reference, image, request->differenceScale),
+                         request->differencePath, message))
+        return fail(kSfftOiioDifference);
+    return 0;
+}
+
+void FormatFloat(float value, char* text, std::size_t textSize) {
+    std::snprintf(text, textSize, "%s", OIIO::Strutil::fmt::format("{}", value).c_str());
+}
+
+const SfftOiioApi kApi = {kSfftOiioApiVersion, Write, Read, Compare, FormatFloat};
 
 }  // namespace
 

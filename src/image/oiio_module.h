@@ -14,6 +14,51 @@ extern "C" {
 typedef float* (*SfftOiioAllocate)(void* context, int width, int height, int channels,
                                    int eightBit);
 
+// An image to compare: the file at `path`, read as idiff reads it (every channel as floats,
+// 8-bit values as value/255), unless `bytes` is given: 8-bit values already read (a PIC file,
+// which OpenImageIO would take for Softimage's format), `channels` per pixel, top row first,
+// converted as OpenImageIO converts a file's.
+struct SfftOiioImageSource {
+    const char* path;  // nullptr with bytes nullptr: no image
+    const unsigned char* bytes;
+    int width, height, channels;
+};
+
+struct SfftOiioCompareRequest {
+    SfftOiioImageSource reference, image;
+    // Pixels where every channel of the mask (the reference's size) is 0 count as equal.
+    SfftOiioImageSource mask;
+    float fail, warn, failRelative, warnRelative;  // per channel value, as idiff's
+    int blurRadius;  // both images box-filtered over (2 r + 1)^2 pixels first; 0: not
+    // The absolute difference (colour channels; an alpha difference adds to all three), times
+    // differenceScale, written to this file, in the format of its extension; nullptr: none.
+    const char* differencePath;
+    float differenceScale;
+};
+
+enum SfftOiioCompareInput {
+    kSfftOiioReference = 0,
+    kSfftOiioImage = 1,
+    kSfftOiioMask = 2,
+    kSfftOiioDifference = 3,
+};
+
+struct SfftOiioCompareResult {
+    int failedInput;  // SfftOiioCompareInput, when compare returns non-zero
+    int referenceWidth, referenceHeight, referenceChannels;
+    int imageWidth, imageHeight, imageChannels;
+    // ImageBufAlgo::CompareResults over the union of the two images (missing pixels black);
+    // with a mask, mean and RMS error (and PSNR) are over the unmasked pixels alone.
+    double meanError, rmsError, psnr, maxError;
+    int maxX, maxY, maxChannel;
+    unsigned long long warned, failed;
+    unsigned long long maskedPixels;  // of the reference's pixels
+    char maxChannelName[64];
+    // "0.5019608, 0.5019608, 0.5019608 vs 0.6039216, 0.5019608, 0.5019608": both images'
+    // values at the largest difference, as idiff prints them.
+    char valuesAtMax[512];
+};
+
 struct SfftOiioApi {
     int version;  // kSfftOiioApiVersion of the module's build
     // Writes interleaved pixels (channels per pixel, top row first): bytes when isFloat is 0,
@@ -24,11 +69,18 @@ struct SfftOiioApi {
     // Reads every channel as floats into the buffer `allocate` returns. 0 on success.
     int (*read)(const char* path, void* context, SfftOiioAllocate allocate, char* error,
                 std::size_t errorSize);
+    // ImageBufAlgo::compare, as idiff calls it (image/compare.h). 0 on success; otherwise
+    // `error` says why and `result->failedInput` which file was at fault.
+    int (*compare)(const SfftOiioCompareRequest* request, SfftOiioCompareResult* result,
+                   char* error, std::size_t errorSize);
+    // `value` as OpenImageIO's own tools print a float ("{}": the shortest text that reads
+    // back as the same float), so thresholds and pixel values read as idiff prints them.
+    void (*formatFloat)(float value, char* text, std::size_t textSize);
 };
 
 // The module's one exported symbol.
 const SfftOiioApi* sfftrace_oiio_api(void);
 }
 
-constexpr int kSfftOiioApiVersion = 2;
+constexpr int kSfftOiioApiVersion = 3;
 constexpr const char* kSfftOiioModuleName = "libsfftrace_oiio.so";

@@ -78,6 +78,11 @@ add_test(NAME cli.movie
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/movie_check.py
           --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)
 
+# sfftrace diff against OpenImageIO's idiff on generated pairs, and its own options.
+add_test(NAME cli.diff
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/diff_check.py --bin $<TARGET_FILE:sfftrace>)
+set_tests_properties(cli.diff PROPERTIES TIMEOUT 300)
+
 add_test(NAME cli.convert
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/image_convert_check.py
           --bin $<TARGET_FILE:sfftrace> --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)
