@@ -70,6 +70,8 @@ add_executable(sfftrace-render src/app/main.cpp)
 target_link_libraries(sfftrace-render PRIVATE sfftrace_core)
 add_executable(sfftrace src/app/launcher.c)
 add_dependencies(sfftrace sfftrace-render)
+# The name the CMake package gives it, for this project's own image tests.
+add_executable(sfftrace::sfftrace ALIAS sfftrace)
 # Linked statically where the toolchain can (not in sanitizer builds), the launcher starts
 # without the dynamic loader: 0.7 ms less per run on the development machine.
 include(CheckCSourceCompiles)
@@ -81,8 +83,45 @@ if(SFFTRACE_STATIC_LAUNCHER)
 endif()
 
 include(GNUInstallDirs)
-install(TARGETS sfftrace sfftrace-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sfftrace EXPORT sfftraceTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sfftrace-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sfftrace_oiio sfftrace_osd LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sfftrace)
+install(FILES docs/sfftrace.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# The CMake package (cmake/sfftraceConfig.cmake.in): sfftrace::sfftrace and
+# sfftrace_add_image_test, installed under lib/cmake/sfftrace and usable from this build tree
+# too (sfftrace_DIR=<build>).
+include(CMakePackageConfigHelpers)
+set(SFFTRACE_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sfftrace)
+set(SFFTRACE_IMAGE_TEST_FILES cmake/sfftraceImageTest.cmake cmake/sfftraceRunImageTest.cmake)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/sfftraceConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+set(SFFTRACE_CONFIG_MODULE_DIR "\${CMAKE_CURRENT_LIST_DIR}")
+configure_package_config_file(cmake/sfftraceConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/install-config/sfftraceConfig.cmake INSTALL_DESTINATION ${SFFTRACE_PACKAGE_DIR})
+install(EXPORT sfftraceTargets NAMESPACE sfftrace:: DESTINATION ${SFFTRACE_PACKAGE_DIR})
+install(FILES ${PROJECT_BINARY_DIR}/install-config/sfftraceConfig.cmake
+              ${PROJECT_BINARY_DIR}/sfftraceConfigVersion.cmake ${SFFTRACE_IMAGE_TEST_FILES}
+        DESTINATION ${SFFTRACE_PACKAGE_DIR})
+set(SFFTRACE_CONFIG_MODULE_DIR ${PROJECT_SOURCE_DIR}/cmake)
+configure_package_config_file(cmake/sfftraceConfig.cmake.in ${PROJECT_BINARY_DIR}/sfftraceConfig.cmake
+  INSTALL_DESTINATION ${PROJECT_BINARY_DIR} INSTALL_PREFIX ${PROJECT_BINARY_DIR})
+export(EXPORT sfftraceTargets NAMESPACE sfftrace:: FILE ${PROJECT_BINARY_DIR}/sfftraceTargets.cmake)
+
+# cpack -G DEB: a Debian package of the above, installed under /usr; dpkg-shlibdeps derives its
+# dependencies (the runtime packages of Embree, TBB, OpenImageIO, OpenSubdiv) from the binaries.
+set(CPACK_PACKAGE_NAME sfftrace)
+set(CPACK_PACKAGE_VENDOR "sfftrace")
+set(CPACK_PACKAGE_CONTACT "sfftrace maintainers <sfftrace@users.noreply.github.com>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Renders RTrace SFF, SCN and NFF scenes with Embree")
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
+  "sfftrace renders the SFF scenes of the RTrace ray tracer (and SCN and NFF scenes) into the same\n pictures as rtrace, with Intel Embree, and compares images as idiff does (sfftrace diff).\n Its CMake package adds image tests to CTest suites (sfftrace_add_image_test).")
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_GENERATOR DEB)
+include(CPack)
 
 option(SFFTRACE_BUILD_BENCHMARKS "Build the Google Benchmark targets in bench/" ON)
 if(SFFTRACE_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")

@@ -98,6 +98,10 @@ std::string Nearest(const std::string& name) {
 nlohmann::json Json(const Comparison& c, const DiffCommand& d) {
     const CompareThresholds& t = d.settings.thresholds;
     const auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; };
+    // A threshold as typed (0.02, not the float's 0.019999999552965164).
+    const auto threshold = [&](float v) {
+        return finite(std::strtod(FormatFloat(v).c_str(), nullptr));
+    };
     const char* verdicts[] = {"pass", "warning", "failure"};
     return {{"reference", c.reference},
             {"image", c.image},
@@ -117,15 +121,16 @@ nlohmann::json Json(const Comparison& c, const DiffCommand& d) {
             {"failed", c.failed},
             {"failed_percent", c.FailedPercent()},
             {"thresholds",
-             {{"fail", t.fail},
-              {"failrelative", t.failRelative},
-              {"failpercent", t.failPercent},
-              {"hardfail", finite(t.hardFail)},
+             {{"fail", threshold(t.fail)},
+              {"failrelative", threshold(t.failRelative)},
+              {"failpercent", threshold(t.failPercent)},
+              {"hardfail", threshold(t.hardFail)},
               {"allowfailures", t.allowFailures},
-              {"warn", t.warn},
-              {"warnrelative", t.warnRelative},
-              {"warnpercent", t.warnPercent},
-              {"hardwarn", finite(t.hardWarn)}}},
+              {"warn", threshold(t.warn)},
+              {"warnrelative", threshold(t.warnRelative)},
+              {"warnpercent", threshold(t.warnPercent)},
+              {"hardwarn", threshold(t.hardWarn)}}},
+            {"summary", OneLineSummary(c, t)},
             {"blur", d.settings.blurRadius},
             {"mask", d.settings.mask.empty() ? nullptr : nlohmann::json(d.settings.mask)},
             {"difference",

@@ -22,6 +22,7 @@
 #include "app/foreign_file.h"
 #include "app/image_shape.h"
 #include "app/movie.h"
+#include "app/report.h"
 #include "embree/embree_scene.h"
 #include "image/image_io.h"
 #include "nff/nff_reader.h"
@@ -348,6 +349,8 @@ int main(int argc, char** argv) {
     try {
         if (!args.empty() && args[0] == "diff")
             return sfft::RunDiff({args.begin() + 1, args.end()}, std::cout, std::cerr);
+        if (!args.empty() && args[0] == "report")
+            return sfft::RunReport({args.begin() + 1, args.end()}, std::cout, std::cerr);
         if (!args.empty() && args[0] == "convert") {
             if (args.size() != 3)
                 throw sfft::InputError(

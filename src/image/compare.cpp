@@ -159,6 +159,22 @@ std::string Percent(double value) {
 
 }  // namespace
 
+std::string OneLineSummary(const Comparison& c, const CompareThresholds& t) {
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "%llu pixels (%.3g%%) over %s (%s%% allowed), max error %.3g at (%d, %d, %s), "
+                  "mean error %.3g, RMS error %.3g, PSNR %.3g",
+                  c.failed, c.FailedPercent(), FormatFloat(t.fail).c_str(),
+                  FormatFloat(t.failPercent).c_str(), c.maxError, c.maxX, c.maxY,
+                  c.maxChannel.c_str(), c.meanError, c.rmsError, c.psnr);
+    std::string summary = text;
+    if (c.SizesDiffer())
+        summary += "; sizes differ: reference " + std::to_string(c.referenceWidth) + " x " +
+                   std::to_string(c.referenceHeight) + ", image " + std::to_string(c.imageWidth) +
+                   " x " + std::to_string(c.imageHeight);
+    return summary;
+}
+
 std::string IdiffReport(const Comparison& c, const CompareThresholds& t, bool metrics) {
     std::string text;
     if (metrics) {

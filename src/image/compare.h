@@ -77,6 +77,11 @@ Verdict Judge(const CompareThresholds& thresholds, const Comparison& comparison)
 std::string IdiffReport(const Comparison& comparison, const CompareThresholds& thresholds,
                         bool metrics);
 
+// The comparison in one line, for a test's log: "2301 pixels (14%) over 0.02 (0.5% allowed),
+// max error 0.176 at (87, 49, B), mean error 0.0094, RMS error 0.0266, PSNR 31.5", and the
+// sizes when they differ.
+std::string OneLineSummary(const Comparison& comparison, const CompareThresholds& thresholds);
+
 // A float as OpenImageIO's tools print it (the shortest text that reads back the same).
 std::string FormatFloat(float value);
 

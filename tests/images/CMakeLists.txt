@@ -1,28 +1,65 @@
-# Reference-image conformance: rows of ../shared/reference manifests rendered through rtrace's
-# own option words and compared with idiff -fail 0.02 -failpercent 0.5. They skip (exit 77)
-# when ../shared is not beside the checkout.
+# Reference-image conformance: every row of the ../shared/reference manifests is a test of its
+# own, registered with sfftrace_add_image_test (cmake/sfftraceImageTest.cmake, the function the
+# CMake package gives users): rendered through rtrace's own option words (with --check-finite:
+# a NaN or infinite pixel fails the picture) and compared with the reference by sfftrace diff,
+# fail 0.02, failpercent 0.5. Without ../shared beside the checkout one test per manifest
+# reports SKIPPED (exit 77).
 set(SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared folder with reference pictures")
 find_program(PYTHON3 python3 REQUIRED)
+include(${PROJECT_SOURCE_DIR}/cmake/sfftraceImageTest.cmake)
 
-# add_reference_test(NAME MANIFEST ONLY [SKIP]): ONLY and SKIP are regexes on picture names.
-function(add_reference_test name manifest only)
-  set(skip "^$")
-  if(ARGC GREATER 3)
-    set(skip "${ARGV3}")
+# add_reference_pictures(NAME MANIFEST ONLY [SKIP regex] [SCENE_EXT .ext] [SCENE_COLUMN col]):
+# a test ref.NAME.PICTURE for each row of MANIFEST (relative to SHARED_DIR) whose picture
+# matches the regex ONLY and not SKIP; SCENE_EXT renders the scene of that extension beside the
+# manifest's (.nff beside .sff), SCENE_COLUMN names the column with the scene (scn).
+function(add_reference_pictures name manifest only)
+  cmake_parse_arguments(PARSE_ARGV 3 arg "" "SKIP;SCENE_EXT;SCENE_COLUMN" "")
+  if(NOT arg_SKIP)
+    set(arg_SKIP "^$")
   endif()
-  add_test(NAME ref.${name}
-    COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
-            --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace>
-            --manifest ${manifest} --only ${only} --skip ${skip})
-  set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  if(NOT arg_SCENE_COLUMN)
+    set(arg_SCENE_COLUMN scene)
+  endif()
+  set(path "${SHARED_DIR}/${manifest}")
+  if(NOT EXISTS "${path}")
+    add_test(NAME ref.${name}
+      COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
+              --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest ${manifest} --only .)
+    set_tests_properties(ref.${name} PROPERTIES SKIP_RETURN_CODE 77)
+    return()
+  endif()
+  get_filename_component(folder "${path}" DIRECTORY)
+  file(STRINGS "${path}" rows)
+  list(POP_FRONT rows header)
+  string(REPLACE "\t" ";" header "${header}")
+  list(FIND header png png_column)
+  list(FIND header options options_column)
+  list(FIND header ${arg_SCENE_COLUMN} scene_column)
+  foreach(row IN LISTS rows)
+    string(REPLACE "\t" ";" fields "${row}")
+    list(GET fields ${png_column} png)
+    if(png STREQUAL "-" OR NOT png MATCHES "${only}" OR png MATCHES "${arg_SKIP}")
+      continue()
+    endif()
+    list(GET fields ${scene_column} scene)
+    list(GET fields ${options_column} words)
+    separate_arguments(words UNIX_COMMAND "${words}")
+    if(arg_SCENE_EXT)
+      string(REGEX REPLACE "\\.[^./]*$" "${arg_SCENE_EXT}" scene "${scene}")
+    endif()
+    get_filename_component(picture "${png}" NAME_WLE)
+    sfftrace_add_image_test(NAME ref.${name}.${picture}
+      SCENE "${SHARED_DIR}/${scene}" REFERENCE "${folder}/${png}"
+      OPTIONS ${words} --check-finite
+      LABELS reference TIMEOUT 300)
+  endforeach()
 endfunction()
 
-# Every reference picture. Pictures with random samples (jitter, depth of field) are compared
-# statistically; the B and R outputs by outputs_check.py (the manifest would write them beside
-# the read-only scenes).
-add_reference_test(main reference/MANIFEST.tsv ".")
-add_reference_test(features reference/features/MANIFEST.tsv "."
-  "^feat_(opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
+add_reference_pictures(main reference/MANIFEST.tsv ".")
+# Pictures with random samples (jitter, depth of field) are compared statistically below; the
+# B and R outputs by outputs_check.py (the manifest would write them beside the read-only scenes).
+add_reference_pictures(features reference/features/MANIFEST.tsv "."
+  SKIP "^feat_(opt_base_(j1|p2_j1|P|d1|p2_BR)|opt_ambient_d)")
 # Random samples (jitter, depth of field, distributed ambient rays): compared statistically.
 add_test(NAME ref.features_stochastic
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stochastic_check.py
@@ -36,22 +73,16 @@ set_tests_properties(ref.mask_and_raw PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
 
 # NFF read directly: the SPD's .nff beside each .sff gives the .sff's reference picture (but
 # lattice and sombrero, whose NFF lacks what their SFF holds).
-add_test(NAME ref.spd_nff
-  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
-          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/MANIFEST.tsv
-          --only "^spd(1|2|def)_" --skip "lattice|sombrero" --scene-ext .nff)
-set_tests_properties(ref.spd_nff PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+add_reference_pictures(spd_nff reference/MANIFEST.tsv "^spd(1|2|def)_" SKIP "lattice|sombrero"
+  SCENE_EXT .nff)
 
 # SCN read directly: each .scn of the SCN manifest gives its reference picture (scn_texlocal
 # has a face exactly on a checker cell boundary: it matches only with exact hit distances).
 # scn_arealights (area lights) is compared statistically; scn_expr needs the C preprocessor
 # (run automatically for its #define lines), so it is a test of its own that skips where cpp
 # is not installed.
-add_test(NAME ref.scn
-  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
-          --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/scn/MANIFEST.tsv
-          --only "." --skip "^scn_(expr|arealights)" --scene-column scn)
-set_tests_properties(ref.scn PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+add_reference_pictures(scn reference/scn/MANIFEST.tsv "." SKIP "^scn_(expr|arealights)"
+  SCENE_COLUMN scn)
 add_test(NAME ref.scn_cpp
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/refcheck_or_skip.py
           --shared ${SHARED_DIR} --bin $<TARGET_FILE:sfftrace> --manifest reference/scn/MANIFEST.tsv
@@ -82,6 +113,11 @@ add_test(NAME cli.movie
 add_test(NAME cli.diff
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/diff_check.py --bin $<TARGET_FILE:sfftrace>)
 set_tests_properties(cli.diff PROPERTIES TIMEOUT 300)
+
+# The man page's option lists against --help.
+add_test(NAME cli.man_page
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/man_page_check.py --bin $<TARGET_FILE:sfftrace>
+          --man ${PROJECT_SOURCE_DIR}/docs/sfftrace.1)
 
 add_test(NAME cli.convert
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/image_convert_check.py

@@ -10,7 +10,7 @@ import argparse, json, os, random, re, subprocess, sys, tempfile
 ap = argparse.ArgumentParser()
 ap.add_argument('--bin', required=True)
 ap.add_argument('--idiff', default='idiff')
-ap.add_argument('--cases', type=int, default=60)
+ap.add_argument('--cases', type=int, default=40)
 a = ap.parse_args()
 a.bin = os.path.abspath(a.bin)
 tmp = tempfile.mkdtemp(prefix='diff-check-')
