@@ -10,8 +10,9 @@ mode="${1:-demo}"
 packages=(cmake ninja-build g++ cpp pkg-config python3 libembree-dev libopenimageio-dev
           openimageio-tools libglm-dev libosd-dev libtbb-dev zlib1g-dev libgtest-dev
           libbenchmark-dev nlohmann-json3-dev)
-# The fuzz targets need clang and its libFuzzer runtime.
-if [ "$mode" = test ]; then packages+=(clang libclang-rt-14-dev); fi
+# The fuzz targets need clang and its libFuzzer runtime; the package tests dpkg-shlibdeps (for
+# cpack's DEB), groff (the man page) and a real browser (the HTML report).
+if [ "$mode" = test ]; then packages+=(clang libclang-rt-14-dev dpkg-dev groff-base chromium); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
