@@ -381,6 +381,12 @@ struct Parser {
             heightSet = true;
             return;
         }
+        if (name == "--tile" || name == "--crop") {
+            if (o.tile.Active()) Bad("give one of --tile and --crop, once");
+            o.tile =
+                name == "--tile" ? ParseTileOption(value(), name) : ParseCropOption(value(), name);
+            return;
+        }
         if (name == "--threads") {
             r.threads = ParseInt(value(), name, 0, 4096);
             return;
@@ -654,6 +660,7 @@ std::string UsageText() {
        sfftrace convert IN OUT                         (an image into another format)
        sfftrace diff REFERENCE IMAGE [options]         (compare two images, as idiff does)
        sfftrace report DIR -o REPORT.html              (the image tests of a build, in a page)
+       sfftrace merge -o IMAGE TILE...                 (tiles of --tile/--crop into the picture)
 
 SCENE is an SFF, SCN or NFF file (by extension, else by content; --format sff|scn|nff
 forces it), or - for standard input. IMAGE is written by its extension:
@@ -711,6 +718,12 @@ Options (rtrace word in brackets):
                              direction under the surface [z1]
   --seed N                   seed for jitter and area-light samples
   --threads N                worker threads (default: all cores)
+  --tile I/N                 render tile I (from 0) of N: a strip of whole rows; written as
+                             EXR, it holds its place in the image and a fingerprint of the
+                             scene and options, and sfftrace merge puts the tiles together
+                             into the very picture of one whole render
+  --crop X,Y,W,H             render the window of W x H pixels at X,Y (0,0 top left): the
+                             same pixels as the whole render's
   --format FORMAT            sff | scn | nff | auto: the scene's language (auto: by
                              extension, else by content)
   --scn-cpp                  run an SCN scene through the C preprocessor (cpp) first [C, or

@@ -7,6 +7,7 @@
 
 #include "app/frame_names.h"
 #include "app/movie.h"
+#include "app/tiles.h"
 #include "image/image_io.h"
 #include "render/options.h"
 #include "render/render_scene.h"
@@ -32,6 +33,7 @@ struct CliOptions {
     FrameNames outputFrames, maskFrames, rawFrames;
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
     bool sizeGiven = false;                        // w, h, --size, --width or --height
+    TileRequest tile;                              // --tile, --crop: render part of the image
     bool fitAspect = false;  // --fit-aspect: the vertical view angle follows the image's shape
     // What the command line asks for that does nothing by itself, said before the render.
     std::vector<std::string> warnings;

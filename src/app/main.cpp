@@ -21,6 +21,7 @@
 #include "app/diff.h"
 #include "app/foreign_file.h"
 #include "app/image_shape.h"
+#include "app/merge.h"
 #include "app/movie.h"
 #include "app/report.h"
 #include "embree/embree_scene.h"
@@ -169,8 +170,10 @@ int Run(sfft::CliOptions cli) {
                 for (const std::string& w : warnings.All()) std::cerr << w << "\n";
         }
     };
+    CheckTileRequest(cli);
     Scene scene;
     RenderScene renderScene;
+    PixelWindow window;  // of the image, what the run renders
     Clock::time_point tRead;
     {
         PrintWarnings print{warnings, cli.quiet};
@@ -187,6 +190,7 @@ int Run(sfft::CliOptions cli) {
         }
         tRead = Clock::now();
         SettleImageShape(&cli, &scene, &warnings);
+        window = WindowOf(cli.tile, cli.render.width, cli.render.height);
         if (!cli.toSff.empty()) {
             WriteSffFile(scene, cli.toSff);
             return 0;
@@ -244,7 +248,11 @@ int Run(sfft::CliOptions cli) {
     // A single 8-bit image is quantised as it is rendered (no floating-point image is kept); a
     // PIC or PPM file is written row by row while the rest renders (no image is kept at all).
     RenderOptions render = cli.render;
-    render.bytePixels = !appendFrames && format != ImageFormat::Oiio;
+    render.bytePixels = !appendFrames && format != ImageFormat::Oiio && !cli.tile.Active();
+    if (cli.tile.Active()) {
+        render.firstRow = window.y;
+        render.rowCount = window.height;
+    }
     const bool streamed =
         render.bytePixels && (format == ImageFormat::Pic || format == ImageFormat::Ppm);
     RayStats stats;
@@ -284,6 +292,8 @@ int Run(sfft::CliOptions cli) {
             images->AddImage(result.image);
             if (masks) masks->AddMask(w, h, result.mask);
             if (raws) raws->AddImage(result.raw);
+        } else if (cli.tile.Active()) {
+            WriteTileOutputs(cli, result, window, &staged);
         } else {
             const std::string image = name(cli.output, cli.outputFrames);
             if (rowsOut)
@@ -351,6 +361,15 @@ int main(int argc, char** argv) {
             return sfft::RunDiff({args.begin() + 1, args.end()}, std::cout, std::cerr);
         if (!args.empty() && args[0] == "report")
             return sfft::RunReport({args.begin() + 1, args.end()}, std::cout, std::cerr);
+        if (!args.empty() && args[0] == "merge") {
+            const sfft::MergeCommand merge =
+                sfft::ParseMergeCommandLine({args.begin() + 1, args.end()});
+            if (merge.showHelp)
+                std::cout << sfft::MergeUsageText();
+            else
+                sfft::RunMerge(merge);
+            return 0;
+        }
         if (!args.empty() && args[0] == "convert") {
             if (args.size() != 3)
                 throw sfft::InputError(

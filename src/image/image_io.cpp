@@ -363,4 +363,56 @@ Image ReadImage(const std::string& path, bool* eightBit) {
     return image;
 }
 
+int Tile::Channel(const std::string& name) const {
+    const auto it = std::find(channels.begin(), channels.end(), name);
+    return it == channels.end() ? -1 : static_cast<int>(it - channels.begin());
+}
+
+void WriteTile(const std::string& path, const Tile& tile, StagedFiles* staged) {
+    if (Lower(std::filesystem::path(path).extension().string()) != ".exr")
+        CannotWrite(path, "a tile is written as EXR (it keeps the tile's place in the image)");
+    WriteStaged(path, staged, [&](const std::string& temp) {
+        std::vector<const char*> names;
+        for (const std::string& name : tile.channels) names.push_back(name.c_str());
+        std::vector<SfftOiioAttribute> attributes;
+        for (const auto& [name, value] : tile.attributes)
+            attributes.push_back({name.c_str(), value.c_str()});
+        const SfftOiioWindow window{tile.fullWidth, tile.fullHeight, tile.x,
+                                    tile.y,         tile.width,      tile.height};
+        char error[512] = "";
+        if (OiioModule().writeTile(temp.c_str(), &window, static_cast<int>(names.size()),
+                                   names.data(), tile.pixels.data(), attributes.data(),
+                                   static_cast<int>(attributes.size()), error,
+                                   sizeof error) != 0)
+            CannotWrite(path, error);
+    });
+}
+
+Tile ReadTile(const std::string& path) {
+    Tile tile;
+    const auto allocate = [](void* context, const SfftOiioWindow* w, int channels,
+                             const char* names) -> float* {
+        Tile& t = *static_cast<Tile*>(context);
+        if (w->width <= 0 || w->height <= 0 ||
+            static_cast<double>(w->width) * w->height * channels > 1e9)
+            return nullptr;
+        t.fullWidth = w->fullWidth, t.fullHeight = w->fullHeight;
+        t.x = w->x, t.y = w->y, t.width = w->width, t.height = w->height;
+        for (const char* at = names; *at;) {
+            const char* end = std::strchr(at, ',');
+            t.channels.emplace_back(at, end ? end : at + std::strlen(at));
+            at = end ? end + 1 : at + std::strlen(at);
+        }
+        t.pixels.resize(static_cast<size_t>(w->width) * w->height * channels);
+        return t.pixels.data();
+    };
+    const auto take = [](void* context, const char* name, const char* value) {
+        static_cast<Tile*>(context)->attributes[name] = value;
+    };
+    char error[512] = "";
+    if (OiioModule().readTile(path.c_str(), &tile, allocate, take, error, sizeof error) != 0)
+        throw InputError(path + ": cannot read: " + error);
+    return tile;
+}
+
 }  // namespace sfft

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -74,5 +75,26 @@ Image ReadPic(const std::string& path);
 // byte/256, as the reference reads them; OpenImageIO's 8-bit files as byte/255). `eightBit`,
 // when given, says whether the file held 8-bit values.
 Image ReadImage(const std::string& path, bool* eightBit = nullptr);
+
+// A window of a larger image, with named channels (R, G, B; mask and raw.R, raw.G, raw.B when
+// the render made them) and string attributes that say where it comes from (sfftrace:...).
+struct Tile {
+    int fullWidth = 0, fullHeight = 0;        // the whole image
+    int x = 0, y = 0, width = 0, height = 0;  // the window, in the whole image
+    std::vector<std::string> channels;
+    std::vector<float> pixels;  // channels values per pixel, top row first
+    std::map<std::string, std::string> attributes;
+
+    int Channel(const std::string& name) const;  // its index, or -1
+};
+
+// Writes a tile as an EXR whose data window is the tile's window inside the display window of
+// the whole image (as WriteImage writes: staged, errors naming `path`). Throws OutputError also
+// for an extension other than .exr.
+void WriteTile(const std::string& path, const Tile& tile, StagedFiles* staged = nullptr);
+
+// Reads a tile (any image OpenImageIO reads; one that is no window of a larger image reads as
+// a window that is the whole). Throws InputError ("PATH: cannot read: REASON").
+Tile ReadTile(const std::string& path);
 
 }  // namespace sfft

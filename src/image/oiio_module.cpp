@@ -282,7 +282,52 @@ void FormatFloat(float value, char* text, std::size_t textSize) {
     std::snprintf(text, textSize, "%s", OIIO::Strutil::fmt::format("{}", value).c_str());
 }
 
-const SfftOiioApi kApi = {kSfftOiioApiVersion, Write, Read, Compare, FormatFloat};
+int WriteTile(const char* path, const SfftOiioWindow* window, int channels,
+              const char* const* channelNames, const float* pixels,
+              const SfftOiioAttribute* attributes, int attributeCount, char* error,
+              std::size_t errorSize) {
+    auto output = OIIO::ImageOutput::create(path);
+    if (!output)
+        return Fail(error, errorSize,
+                    "no image writer for this file extension (" + OIIO::geterror() + ")");
+    OIIO::ImageSpec spec(window->width, window->height, channels, OIIO::TypeDesc::FLOAT);
+    spec.x = window->x;
+    spec.y = window->y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = window->fullWidth;
+    spec.full_height = window->fullHeight;
+    spec.channelnames.assign(channelNames, channelNames + channels);
+    for (int i = 0; i < attributeCount; ++i)
+        spec.attribute(attributes[i].name, attributes[i].value);
+    if (!output->open(path, spec) || !output->write_image(OIIO::TypeDesc::FLOAT, pixels) ||
+        !output->close())
+        return Fail(error, errorSize, output->geterror());
+    return 0;
+}
+
+int ReadTile(const char* path, void* context, SfftOiioAllocateTile allocate,
+             SfftOiioTakeAttribute take, char* error, std::size_t errorSize) {
+    StderrCapture printed;
+    auto input = OIIO::ImageInput::open(path);
+    if (!input) return Fail(error, errorSize, WithPrinted(OIIO::geterror(), printed.Release()));
+    const OIIO::ImageSpec& spec = input->spec();
+    const SfftOiioWindow window{spec.full_width, spec.full_height, spec.x - spec.full_x,
+                                spec.y - spec.full_y, spec.width, spec.height};
+    std::string names;
+    for (const std::string& name : spec.channelnames) names += (names.empty() ? "" : ",") + name;
+    for (const OIIO::ParamValue& p : spec.extra_attribs)
+        if (p.type() == OIIO::TypeDesc::STRING && OIIO::Strutil::starts_with(p.name(), "sfftrace:"))
+            take(context, p.name().c_str(), p.get_string().c_str());
+    float* pixels = allocate(context, &window, spec.nchannels, names.c_str());
+    if (!pixels) return Fail(error, errorSize, "image too large");
+    if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels))
+        return Fail(error, errorSize, WithPrinted(input->geterror(), printed.Release()));
+    return 0;
+}
+
+const SfftOiioApi kApi = {kSfftOiioApiVersion, Write,     Read,    Compare,
+                          FormatFloat,         WriteTile, ReadTile};
 
 }  // namespace
 

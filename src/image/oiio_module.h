@@ -59,6 +59,25 @@ struct SfftOiioCompareResult {
     char valuesAtMax[512];
 };
 
+// A tile of a larger image: its pixels are the window (x, y, width, height) of a display
+// window of fullWidth x fullHeight (an EXR's data and display windows).
+struct SfftOiioWindow {
+    int fullWidth, fullHeight, x, y, width, height;
+};
+
+// A string attribute of a tile (sfftrace:fingerprint, ...).
+struct SfftOiioAttribute {
+    const char* name;
+    const char* value;
+};
+
+// Called by readTile with the tile's window and channel names (comma-separated) once known;
+// returns room for width*height*channels floats, or nullptr to abandon the read.
+typedef float* (*SfftOiioAllocateTile)(void* context, const SfftOiioWindow* window, int channels,
+                                       const char* channelNames);
+// Called by readTile for each string attribute whose name starts with "sfftrace:".
+typedef void (*SfftOiioTakeAttribute)(void* context, const char* name, const char* value);
+
 struct SfftOiioApi {
     int version;  // kSfftOiioApiVersion of the module's build
     // Writes interleaved pixels (channels per pixel, top row first): bytes when isFloat is 0,
@@ -76,11 +95,21 @@ struct SfftOiioApi {
     // `value` as OpenImageIO's own tools print a float ("{}": the shortest text that reads
     // back as the same float), so thresholds and pixel values read as idiff prints them.
     void (*formatFloat)(float value, char* text, std::size_t textSize);
+    // Writes float pixels (channels named, top row first) as the window of a larger image,
+    // with string attributes, in a format that keeps both (EXR). 0 on success.
+    int (*writeTile)(const char* path, const SfftOiioWindow* window, int channels,
+                     const char* const* channelNames, const float* pixels,
+                     const SfftOiioAttribute* attributes, int attributeCount, char* error,
+                     std::size_t errorSize);
+    // Reads a tile written by writeTile (or any image: its window is then the whole). 0 on
+    // success.
+    int (*readTile)(const char* path, void* context, SfftOiioAllocateTile allocate,
+                    SfftOiioTakeAttribute take, char* error, std::size_t errorSize);
 };
 
 // The module's one exported symbol.
 const SfftOiioApi* sfftrace_oiio_api(void);
 }
 
-constexpr int kSfftOiioApiVersion = 3;
+constexpr int kSfftOiioApiVersion = 4;
 constexpr const char* kSfftOiioModuleName = "libsfftrace_oiio.so";

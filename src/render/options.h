@@ -45,6 +45,10 @@ struct RenderOptions {
     double ambientCacheThreshold = 0.0;  // T: 0 = no cache
     unsigned seed = 1;
     int threads = 0;  // 0 = all cores
+    // Only pixel rows [firstRow, firstRow + rowCount) are rendered and kept (rowCount 0: every
+    // row). The bands of rows that hold them are traced whole, as a render of the whole image
+    // traces them, so those rows come out the same (a tile, --tile and --crop).
+    int firstRow = 0, rowCount = 0;
 };
 
 }  // namespace sfft

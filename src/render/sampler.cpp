@@ -325,11 +325,10 @@ class BandsInOrder {
 
 }  // namespace
 
-// Pixel rows per band. Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band
+// Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band (kBandRows pixel rows)
 // traces its inner corner rows into a buffer of its thread and takes the rows on its edges from
 // the band edges. Only the edges and one band per thread are ever held, not the full corner
 // grid (16 B per pixel: 16 MB at 1024x1024, 1 GB at 8192x8192).
-constexpr int kBandRows = 16;
 
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                          const RenderOptions& options, const std::function<void(double)>& progress,
@@ -337,10 +336,16 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     const int w = options.width, h = options.height;
     const int pitch = w + 1;
     const int bands = (h + kBandRows - 1) / kBandRows;
+    // The rows kept, and the bands [firstBand, endBand) that hold them.
+    const int keepFrom = options.rowCount > 0 ? options.firstRow : 0;
+    const int kept = options.rowCount > 0 ? options.rowCount : h;
+    const int firstBand = keepFrom / kBandRows;
+    const int endBand = (keepFrom + kept + kBandRows - 1) / kBandRows;
     PixelSampler sampler(tracer, camera, options);
     tbb::combinable<ThreadContext> contexts;
     std::atomic<int> rowsDone{0};
-    const int totalRows = (h + 1) + h;  // corner rows traced, pixel rows resolved
+    const int bandRows = std::min(endBand * kBandRows, h) - firstBand * kBandRows;
+    const int totalRows = (bandRows + 1) + bandRows;  // corner rows traced, pixel rows resolved
     auto report = [&](int rows) {
         const int done = rowsDone.fetch_add(rows) + rows;
         if (progress) progress(static_cast<double>(done) / totalRows);
@@ -352,7 +357,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
     const int slots = tbb::this_task_arena::max_concurrency();
     const size_t cornerCount = static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch;
-    const size_t pixelCount = static_cast<size_t>(w) * h;
+    const size_t pixelCount = static_cast<size_t>(w) * kept;
     RenderResult result;
     std::vector<StoredSample, UninitializedAllocator<StoredSample>> corners;
     try {
@@ -390,7 +395,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     // thread count), so what carries from sample to sample (the shadow cache) depends on the
     // image alone.
     tbb::parallel_for(
-        tbb::blocked_range<int>(0, bands + 1, 1),
+        tbb::blocked_range<int>(firstBand, endBand + 1, 1),
         [&](const tbb::blocked_range<int>& r) {
             ThreadContext& local = startTask();
             for (int e = r.begin(); e < r.end(); ++e) {
@@ -405,31 +410,40 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     ByteImage& bytes = result.bytes;
     if (options.bytePixels) {
         bytes.width = w;
-        bytes.height = h;
+        bytes.height = kept;
     } else {
         floats.width = w;
-        floats.height = h;
+        floats.height = kept;
     }
     if (options.wantRaw) {
         result.raw.width = w;
-        result.raw.height = h;
+        result.raw.height = kept;
     }
     std::vector<NonFinitePixels> bandNonFinite(static_cast<size_t>(bands));
     // Bands are taken in image order, each starting its run of samples afresh (StartRun), so
     // what a band computes depends on the image alone, whichever thread takes it; rows for a
     // sink then leave about as fast as they are resolved.
-    std::atomic<int> nextBand{0};
+    std::atomic<int> nextBand{firstBand};
     std::optional<BandsInOrder> ordered;
-    if (options.bytePixels && rows) ordered.emplace(rows, bands);
+    if (options.bytePixels && rows) {
+        if (options.rowCount > 0)
+            throw std::invalid_argument("RenderImage: a row sink takes whole images only");
+        ordered.emplace(rows, bands);
+    }
     tbb::parallel_for(
         tbb::blocked_range<int>(0, slots, 1),
         [&](const tbb::blocked_range<int>&) {
             StoredSample* inner = innerRows();
-            std::vector<float> rowColours(options.bytePixels ? static_cast<size_t>(w) * 3 : 0);
+            // Rows of the bands outside the kept ones are resolved too (what the band carries
+            // from pixel to pixel must be the whole render's) into this buffer, and dropped.
+            const bool dropsRows = keepFrom > firstBand * kBandRows ||
+                                   keepFrom + kept < std::min(endBand * kBandRows, h);
+            std::vector<float> rowColours(
+                options.bytePixels || dropsRows ? static_cast<size_t>(w) * 3 : 0);
             bool coloursAreBackground = false;
             // A failure elsewhere (a sink that cannot write) cancels the loop: stop taking bands.
-            for (int b;
-                 !tbb::is_current_task_group_canceling() && (b = nextBand.fetch_add(1)) < bands;) {
+            for (int b; !tbb::is_current_task_group_canceling() &&
+                        (b = nextBand.fetch_add(1)) < endBand;) {
                 ThreadContext& local = startTask();
                 const int top = edgeRow(b), bottom = edgeRow(b + 1);
                 sampler.CornerRows(top + 1, bottom, inner, local);
@@ -447,24 +461,26 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     // The row's colours go to the image, or with bytePixels to a buffer that
                     // is quantised into the bytes (or the band's, for a sink) once the row is
                     // done.
-                    const size_t rowStart = static_cast<size_t>(y - 1) * w * 3;
-                    float* colours =
-                        options.bytePixels ? rowColours.data() : &floats.pixels[rowStart];
+                    const bool keep = y - 1 >= keepFrom && y - 1 < keepFrom + kept;
+                    const size_t rowStart = static_cast<size_t>(y - 1 - keepFrom) * w * 3;
+                    const bool inBuffer = options.bytePixels || !keep;
+                    float* colours = inBuffer ? rowColours.data() : &floats.pixels[rowStart];
                     const bool backgroundRow =
                         !options.wantRaw && !options.wantMask && sampler.BackgroundRow(y);
                     // The row buffer may still hold the background row just written.
-                    if (backgroundRow && !(options.bytePixels && coloursAreBackground)) {
+                    if (backgroundRow && !(inBuffer && coloursAreBackground)) {
                         const float* rgb = sampler.BackgroundRgb();
                         for (int x = 0; x < w; ++x) std::copy(rgb, rgb + 3, &colours[x * 3]);
                     }
                     coloursAreBackground = backgroundRow;
                     for (int x = 1; x <= w && !backgroundRow; ++x) {
-                        const size_t index = static_cast<size_t>(y - 1) * w + (x - 1);
+                        const size_t index = static_cast<size_t>(y - 1 - keepFrom) * w + (x - 1);
                         float missed;
                         sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x],
                                         &colours[(x - 1) * 3], &missed, local);
                         // The raw image holds each pixel's bottom-right corner, as the
                         // reference's.
+                        if (!keep) continue;
                         if (options.wantRaw) {
                             float* raw = &result.raw.pixels[index * 3];
                             raw[0] = below[x].r;
@@ -473,6 +489,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                         }
                         if (options.wantMask) result.mask[index] = missed;
                     }
+                    if (!keep) continue;
                     nonFinite.Add(FindNonFinitePixels(colours, w, y - 1, 1));
                     if (options.bytePixels) {
                         unsigned char* out =

@@ -51,7 +51,14 @@ struct RenderResult {
 // Takes `count` rows of 8-bit RGB pixels, the first of them row `firstRow` (0 at the top).
 using ByteRowSink = std::function<void(const unsigned char* rgb, int firstRow, int count)>;
 
-// Renders the whole image. `progress`, when set, is called with the fraction done. With
+// Pixel rows per band. A band is the unit of work and of what carries from sample to sample
+// (the shadow and ambient caches): each starts afresh, so a band's pixels depend on the image
+// alone, and a render of some bands (RenderOptions::firstRow, rowCount) gives the same pixels
+// as the whole.
+constexpr int kBandRows = 16;
+
+// Renders the image (its rows RenderOptions::firstRow .. + rowCount, when given: the result
+// holds those rows only). `progress`, when set, is called with the fraction done. With
 // options.bytePixels and a `rows` sink, the 8-bit rows go to it in image order as the bands
 // that hold them are done (from the render's threads, one call at a time), and no image is
 // kept: a file can be written while the rest renders.

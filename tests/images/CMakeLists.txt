@@ -114,6 +114,12 @@ add_test(NAME cli.diff
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/diff_check.py --bin $<TARGET_FILE:sfftrace>)
 set_tests_properties(cli.diff PROPERTIES TIMEOUT 300)
 
+# Tiles (--tile, --crop) merged by sfftrace merge against whole renders, for every option.
+add_test(NAME cli.tiles
+  COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/tiles_check.py --bin $<TARGET_FILE:sfftrace>
+          --shared ${SHARED_DIR} --scene ${PROJECT_SOURCE_DIR}/scenes/logo.sff)
+set_tests_properties(cli.tiles PROPERTIES TIMEOUT 900)
+
 # The man page's option lists against --help.
 add_test(NAME cli.man_page
   COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/man_page_check.py --bin $<TARGET_FILE:sfftrace>

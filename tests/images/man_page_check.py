@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The man page docs/sfftrace.1 against --help: the options of each section (OPTIONS, DIFF,
-REPORT) are exactly those that `sfftrace --help`, `sfftrace diff --help` and `sfftrace report
---help` list, the version in its title is the program's, and groff formats it without a warning."""
+REPORT, MERGE) are exactly those that `sfftrace --help` and `sfftrace diff|report|merge --help`
+list, the version in its title is the program's, and groff formats it without a warning."""
 import argparse, re, subprocess, sys
 
 ap = argparse.ArgumentParser()
@@ -32,7 +32,8 @@ for chunk in re.split(r'^\.SH ', page, flags=re.M)[1:]:
         options |= set(re.findall(r'\\fB(--?[a-z][a-z0-9-]*)\\fR', tag))
     sections[title.strip().strip('"')] = options
 
-for section, words in (('OPTIONS', []), ('DIFF', ['diff']), ('REPORT', ['report'])):
+for section, words in (('OPTIONS', []), ('DIFF', ['diff']), ('REPORT', ['report']),
+                       ('MERGE', ['merge'])):
     want, have = help_options(*words), sections.get(section, set())
     if not want:
         failures.append(f'sfftrace {" ".join(words)} --help lists no options')
