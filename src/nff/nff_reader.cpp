@@ -118,6 +118,14 @@ class NffReader {
     bool NextIsNumber() const { return !AtEnd() && ParseNumber(tokens_[next_].text); }
     bool NextIs(std::string_view word) const { return !AtEnd() && tokens_[next_].text == word; }
     const Token& Take(const std::string& what);
+    // Starts a record at the token just taken (an entity's keyword, or one of the view's): its
+    // name and how many numbers follow the keyword, for the errors of NotANumber.
+    void BeginRecord(const char* name, long long numbers);
+    // Fails on a word where the current record's next number should be. A word that starts a
+    // line means the record ran out of numbers on the lines before (numbers run on over line
+    // ends, so a short entity reads on until the next entity's keyword): the error then names
+    // the record's first line, what it needs and what its lines hold.
+    [[noreturn]] void NotANumber(const Token& token, const std::string& message) const;
     double Number(const std::string& what, FileLoc* loc = nullptr);
     double Number(const std::string& what, double lo, double hi);
     Vec3 Vector(const std::string& what, double lo, double hi);
@@ -141,6 +149,11 @@ class NffReader {
     std::string text_;
     std::vector<Token> tokens_;  // views into text_
     size_t next_ = 0;
+    struct Record {  // the entity, or the part of the view, being read: see BeginRecord
+        const char* name = "";
+        size_t keyword = 0;  // the index of its keyword in tokens_
+        long long numbers = 0;
+    } record_;
     Warnings* warnings_;
     Scene scene_;
     std::optional<FileLoc> viewLoc_, backgroundLoc_;
@@ -157,12 +170,31 @@ const Token& NffReader::Take(const std::string& what) {
     return tokens_[next_++];
 }
 
+void NffReader::BeginRecord(const char* name, long long numbers) {
+    record_ = {name, next_ - 1, numbers};
+}
+
+void NffReader::NotANumber(const Token& token, const std::string& message) const {
+    const size_t at = static_cast<size_t>(&token - tokens_.data());  // after the keyword
+    const int firstLine = tokens_[record_.keyword].line, lastLine = tokens_[at - 1].line;
+    if (token.line == lastLine) throw InputError(LocOf(token), message);
+    const size_t has = at - record_.keyword - 1;
+    const std::string lines = firstLine == lastLine ? "line " + std::to_string(firstLine) + " has "
+                                                    : "lines " + std::to_string(firstLine) + "-" +
+                                                          std::to_string(lastLine) + " have ";
+    throw InputError(LocOf(tokens_[record_.keyword]),
+                     std::string(record_.name) + " needs " + std::to_string(record_.numbers) +
+                         (record_.numbers == 1 ? " number, " : " numbers, ") + lines +
+                         std::to_string(has) + "; reading on at line " +
+                         std::to_string(token.line) + ": " + message);
+}
+
 double NffReader::Number(const std::string& what, FileLoc* loc) {
     const Token& token = Take(what);
     const std::optional<double> value = ParseNumber(token.text);
     if (!value)
-        throw InputError(LocOf(token), "bad " + what + ": expected a number, found '" +
-                                           Excerpt(token.text) + "'");
+        NotANumber(token,
+                   "bad " + what + ": expected a number, found '" + Excerpt(token.text) + "'");
     if (!std::isfinite(*value))
         throw InputError(LocOf(token),
                          "bad " + what + ": '" + Excerpt(token.text) + "' is not a finite number");
@@ -189,8 +221,7 @@ int NffReader::Count(const std::string& what, int lo) {
     const Token& token = Take(what);
     const std::string_view t = token.text;
     if (!std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
-        throw InputError(LocOf(token),
-                         "bad " + what + ": expected a whole number, found '" + Excerpt(t) + "'");
+        NotANumber(token, "bad " + what + ": expected a whole number, found '" + Excerpt(t) + "'");
     const double value = std::strtod(std::string(t).c_str(), nullptr);
     if (value < lo)
         throw InputError(LocOf(token),
@@ -266,13 +297,17 @@ void NffReader::ReadView(const FileLoc& loc) {
     Camera& cam = scene_.camera;
     cam.loc = loc;
     Keyword("from");
+    BeginRecord("view (v) from", 3);
     cam.eye = Vector("EYE POINT", -kCoordMax, kCoordMax);
     Keyword("at");
+    BeginRecord("view (v) at", 3);
     cam.look = Vector("LOOK POINT", -kCoordMax, kCoordMax);
     Keyword("up");
+    BeginRecord("view (v) up", 3);
     const FileLoc upLoc = Loc();
     cam.up = Vector("UP VECTOR", -kCoordMax, kCoordMax);
     Keyword("angle");
+    BeginRecord("view (v) angle", 1);
     // NFF gives the full angle between the outermost corner rays, SFF the half-angles; the
     // aspect is 1, so angle/2 in 0.5..89.5 means angle in 1..179.
     const double angle = Number("view angle", 1.0, 179.0);
@@ -281,12 +316,14 @@ void NffReader::ReadView(const FileLoc& loc) {
     // gives none.
     if (NextIs("hither")) {
         ++next_;
+        BeginRecord("view (v) hither", 1);
         Number("view hither");
     }
     if (NextIs("resolution")) {
         ImageSize size;
         size.loc = Loc();
         ++next_;
+        BeginRecord("view (v) resolution", 2);
         size.width = Count("view resolution width", 1);
         size.height = Count("view resolution height", 1);
         scene_.imageSize = size;
@@ -302,6 +339,7 @@ void NffReader::ReadView(const FileLoc& loc) {
 
 void NffReader::ReadBackground(const FileLoc& loc) {
     Replace(backgroundLoc_, loc, "background (b)");
+    BeginRecord("background (b)", 3);
     const char* channel[3] = {"Red", "Green", "Blue"};
     for (int c = 0; c < 3; ++c)
         scene_.background[c] = Number(std::string("BACK COLOR ") + channel[c], 0.0, 1.0);
@@ -310,6 +348,7 @@ void NffReader::ReadBackground(const FileLoc& loc) {
 void NffReader::ReadLight(const FileLoc& loc) {
     Light light;
     light.loc = loc;
+    BeginRecord("light (l)", 3);  // the colour is optional
     light.position = Vector("LIGHT", -kCoordMax, kCoordMax);
     // The colour is optional; without it the brightness is 1, the intensity the SPD programs
     // give their RTrace output.
@@ -334,6 +373,7 @@ void NffReader::ReadLight(const FileLoc& loc) {
 // refraction max(ior, 1). The SFF ranges apply, so a negative r or g sets the emitter or
 // noshadow flag there too.
 void NffReader::ReadFill(const FileLoc& loc) {
+    BeginRecord("fill (f)", 8);
     const double r = Number("SURFACE COLOR Red", -1.0, 1.0);
     const double g = Number("SURFACE COLOR Green", -1.0, 1.0);
     const double b = Number("SURFACE COLOR Blue", 0.0, 1.0);
@@ -375,6 +415,7 @@ double NffReader::Radius(const std::string& what, FileLoc* loc) {
 }
 
 void NffReader::ReadSphere(const FileLoc& loc) {
+    BeginRecord("sphere (s)", 4);
     SphereShape s;
     s.center = Vector("OBJECT (SPHERE) CENTER", -kCoordMax, kCoordMax);
     FileLoc radiusLoc;
@@ -384,6 +425,7 @@ void NffReader::ReadSphere(const FileLoc& loc) {
 }
 
 void NffReader::ReadCone(const FileLoc& loc) {
+    BeginRecord("cone (c)", 8);
     ConeShape c;
     FileLoc radiusLoc;
     c.base = Vector("OBJECT (CONE) BASE", -kCoordMax, kCoordMax);
@@ -404,7 +446,9 @@ void NffReader::ReadCone(const FileLoc& loc) {
 }
 
 void NffReader::ReadPolygon(const FileLoc& loc) {
+    BeginRecord("polygon (p)", 1);
     const int count = Count("polygon (p) vertex count", 3);
+    record_.numbers = 1 + 3LL * count;
     PolygonBlock block;
     for (int i = 0; i < count; ++i)
         block.vertices.push_back(Vector("OBJECT (POLYGON) VERTEX", -kCoordMax, kCoordMax));
@@ -430,7 +474,9 @@ void NffReader::ReadPolygon(const FileLoc& loc) {
 // One SFF triangle object per triangle, as the writer does. The SPD splits its patches into
 // triangles itself; a larger one read here is split as a fan around its first vertex.
 void NffReader::ReadPatch(const FileLoc& loc) {
+    BeginRecord("polygonal patch (pp)", 1);
     const int count = Count("polygonal patch (pp) vertex count", 3);
+    record_.numbers = 1 + 6LL * count;
     std::vector<Vec3> position, normal;  // not reserved: the count may be absurd
     for (int i = 0; i < count; ++i) {
         position.push_back(Vector("OBJECT (TRIANGLE) VERTEX Coord", -kCoordMax, kCoordMax));

@@ -37,11 +37,30 @@ SffLexer::SffLexer(std::string fileName, std::string text, Warnings* warnings)
       warnings_(warnings) {}
 
 void SffLexer::Fail(const std::string& message) const {
-    throw InputError(Loc(), message);
+    FailInRecord(line_, message);
 }
 
 void SffLexer::FailAt(int line, const std::string& message) const {
     throw InputError(FileLoc{name_, line}, message);
+}
+
+void SffLexer::FailAtEnd(const std::string& message) const {
+    FailInRecord(LastLine(), message);
+}
+
+void SffLexer::FailInRecord(int line, const std::string& message) const {
+    if (record_.line == 0 || line <= record_.line) FailAt(line, message);
+    const int has = record_.numbersOnItsLine;
+    std::string needs =
+        record_.numbers == 1 ? "1 number" : std::to_string(record_.numbers) + " numbers";
+    std::string held = std::to_string(has);
+    if (record_.alsoNeeds) {
+        needs = (record_.numbers > 0 ? needs + " and a " : "a ") + record_.alsoNeeds;
+        if (has >= record_.numbers) held = std::string("no ") + record_.alsoNeeds;
+    }
+    FailAt(record_.line, record_.name.str() + " needs " + needs + ", line " +
+                             std::to_string(record_.line) + " has " + held +
+                             "; reading on at line " + std::to_string(line) + ": " + message);
 }
 
 // isspace in the C locale, inline: the reader skips white space before every field.
@@ -153,11 +172,14 @@ double SffLexer::Number(const FieldName& what, double lo, double hi) {
     if (end == start)
         Fail("bad " + what.str() + ": expected a number, found '" + TokenExcerpt(text_, pos_) +
              "'");
+    if (line_ == record_.line) ++record_.numbersOnItsLine;
     const std::string_view written(start, static_cast<size_t>(end - start));
     const char* textEnd = text_.c_str() + text_.size();
     if (end < textEnd && std::strchr("0123456789.+-", *end) && *end != '\0') {
         const std::string glued = TokenExcerpt(text_, pos_);
-        if (strictNumbers_) Fail("bad " + what.str() + ": '" + glued + "' is not a number");
+        // A malformed number is a mistake where it stands, whatever record reads it.
+        if (strictNumbers_)
+            FailAt(line_, "bad " + what.str() + ": '" + glued + "' is not a number");
         if (warnings_)
             warnings_->Add(Loc(), "'" + glued + "' is read as " + std::string(written) +
                                       " and then what follows it, as rtrace reads it (a typing "
@@ -165,7 +187,7 @@ double SffLexer::Number(const FieldName& what, double lo, double hi) {
     }
     pos_ += static_cast<size_t>(end - start);
     if (!std::isfinite(value))
-        Fail("bad " + what.str() + ": '" + Excerpt(written) + "' is not a finite number");
+        FailAt(line_, "bad " + what.str() + ": '" + Excerpt(written) + "' is not a finite number");
     if (value < lo) Fail(what.str() + " " + Excerpt(written) + " is below " + FormatNumber(lo));
     if (value > hi) Fail(what.str() + " " + Excerpt(written) + " is above " + FormatNumber(hi));
     return value;
@@ -184,8 +206,9 @@ std::string SffLexer::Token(const FieldName& what) {
     constexpr size_t kLongestToken = 4096;
     if (pos_ - start > kLongestToken) {
         pos_ = start;
-        Fail("bad " + what.str() + ": '" + TokenExcerpt(text_, start) + "' is longer than any " +
-             "name (" + std::to_string(kLongestToken) + " characters)");
+        FailAt(line_, "bad " + what.str() + ": '" + TokenExcerpt(text_, start) +
+                          "' is longer than any name (" + std::to_string(kLongestToken) +
+                          " characters)");
     }
     return text_.substr(start, pos_ - start);
 }
@@ -221,6 +244,7 @@ void SffLexer::EndList() {
 }
 
 void SffLexer::Advance() {
+    record_.line = 0;
     while (!AtEof() && text_[pos_] != '\n') ++pos_;
     if (!AtEof()) {
         ++pos_;

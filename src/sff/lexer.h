@@ -66,6 +66,35 @@ class SffLexer {
     // True when the line at the read position (after blanks) starts like a number.
     bool LineStartsWithNumber() const;
 
+    // Records. The reference reads a record's numbers across line ends (fscanf), so a record
+    // short of numbers on its line takes the next line's and fails there, at a line with nothing
+    // wrong. The reader marks where each record starts and says what it is; a failure while
+    // reading it (Fail, FailAtEnd, a word or a value out of range where a number should be) that
+    // lies past the record's first line is reported at that line instead, with what the record
+    // needs and how many numbers it read there: "SURFACE type 1 needs 15 numbers, line 14 has 11;
+    // reading on at line 15: ...". A malformed number (glued, infinite) is still reported where
+    // it stands, and a record that reads on and succeeds (SPD triangles over three lines) reads
+    // as before. Advance ends the record.
+    //
+    // Starts a record at the read position. `name` and `alsoNeeds` (what follows the numbers:
+    // "file name", "quoted string") must be made of static text: they are kept.
+    void BeginRecord(const FieldName& name, long long numbers, const char* alsoNeeds = nullptr) {
+        BeginRecord();
+        DescribeRecord(name, numbers, alsoNeeds);
+    }
+    // Starts a record described as the one before it (the lines of a list), or one whose type is
+    // read first: DescribeRecord follows once that is known (a light's numbers depend on it),
+    // before the record reads past its first line.
+    void BeginRecord() {
+        record_.line = line_;
+        record_.numbersOnItsLine = 0;
+    }
+    void DescribeRecord(const FieldName& name, long long numbers, const char* alsoNeeds = nullptr) {
+        record_.name = name;
+        record_.numbers = numbers;
+        record_.alsoNeeds = alsoNeeds;
+    }
+
     FileLoc Loc() const { return {name_, line_}; }
     const std::string& FileName() const { return *name_; }
     Warnings* GetWarnings() const { return warnings_; }
@@ -73,14 +102,26 @@ class SffLexer {
     // How many lines start at or after the read position: a bound on the records left.
     size_t LinesLeft() const;
 
+    // Fails at the read position's line (or at the record's first line, see BeginRecord).
     [[noreturn]] void Fail(const std::string& message) const;
+    // Fails at `line`, whatever record is being read.
     [[noreturn]] void FailAt(int line, const std::string& message) const;
     // Fails at the file's last line that holds anything: for files that end too early.
-    [[noreturn]] void FailAtEnd(const std::string& message) const { FailAt(LastLine(), message); }
+    [[noreturn]] void FailAtEnd(const std::string& message) const;
 
   private:
+    struct Record {
+        FieldName name = "";
+        int line = 0;  // 0: between records
+        long long numbers = 0;
+        const char* alsoNeeds = nullptr;
+        int numbersOnItsLine = 0;  // read so far
+    };
+
     void SkipWhitespace();
     bool AtEof() const { return pos_ >= text_.size(); }
+    // Fails at `line`, or at the current record's first line when `line` lies past it.
+    [[noreturn]] void FailInRecord(int line, const std::string& message) const;
 
     std::shared_ptr<const std::string> name_;
     std::string text_;
@@ -88,6 +129,7 @@ class SffLexer {
     int line_ = 1;
     bool listEndedByHeader_ = false;
     bool strictNumbers_ = false;
+    Record record_;
     Warnings* warnings_;
 };
 

@@ -62,16 +62,20 @@ class SffReader {
 
     Vec3 ReadVec3(SffLexer& lex, const FieldName& what, double lo, double hi, const char* x = "X",
                   const char* y = "Y", const char* z = "Z");
+    // A record of one vector on a line of its own (the eye point, a colour map entry).
+    Vec3 ReadVectorLine(SffLexer& lex, const char* what, double lo, double hi, const char* x = "X",
+                        const char* y = "Y", const char* z = "Z");
     Mat4 ReadMatrix(SffLexer& lex, bool* allZero);
     int SurfaceIndex(SffLexer& lex, const FieldName& what, bool allowZero);
     int ObjectRef(const std::string& what, bool zeroIsLatest);
     // Opens the data file of a block: the scene itself for "-", else a file looked up beside
     // the scene, then in the working directory.
+    // `at` is the lexer that has just read the name.
     std::unique_ptr<SffLexer> OpenData(const std::string& name, const std::string& what,
-                                       const FileLoc& loc);
-    // The file a data file name refers to; throws InputError at `loc` when there is none or it
-    // is not a regular file.
-    std::string Resolve(const std::string& name, const std::string& what, const FileLoc& loc) const;
+                                       const SffLexer& at);
+    // The file a data file name refers to; fails at `at`'s read position when there is none or
+    // it is not a regular file.
+    std::string Resolve(const std::string& name, const std::string& what, const SffLexer& at) const;
     int AddObject(Object object);
     // Adds a CSG tree or list and makes it the group that takes the objects that follow.
     void BeginGroup(Object object);
@@ -103,6 +107,14 @@ Vec3 SffReader::ReadVec3(SffLexer& lex, const FieldName& what, double lo, double
     return v;
 }
 
+Vec3 SffReader::ReadVectorLine(SffLexer& lex, const char* what, double lo, double hi, const char* x,
+                               const char* y, const char* z) {
+    lex.BeginRecord(what, 3);
+    const Vec3 v = ReadVec3(lex, what, lo, hi, x, y, z);
+    lex.Advance();
+    return v;
+}
+
 Scene SffReader::Read() {
     scene_.file = lex_.FileName();
     lex_.Advance();  // title line
@@ -129,13 +141,11 @@ Scene SffReader::Read() {
 void SffReader::ReadView() {
     Camera& cam = scene_.camera;
     cam.loc = lex_.Loc();
-    cam.eye = ReadVec3(lex_, "EYE POINT", -kCoordMax, kCoordMax);
-    lex_.Advance();
-    cam.look = ReadVec3(lex_, "LOOK POINT", -kCoordMax, kCoordMax);
-    lex_.Advance();
+    cam.eye = ReadVectorLine(lex_, "EYE POINT", -kCoordMax, kCoordMax);
+    cam.look = ReadVectorLine(lex_, "LOOK POINT", -kCoordMax, kCoordMax);
     const FileLoc upLoc = lex_.Loc();
-    cam.up = ReadVec3(lex_, "UP VECTOR", -kCoordMax, kCoordMax);
-    lex_.Advance();
+    cam.up = ReadVectorLine(lex_, "UP VECTOR", -kCoordMax, kCoordMax);
+    lex_.BeginRecord("VIEW Angles", 2);
     cam.halfAngleX = lex_.Number("HORIZONTAL VIEW Angle", 0.5, 89.5);
     cam.halfAngleY = lex_.Number("VERTICAL VIEW Angle", 0.5, 89.5);
     lex_.Advance();
@@ -148,18 +158,26 @@ void SffReader::ReadView() {
         throw InputError(upLoc, "bad UP VECTOR: it is within 5 degrees of the view direction");
 
     lex_.Advance();  // colours header
-    scene_.background = ReadVec3(lex_, "BACK COLOR", 0.0, 1.0, "Red", "Green", "Blue");
-    lex_.Advance();
-    scene_.ambient = ReadVec3(lex_, "LIGHT AMBIENT", 0.0, 1.0, "Red", "Green", "Blue");
-    lex_.Advance();
+    scene_.background = ReadVectorLine(lex_, "BACK COLOR", 0.0, 1.0, "Red", "Green", "Blue");
+    scene_.ambient = ReadVectorLine(lex_, "LIGHT AMBIENT", 0.0, 1.0, "Red", "Green", "Blue");
 }
 
 void SffReader::ReadLight() {
     Light light;
     light.loc = lex_.Loc();
+    lex_.BeginRecord();
     const int type = lex_.Integer("LIGHT ID", 1, 255);
     if (type > 4) lex_.Fail("invalid LIGHT ID " + std::to_string(type) + " (types are 1 to 4)");
     light.type = static_cast<LightType>(type);
+    // The numbers of each type's record, its ID included (sff.md §9).
+    static const struct {
+        const char* name;
+        int numbers;
+    } kLightRecords[] = {{"LIGHT (point)", 7},
+                         {"LIGHT (spot)", 13},
+                         {"LIGHT (extended)", 9},
+                         {"LIGHT (planar)", 15}};
+    lex_.DescribeRecord(kLightRecords[type - 1].name, kLightRecords[type - 1].numbers);
     light.position = ReadVec3(lex_, "LIGHT", -kCoordMax, kCoordMax);
     const char* channel[3] = {"Red", "Green", "Blue"};
     for (int c = 0; c < 3; ++c) {
@@ -200,9 +218,14 @@ void SffReader::ReadLight() {
 void SffReader::ReadSurface() {
     Surface s;
     s.loc = lex_.Loc();
+    lex_.BeginRecord();
     s.type = lex_.Integer("SURFACE ID", 1, 255);
     if (s.type > 2)
         lex_.Fail("invalid SURFACE ID " + std::to_string(s.type) + " (types are 1 and 2)");
+    if (s.type == 2)
+        lex_.DescribeRecord("SURFACE type 2", 13);
+    else
+        lex_.DescribeRecord("SURFACE type 1", 15);
     auto number = [&](const std::string& what, double lo, double hi) {
         const double v = lex_.Number(what, lo, hi);
         s.written.push_back(v);
@@ -290,6 +313,7 @@ void SffReader::ReadObjects() {
     }
     while (!lex_.AtListEnd()) {
         const FileLoc loc = lex_.Loc();
+        lex_.BeginRecord();
         const int id = lex_.Integer("OBJECT ID", 1, 255);
         switch (id) {
             case 64:
@@ -344,6 +368,18 @@ void SffReader::ReadPrimitive(int id) {
     object.loc = lex_.Loc();
     object.kind = static_cast<ObjectKind>(id);
     const char* kind = ObjectKindName(object.kind);
+    // Each primitive's record: its numbers, the ID included, and whether a data file name
+    // follows them (sff.md §12); by ObjectKind, 1 to 7.
+    static const struct {
+        const char* name;
+        int numbers;
+        bool dataFile;
+    } kPrimitiveRecords[] = {{"OBJECT (SPHERE)", 7, false}, {"OBJECT (BOX)", 9, false},
+                             {"OBJECT (PATCH)", 9, true},   {"OBJECT (CONE)", 11, false},
+                             {"OBJECT (POLYGON)", 9, true}, {"OBJECT (TRIANGLE)", 9, true},
+                             {"OBJECT (TEXT)", 3, true}};
+    const auto& record = kPrimitiveRecords[id - 1];
+    lex_.DescribeRecord(record.name, record.numbers, record.dataFile ? "file name" : nullptr);
     object.surface =
         SurfaceIndex(lex_, ShapeWhat(kind, "SURFACE ID"), object.kind == ObjectKind::Triangle);
     object.refraction = lex_.Number(ShapeWhat(kind, "REFRACTION factor"), 1.0, 300.0);
@@ -366,8 +402,8 @@ void SffReader::ReadPrimitive(int id) {
             const Vec3 origin = ReadVec3(lex_, ShapeWhat(kind, "ORIGIN"), -kCoordMax, kCoordMax);
             const Vec3 scale = ReadVec3(lex_, ShapeWhat(kind, "SCALE"), 0.0, kScaleMax);
             const std::string name = lex_.Token(ShapeWhat(kind, "file name (or -)"));
+            auto data = OpenData(name, kind, lex_);
             lex_.Advance();
-            auto data = OpenData(name, kind, object.loc);
             SffLexer& in = data ? *data : lex_;
             try {
                 if (object.kind == ObjectKind::Polygon)
@@ -386,8 +422,8 @@ void SffReader::ReadPrimitive(int id) {
         }
         case ObjectKind::Text: {
             const std::string name = lex_.Token(ShapeWhat(kind, "file name (or -)"));
+            auto data = OpenData(name, kind, lex_);
             lex_.Advance();
-            auto data = OpenData(name, kind, object.loc);
             TextShape text = ReadTextCommands(data ? *data : lex_);
             text.commandFile = name;
             object.shape = std::move(text);
@@ -416,7 +452,6 @@ BoxShape SffReader::ReadBox() {
 
 ConeShape SffReader::ReadCone() {
     ConeShape c;
-    const FileLoc loc = lex_.Loc();
     c.base = ReadVec3(lex_, "OBJECT (CONE) BASE", -kCoordMax, kCoordMax);
     c.baseRadius = lex_.Number("OBJECT (CONE) BASE Radius", kRoundoff, kCoordMax * 0.5);
     c.apex = ReadVec3(lex_, "OBJECT (CONE) APEX", -kCoordMax, kCoordMax);
@@ -425,7 +460,7 @@ ConeShape SffReader::ReadCone() {
         lex_.Fail("bad OBJECT (CONE) APEX Radius: " + FormatNumber(c.apexRadius) +
                   " is larger than the base radius " + FormatNumber(c.baseRadius));
     if (glm::length(c.apex - c.base) < kRoundoff)
-        throw InputError(loc, "bad OBJECT (CONE) APEX and BASE: they are the same point");
+        lex_.Fail("bad OBJECT (CONE) APEX and BASE: they are the same point");
     return c;
 }
 
@@ -435,10 +470,12 @@ std::vector<Vec3> SffReader::ReadVertexPool(SffLexer& data, const char* kind, in
     std::vector<Vec3> vertices;
     vertices.reserve(static_cast<size_t>(std::min(needed, kMaxReserve)));
     const FieldName what = ShapeWhat(kind, "VERTEX");
+    data.DescribeRecord(what, 3);
     while (!data.AtListEnd()) {
         if (static_cast<int>(vertices.size()) == needed)
             data.Fail(std::string("too many OBJECT (") + kind + ") VERTEX Coordinates: the " +
                       "indices use " + std::to_string(needed) + " vertices");
+        data.BeginRecord();
         const Vec3 v = ReadVec3(data, what, -kCoordMax, kCoordMax);
         vertices.push_back(v * scale + origin);
         data.Advance();
@@ -459,7 +496,9 @@ PolygonBlock SffReader::ReadPolygonBlock(SffLexer& data, const Vec3& origin, con
     FileLoc highestAt;
     while (!data.AtListEnd()) {
         block.polygonLocs.push_back(data.Loc());
+        data.BeginRecord();
         const int count = data.Integer("OBJECT (POLYGON) VERTICES Polygon", 3.0, kScaleMax);
+        data.DescribeRecord("OBJECT (POLYGON) polygon", count + 1LL);
         const int countLine = data.Loc().line;
         std::vector<int> polygon;
         polygon.reserve(static_cast<size_t>(std::min(count, kMaxReserve)));
@@ -488,9 +527,11 @@ PatchBlock SffReader::ReadPatchBlock(SffLexer& data, const Vec3& origin, const V
     PatchBlock block;
     int highest = 0;
     FileLoc highestAt;
+    std::array<int, 12> patch;
+    data.DescribeRecord("OBJECT (PATCH) patch", patch.size());
     while (!data.AtListEnd()) {
         block.patchLocs.push_back(data.Loc());
-        std::array<int, 12> patch;
+        data.BeginRecord();
         for (int& index : patch) {
             index = data.Integer("OBJECT (PATCH) VERTEX ID", 1.0, kScaleMax);
             if (index > highest) {
@@ -512,9 +553,11 @@ TriangleBlock SffReader::ReadTriangleBlock(SffLexer& data, const Vec3& origin, c
                                            bool perVertexSurfaces) {
     TriangleBlock block;
     block.perVertexSurfaces = perVertexSurfaces;
+    data.DescribeRecord("OBJECT (TRIANGLE) triangle", perVertexSurfaces ? 21 : 18);
     while (!data.AtListEnd()) {
         TriangleRecord t;
         t.loc = data.Loc();
+        data.BeginRecord();
         for (int i = 0; i < 3; ++i) {
             t.position[i] =
                 ReadVec3(data, "OBJECT (TRIANGLE) VERTEX Coord", -kCoordMax, kCoordMax) * scale +
@@ -544,26 +587,30 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
         std::string word = data.Token("TEXT command");
         std::transform(word.begin(), word.end(), word.begin(),
                        [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-        auto numbers = [&](int n, const std::string& what) {
+        // The command's numbers are a record that starts after its word.
+        auto numbers = [&](int n, const char* what, const char* alsoNeeds = nullptr) {
+            data.BeginRecord(what, n, alsoNeeds);
             for (int i = 0; i < n; ++i)
-                cmd.numbers.push_back(data.Number("TEXT " + what, -kCoordMax, kCoordMax));
+                cmd.numbers.push_back(data.Number(what, -kCoordMax, kCoordMax));
         };
         if (word == "SPACING") {
             cmd.kind = TextCommand::Kind::Spacing;
-            numbers(1, "SPACING");
+            numbers(1, "TEXT SPACING");
         } else if (word == "ORIENTATION") {
             cmd.kind = TextCommand::Kind::Orientation;
-            numbers(9, "ORIENTATION");
+            numbers(9, "TEXT ORIENTATION");
         } else if (word == "SCALE") {
             cmd.kind = TextCommand::Kind::Scale;
-            numbers(3, "SCALE");
+            numbers(3, "TEXT SCALE");
         } else if (word == "FONT" || word == "ENCODING") {
-            cmd.kind = word == "FONT" ? TextCommand::Kind::Font : TextCommand::Kind::Encoding;
+            const bool font = word == "FONT";
+            cmd.kind = font ? TextCommand::Kind::Font : TextCommand::Kind::Encoding;
+            data.BeginRecord(font ? "TEXT FONT" : "TEXT ENCODING", 0, "file name");
             const std::string name = data.Token("TEXT " + word + " file name");
-            cmd.text = Resolve(name, word, data.Loc());
+            cmd.text = Resolve(name, word, data);
         } else if (word == "AT") {
             cmd.kind = TextCommand::Kind::At;
-            numbers(3, "AT");
+            numbers(3, "TEXT AT", "quoted string");
             // The string runs from the first '"' to the last one on the line, blanks kept.
             const std::string line = data.RestOfLine();
             const size_t open = line.find('"'), close = line.rfind('"');
@@ -603,12 +650,13 @@ Mat4 SffReader::ReadMatrix(SffLexer& lex, bool* allZero) {
 
 void SffReader::ReadTransformation() {
     const FileLoc loc = lex_.Loc();
+    lex_.DescribeRecord("TRANSFORMATION", 18);
     const int target = ObjectRef("TRANSFORMATION", true);
     bool allZero = false;
     const Mat4 m = ReadMatrix(lex_, &allZero);
+    if (!allZero && !m.Inverse()) lex_.Fail("TRANSFORMATION Matrix not invertible (singular)");
     lex_.Advance();
     if (allZero) return;  // the reference ignores an all-zero matrix
-    if (!m.Inverse()) throw InputError(loc, "TRANSFORMATION Matrix not invertible (singular)");
     Object& object = scene_.objects[target];
     object.transform = object.transform ? m * *object.transform : m;
     object.transformLocs.push_back(loc);
@@ -616,8 +664,10 @@ void SffReader::ReadTransformation() {
 
 void SffReader::ReadCsg() {
     const FileLoc loc = lex_.Loc();
+    lex_.DescribeRecord("OBJECT (CSG)", 2);
     const int code = lex_.Integer("CSG CODE", 0.0, 2.0);
     if (code == 0) {
+        lex_.DescribeRecord("OBJECT (CSG)", 5);
         Object object;
         object.loc = loc;
         object.kind = ObjectKind::Csg;
@@ -630,30 +680,32 @@ void SffReader::ReadCsg() {
         BeginGroup(std::move(object));
         return;
     }
-    lex_.Advance();
     if (groups_.empty() || scene_.objects[groups_.back().object].kind != ObjectKind::Csg)
-        throw InputError(loc, code == 1 ? "CSG next (66 1) outside a CSG tree"
-                                        : "CSG end (66 2) outside a CSG tree");
+        lex_.Fail(code == 1 ? "CSG next (66 1) outside a CSG tree"
+                            : "CSG end (66 2) outside a CSG tree");
     OpenGroup& group = groups_.back();
     const CsgShape& csg = std::get<CsgShape>(scene_.objects[group.object].shape);
     if (code == 1) {
-        if (group.right) throw InputError(loc, "invalid CSG NODE (already has right subtree)");
-        if (csg.left.empty()) throw InputError(loc, "invalid CSG NODE (empty left subtree)");
+        if (group.right) lex_.Fail("invalid CSG NODE (already has right subtree)");
+        if (csg.left.empty()) lex_.Fail("invalid CSG NODE (empty left subtree)");
         group.right = true;
     } else {
-        if (!group.right) throw InputError(loc, "invalid CSG NODE (no right subtree)");
-        if (csg.right.empty()) throw InputError(loc, "invalid CSG NODE (empty right subtree)");
+        if (!group.right) lex_.Fail("invalid CSG NODE (no right subtree)");
+        if (csg.right.empty()) lex_.Fail("invalid CSG NODE (empty right subtree)");
         groups_.pop_back();
     }
+    lex_.Advance();
 }
 
 void SffReader::ReadList() {
     const FileLoc loc = lex_.Loc();
+    lex_.DescribeRecord("OBJECT (LIST)", 2);
     const int code = lex_.Integer("LIST CODE", 0.0, 1.0);
     if (code == 0) {
+        lex_.DescribeRecord("OBJECT (LIST)", 4);
         for (const OpenGroup& g : groups_)
             if (scene_.objects[g.object].kind == ObjectKind::List)
-                throw InputError(loc, "too many LIST LEVELS: lists cannot be nested");
+                lex_.Fail("too many LIST LEVELS: lists cannot be nested");
         Object object;
         object.loc = loc;
         object.kind = ObjectKind::List;
@@ -664,27 +716,108 @@ void SffReader::ReadList() {
         BeginGroup(std::move(object));
         return;
     }
-    lex_.Advance();
     if (groups_.empty() || scene_.objects[groups_.back().object].kind != ObjectKind::List)
-        throw InputError(loc, "no LIST: list end (67 1) outside a list");
+        lex_.Fail("no LIST: list end (67 1) outside a list");
     const Object& list = scene_.objects[groups_.back().object];
     if (std::get<ListShape>(list.shape).members.size() < 2)
-        throw InputError(loc, "invalid LIST (must have at least 2 OBJECTS)");
+        lex_.Fail("invalid LIST (must have at least 2 OBJECTS)");
     groups_.pop_back();
+    lex_.Advance();
 }
 
-// Parameters of each texture type after its matrix, as the reference reads them.
+// A number of a texture record after its matrix, as the reference reads it.
 struct TextureParam {
     const char* what;
     double lo, hi;
 };
 
+// What a texture record holds after its matrix (sff.md §13): numbers, then a surface, an image
+// map's axes and file, or a colour map's file, in this order.
+struct TextureLayout {
+    std::vector<TextureParam> params;
+    const char* surface;
+    bool imageMap, colorMap;
+};
+
+const TextureLayout& LayoutOf(TextureType type) {
+    constexpr double big = kCoordMax;
+    static const TextureLayout layouts[] = {
+        {{}, nullptr, false, false},                                        // null
+        {{}, "CHECKER SURFACE ID", false, false},                           // checker
+        {{{"BLOTCH SCALE", 0.0, 1.0}}, "BLOTCH SURFACE ID", false, false},  // blotch
+        {{{"BUMP SCALE", 0.0, big}}, nullptr, false, false},                // bump
+        {{}, nullptr, false, true},                                         // marble
+        {{{"FBM OFFSET", 0.0, 1.0},
+          {"FBM SCALE", 0.0, big},
+          {"FBM OMEGA", 0.0, 1.0},
+          {"FBM LAMBDA", 0.0, big},
+          {"FBM THRESHOLD", 0.0, 1.0},
+          {"FBM OCTAVES", 0.0, big}},
+         nullptr,
+         false,
+         true},  // fbm
+        {{{"FBM BUMP OFFSET", 0.0, 1.0},
+          {"FBM BUMP SCALE", 0.0, big},
+          {"FBM BUMP OMEGA", 0.0, 1.0},
+          {"FBM BUMP LAMBDA", 0.0, big},
+          {"FBM BUMP OCTAVES", 0.0, big}},
+         nullptr,
+         false,
+         false},  // fbmbump
+        // Green and blue only follow a red of 0 or more (a negative one is a grey level).
+        {{{"WOOD COLOR Red", -1.0, 1.0},
+          {"WOOD COLOR Green", 0.0, 1.0},
+          {"WOOD COLOR Blue", 0.0, 1.0}},
+         nullptr,
+         false,
+         false},                                                  // wood
+        {{{"ROUND SCALE", 0.0, 1.0}}, nullptr, false, false},     // round
+        {{{"BOZO TURBULENCE", 0.0, big}}, nullptr, false, true},  // bozo
+        {{{"RIPPLES FREQUENCY", 0.0, big},
+          {"RIPPLES PHASE", 0.0, big},
+          {"RIPPLES SCALE", 0.0, big}},
+         nullptr,
+         false,
+         false},  // ripples
+        {{{"WAVES FREQUENCY", 0.0, big}, {"WAVES PHASE", 0.0, big}, {"WAVES SCALE", 0.0, big}},
+         nullptr,
+         false,
+         false},                                                  // waves
+        {{}, nullptr, false, true},                               // spotted
+        {{{"DENTS SCALE", 0.0, big}}, nullptr, false, false},     // dents
+        {{}, nullptr, false, true},                               // agate
+        {{{"WRINKLES SCALE", 0.0, big}}, nullptr, false, false},  // wrinkles
+        {{}, nullptr, false, true},                               // granite
+        {{{"GRADIENT TURBULENCE", 0.0, big},
+          {"GRADIENT DIRECTION X", -big, big},
+          {"GRADIENT DIRECTION Y", -big, big},
+          {"GRADIENT DIRECTION Z", -big, big}},
+         nullptr,
+         false,
+         true},  // gradient
+        {{{"IMAGE MAP TURBULENCE", 0.0, big}, {"IMAGE MAP Mode", 0.0, big}}, nullptr, true, false},
+        {{{"GLOSS SCALE", 0.0, big}}, nullptr, false, false},                            // gloss
+        {{{"BUMP3 SCALE", 0.0, big}, {"BUMP3 SIZE", 0.0, big}}, nullptr, false, false},  // bump3
+    };
+    static_assert(std::size(layouts) == static_cast<size_t>(TextureType::Bump3) + 1);
+    return layouts[static_cast<int>(type)];
+}
+
 void SffReader::ReadTexture(bool inlineRecord) {
     Texture t;
     t.loc = lex_.Loc();
     t.inlineRecord = inlineRecord;
+    if (!inlineRecord) lex_.BeginRecord();
     const int type = lex_.Integer("TEXTURE ID", 0.0, 20.0);
     t.type = static_cast<TextureType>(type);
+    const TextureLayout& layout = LayoutOf(t.type);
+    // The ID (and the 64 of an inline record), the object, the matrix and what follows it.
+    const long long numbers = (inlineRecord ? 3 : 2) + 16 +
+                              static_cast<long long>(layout.params.size()) +
+                              (layout.surface ? 1 : 0) + (layout.imageMap ? 2 : 0);
+    lex_.DescribeRecord(FieldName("TEXTURE (") + TextureTypeName(t.type) + ")", numbers,
+                        layout.imageMap || layout.colorMap ? "file name" : nullptr);
+
     t.object = ObjectRef("TEXTURE", inlineRecord);
     bool allZero = false;
     const Mat4 m = ReadMatrix(lex_, &allZero);
@@ -695,107 +828,30 @@ void SffReader::ReadTexture(bool inlineRecord) {
                 "too many or too few before or inside its 16 matrix numbers");
         t.matrix = m;
     }
-    auto params = [&](std::initializer_list<TextureParam> list) {
-        for (const TextureParam& p : list) t.params.push_back(lex_.Number(p.what, p.lo, p.hi));
-    };
-    auto colorMap = [&]() {
+    for (const TextureParam& p : layout.params) {
+        t.params.push_back(lex_.Number(p.what, p.lo, p.hi));
+        if (t.type == TextureType::Wood && t.params[0] < 0.0) break;  // a grey level
+    }
+    if (layout.surface) t.surface = SurfaceIndex(lex_, layout.surface, false);
+    if (t.type == TextureType::Gradient &&
+        glm::length(Vec3(t.params[1], t.params[2], t.params[3])) < kRoundoff)
+        lex_.Fail("no GRADIENT DIRECTION: the direction is zero");
+    if (layout.imageMap) {
+        const int u = lex_.Integer("IMAGE MAP U Axis", -kCoordMax, kCoordMax);
+        if (u < 1 || u > 3)
+            lex_.Fail("bad IMAGE MAP U Axis " + std::to_string(u) + " (1 = X, 2 = Y, 3 = Z)");
+        const int v = lex_.Integer("IMAGE MAP V Axis", -kCoordMax, kCoordMax);
+        if (v < 1 || v > 3)
+            lex_.Fail("bad IMAGE MAP V Axis " + std::to_string(v) + " (1 = X, 2 = Y, 3 = Z)");
+        if (u == v) lex_.Fail("same IMAGE MAP U and V Axis");
+        t.params.push_back(u);
+        t.params.push_back(v);
+        const std::string name = lex_.Token("IMAGE MAP file name");
+        t.imageFile = Resolve(name, "IMAGE", lex_);
+    }
+    if (layout.colorMap) {
         const std::string name = lex_.Token("COLOR MAP file name (or -)");
         if (name != "-") t.colorMap = ReadColorMap(name);
-    };
-    const double big = kCoordMax;
-    switch (t.type) {
-        case TextureType::Null:
-            break;
-        case TextureType::Checker:
-            t.surface = SurfaceIndex(lex_, "CHECKER SURFACE ID", false);
-            break;
-        case TextureType::Blotch:
-            params({{"BLOTCH SCALE", 0.0, 1.0}});
-            t.surface = SurfaceIndex(lex_, "BLOTCH SURFACE ID", false);
-            break;
-        case TextureType::Bump:
-            params({{"BUMP SCALE", 0.0, big}});
-            break;
-        case TextureType::Marble:
-        case TextureType::Spotted:
-        case TextureType::Agate:
-        case TextureType::Granite:
-            colorMap();
-            break;
-        case TextureType::Fbm:
-            params({{"FBM OFFSET", 0.0, 1.0},
-                    {"FBM SCALE", 0.0, big},
-                    {"FBM OMEGA", 0.0, 1.0},
-                    {"FBM LAMBDA", 0.0, big},
-                    {"FBM THRESHOLD", 0.0, 1.0},
-                    {"FBM OCTAVES", 0.0, big}});
-            colorMap();
-            break;
-        case TextureType::FbmBump:
-            params({{"FBM BUMP OFFSET", 0.0, 1.0},
-                    {"FBM BUMP SCALE", 0.0, big},
-                    {"FBM BUMP OMEGA", 0.0, 1.0},
-                    {"FBM BUMP LAMBDA", 0.0, big},
-                    {"FBM BUMP OCTAVES", 0.0, big}});
-            break;
-        case TextureType::Wood:
-            params({{"WOOD COLOR Red", -1.0, 1.0}});
-            if (t.params[0] >= 0.0)
-                params({{"WOOD COLOR Green", 0.0, 1.0}, {"WOOD COLOR Blue", 0.0, 1.0}});
-            break;
-        case TextureType::Round:
-            params({{"ROUND SCALE", 0.0, 1.0}});
-            break;
-        case TextureType::Bozo:
-            params({{"BOZO TURBULENCE", 0.0, big}});
-            colorMap();
-            break;
-        case TextureType::Ripples:
-            params({{"RIPPLES FREQUENCY", 0.0, big},
-                    {"RIPPLES PHASE", 0.0, big},
-                    {"RIPPLES SCALE", 0.0, big}});
-            break;
-        case TextureType::Waves:
-            params({{"WAVES FREQUENCY", 0.0, big},
-                    {"WAVES PHASE", 0.0, big},
-                    {"WAVES SCALE", 0.0, big}});
-            break;
-        case TextureType::Dents:
-            params({{"DENTS SCALE", 0.0, big}});
-            break;
-        case TextureType::Wrinkles:
-            params({{"WRINKLES SCALE", 0.0, big}});
-            break;
-        case TextureType::Gradient:
-            params({{"GRADIENT TURBULENCE", 0.0, big},
-                    {"GRADIENT DIRECTION X", -big, big},
-                    {"GRADIENT DIRECTION Y", -big, big},
-                    {"GRADIENT DIRECTION Z", -big, big}});
-            if (glm::length(Vec3(t.params[1], t.params[2], t.params[3])) < kRoundoff)
-                lex_.Fail("no GRADIENT DIRECTION: the direction is zero");
-            colorMap();
-            break;
-        case TextureType::ImageMap: {
-            params({{"IMAGE MAP TURBULENCE", 0.0, big}, {"IMAGE MAP Mode", 0.0, big}});
-            const int u = lex_.Integer("IMAGE MAP U Axis", -big, big);
-            if (u < 1 || u > 3)
-                lex_.Fail("bad IMAGE MAP U Axis " + std::to_string(u) + " (1 = X, 2 = Y, 3 = Z)");
-            const int v = lex_.Integer("IMAGE MAP V Axis", -big, big);
-            if (v < 1 || v > 3)
-                lex_.Fail("bad IMAGE MAP V Axis " + std::to_string(v) + " (1 = X, 2 = Y, 3 = Z)");
-            if (u == v) lex_.Fail("same IMAGE MAP U and V Axis");
-            t.params.push_back(u);
-            t.params.push_back(v);
-            const std::string name = lex_.Token("IMAGE MAP file name");
-            t.imageFile = Resolve(name, "IMAGE", lex_.Loc());
-            break;
-        }
-        case TextureType::Gloss:
-            params({{"GLOSS SCALE", 0.0, big}});
-            break;
-        case TextureType::Bump3:
-            params({{"BUMP3 SCALE", 0.0, big}, {"BUMP3 SIZE", 0.0, big}});
-            break;
     }
     lex_.Advance();
     scene_.objects[t.object].textures.push_back(static_cast<int>(scene_.textures.size()));
@@ -803,7 +859,7 @@ void SffReader::ReadTexture(bool inlineRecord) {
 }
 
 ColorMap SffReader::ReadColorMap(const std::string& name) {
-    const std::unique_ptr<SffLexer> data = OpenData(name, "COLOR MAP", lex_.Loc());
+    const std::unique_ptr<SffLexer> data = OpenData(name, "COLOR MAP", lex_);
     SffLexer& map = *data;
     ColorMap cm;
     cm.file = map.FileName();
@@ -811,15 +867,14 @@ ColorMap SffReader::ReadColorMap(const std::string& name) {
         if (map.AtEnd())
             map.Fail("COLOR MAP has " + std::to_string(i) +
                      " entries; it needs 256 lines of R G B");
-        cm.entries.push_back(ReadVec3(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") /
+        cm.entries.push_back(ReadVectorLine(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") /
                              255.0);
-        map.Advance();
     }
     return cm;
 }
 
 std::string SffReader::Resolve(const std::string& name, const std::string& what,
-                               const FileLoc& loc) const {
+                               const SffLexer& at) const {
     namespace fs = std::filesystem;
     const fs::path given(name);
     std::vector<fs::path> places;
@@ -831,22 +886,22 @@ std::string SffReader::Resolve(const std::string& name, const std::string& what,
         if (!fs::exists(status)) continue;
         // A FIFO or a device would block or never end: data files are files.
         if (!fs::is_regular_file(status))
-            throw InputError(loc, "unable to open " + what + " (" + name + "): " +
-                                      (fs::is_directory(status) ? "it is a folder"
-                                       : fs::is_fifo(status)    ? "it is a FIFO"
-                                                                : "it is a device or socket") +
-                                      ", not a regular file");
+            at.Fail("unable to open " + what + " (" + name + "): " +
+                    (fs::is_directory(status) ? "it is a folder"
+                     : fs::is_fifo(status)    ? "it is a FIFO"
+                                              : "it is a device or socket") +
+                    ", not a regular file");
         return p.string();
     }
-    throw InputError(loc, "unable to open " + what + " (" + name +
-                              "): no such file beside the scene or in the working directory");
+    at.Fail("unable to open " + what + " (" + name +
+            "): no such file beside the scene or in the working directory");
 }
 
 std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std::string& what,
-                                              const FileLoc& loc) {
+                                              const SffLexer& at) {
     if (name == "-") return nullptr;
-    const std::string path = Resolve(name, what, loc);
-    auto data = std::make_unique<SffLexer>(path, ReadTextFile(path, loc, what), warnings_);
+    const std::string path = Resolve(name, what, at);
+    auto data = std::make_unique<SffLexer>(path, ReadTextFile(path, at.Loc(), what), warnings_);
     data->SetStrictNumbers(options_.strict);
     return data;
 }

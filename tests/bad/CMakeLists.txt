@@ -1,7 +1,8 @@
 # Malformed scenes: one CTest test `bad.<name>` per row of cases.tsv. Each row is
 #   name <TAB> rtrace option words <TAB> expected stderr substring
-# and run_bad_case.cmake checks that sfftrace rejects tests/bad/<name>.sff with that message,
-# a non-zero exit code and no image left behind. Lines starting with '#' are comments.
+# and run_bad_case.cmake checks that sfftrace rejects tests/bad/<name>.sff (or <name>.nff) with
+# that message, a non-zero exit code and no image left behind. Lines starting with '#' are
+# comments.
 
 set(bad_cases_file "${CMAKE_CURRENT_SOURCE_DIR}/cases.tsv")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${bad_cases_file}")
@@ -34,8 +35,12 @@ foreach(line IN LISTS bad_case_lines)
   if(expect STREQUAL "")
     message(FATAL_ERROR "${bad_cases_file}: case ${name} has no expected message")
   endif()
-  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.sff")
-    message(FATAL_ERROR "${bad_cases_file}: case ${name}: ${name}.sff does not exist")
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.sff")
+    set(scene "${name}.sff")
+  elseif(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.nff")
+    set(scene "${name}.nff")
+  else()
+    message(FATAL_ERROR "${bad_cases_file}: case ${name}: neither ${name}.sff nor ${name}.nff exists")
   endif()
 
   add_test(NAME bad.${name}
@@ -43,6 +48,7 @@ foreach(line IN LISTS bad_case_lines)
       "-DSFFTRACE=$<TARGET_FILE:sfftrace>"
       "-DCASE_DIR=${CMAKE_CURRENT_SOURCE_DIR}"
       "-DNAME=${name}"
+      "-DSCENE=${scene}"
       "-DOPTIONS=${options}"
       "-DEXPECT=${expect}"
       "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work/${name}"

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-# Regenerates the malformed-scene corpus of tests/bad: every NAME.sff (and the data files some
-# cases use) and cases.tsv. A " <<" in a scene line marks the line the error must name; it is
+# Regenerates the malformed-scene corpus of tests/bad: every NAME.sff or NAME.nff (and the data
+# files some cases use) and cases.tsv. A " <<" in a scene line marks the line the error must name; it is
 # removed from the file and its line number goes into the expected message.
 # Usage: python3 make_cases.py [OUTPUT_DIR]   (default: the directory of this script)
 import os, sys
@@ -22,9 +22,16 @@ def scene(eye="0 0 10", look="0 0 0", up="0 1 0", angles="30 30", bg="0.1 0.1 0.
     text = "\n".join(lines) + "\n"
     return text
 
-cases = []   # (name, options, expect-with-{L}, text, explicit line or None)
-def case(name, expect, text, options="w64 h64", line=None, extra=None):
-    cases.append((name, options, expect, text, line, extra))
+cases = []   # (name, options, expect, text, explicit line or None, data files, extension)
+def case(name, expect, text, options="w64 h64", line=None, extra=None, ext="sff"):
+    cases.append((name, options, expect, text, line, extra, ext))
+
+def with_lines(text, changes):
+    """`text` with some of its lines (1-based: new text) replaced."""
+    lines = text.split("\n")
+    for number, replacement in changes.items():
+        lines[number - 1] = replacement
+    return "\n".join(lines)
 
 M = " <<"  # marks the line the error must name
 
@@ -124,9 +131,11 @@ case("polygon_vertex_index_huge",
      "OBJECT (POLYGON) VERTEX ID 2000000000 is beyond the block's 4 VERTEX Coordinates",
      scene(objects=[POLY, "4 1 2 3 2000000000" + M, ""] + SQ + ["", SPHERE]))
 # "5 1000000000": a count of 10^9 with a 4-index line. Indices wrap over lines (sff.md 7),
-# so the reader goes on into the vertex lines and stops at the first 0 coordinate.
-case("polygon_huge_count", "OBJECT (POLYGON) VERTEX ID 0 is below 1",
-     scene(objects=["5 1 1 0 0 0 1 1 1 -", "1000000000 1 2 3 4", "", "0 0 0" + M, "1 0 0",
+# so the reader goes on into the vertex lines and stops at the first 0 coordinate; the error
+# names the polygon's line.
+case("polygon_huge_count", "OBJECT (POLYGON) polygon needs 1000000001 numbers, line 17 has 5; "
+     "reading on at line 19: OBJECT (POLYGON) VERTEX ID 0 is below 1",
+     scene(objects=["5 1 1 0 0 0 1 1 1 -", "1000000000 1 2 3 4" + M, "", "0 0 0", "1 0 0",
                     "1 1 0", "0 1 0", "", SPHERE]))
 # The file ends on the index line; end-of-file errors name the file's last line.
 case("polygon_huge_count_eof", "unexpected end of file: expected OBJECT (POLYGON) VERTEX ID",
@@ -244,6 +253,156 @@ case("colormap_short", "COLOR MAP has 3 entries; it needs 256 lines of R G B",
 case("colormap_entry_range", "COLOR MAP Green 256 is above 255",
      scene(tail=TEX + ["4 1 " + IDENT + " colormap_entry_range.map"]), options="w64 h64 t2", line=-1,
      extra={"colormap_entry_range.map": ("0 0 0\n1 256 1\n", 2)})
+# --- records short of numbers on their line -------------------------------------------------
+# The reference reads a record's numbers across line ends, so a record that lacks some takes the
+# next line's; when it then fails (a word, a value out of range, the end of the file), the error
+# names the record's own line and what that line holds, not the line it read on into.
+NOT_FOUND = "no such file beside the scene or in the working directory"
+case("line_short_view_angles", "VIEW Angles needs 2 numbers, line 5 has 1; reading on at line 6: "
+     "bad VERTICAL VIEW Angle: expected a number, found 'Colors'",
+     with_lines(scene(), {5: "30" + M}))
+case("line_short_ambient", "LIGHT AMBIENT needs 3 numbers, line 8 has 2; reading on at line 9: "
+     "bad LIGHT AMBIENT Blue: expected a number, found 'Lights'",
+     with_lines(scene(), {8: "0.1 0.1" + M}))
+case("line_short_point_light", "LIGHT (point) needs 7 numbers, line 10 has 6; reading on at line "
+     "12: bad LIGHT BRIGHTNESS Blue: expected a number, found 'Surfaces'",
+     scene(lights=["1 0 10 10 1 1" + M]))
+# The spot light's angle and factor come from the next light: 4 and 0.
+case("line_short_spot_light", "LIGHT (spot) needs 13 numbers, line 10 has 10; reading on at "
+     "line 11: LIGHT LIGHTING Factor 0 is below 1",
+     scene(lights=["2 0 10 10 1 1 1 0 -1 -1" + M, "4 0 10 10 1 1 1 1 0 0 0 1 0 4 4"]))
+case("line_short_extended_light", "LIGHT (extended) needs 9 numbers, line 10 has 8; reading on "
+     "at line 12: bad LIGHT Samples: expected a number, found 'Surfaces'",
+     scene(lights=["3 0 10 10 1 1 1 0.5" + M]))
+case("line_short_planar_light", "LIGHT (planar) needs 15 numbers, line 10 has 14; reading on at "
+     "line 12: bad LIGHT VECTOR2 Samples: expected a number, found 'Surfaces'",
+     scene(lights=["4 0 10 10 1 1 1 1 0 0 0 1 0 4" + M]))
+# The surface lacks its last 4 numbers and takes the next surface's first ones: a metalness of 2.
+case("line_short_surface", "SURFACE type 1 needs 15 numbers, line 13 has 11; reading on at line "
+     "14: SURFACE METALNESS factor 2 is above 1",
+     scene(surfaces=["1 0.5 0.5 0.5 0.5 0.5 0.5 0.2 0.2 0.2 20" + M,
+                     "2 0.5 0.5 0.5 0.5 0.5 0.5 0 0 0 0 0 0"]))
+case("line_short_surface_strauss", "SURFACE type 2 needs 13 numbers, line 13 has 10; reading on "
+     "at line 15: bad SURFACE TRANSPARENCY Red: expected a number, found 'Objects'",
+     scene(surfaces=["2 0.5 0.5 0.5 0.5 0.5 0.5 0 0 0" + M]))
+case("line_short_sphere", "OBJECT (SPHERE) needs 7 numbers, line 16 has 6; reading on at line "
+     "18: bad OBJECT (SPHERE) Radius: expected a number, found 'End'",
+     scene(objects=["1 1 1 0 0 0" + M], tail=["", "End"]))
+case("line_short_box", "OBJECT (BOX) needs 9 numbers, line 17 has 8; reading on at line 19: "
+     "bad OBJECT (BOX) SIZE Z: expected a number, found 'End'",
+     scene(objects=[SPHERE, "2 1 1 0 0 0 1 1" + M], tail=["", "End"]))
+# The cone's apex radius is the next cone's ID, 4: larger than its base radius.
+case("line_short_cone", "OBJECT (CONE) needs 11 numbers, line 16 has 10; reading on at line 17: "
+     "bad OBJECT (CONE) APEX Radius: 4 is larger than the base radius 1",
+     scene(objects=["4 1 1 0 0 0 1 0 2 0" + M, "4 1 1 0 2 0 1 0 3 0 0.5"]))
+# No "-": the polygon's first index is taken for its data file's name.
+case("line_short_polygon_header", "OBJECT (POLYGON) needs 9 numbers and a file name, line 16 has "
+     "no file name; reading on at line 17: unable to open POLYGON (4): " + NOT_FOUND,
+     scene(objects=["5 1 1 0 0 0 1 1 1" + M, "4 1 2 3 4", ""] + SQ + ["", SPHERE]))
+case("line_short_polygon", "OBJECT (POLYGON) polygon needs 5 numbers, line 17 has 4; reading on "
+     "at line 19: OBJECT (POLYGON) VERTEX ID 0 is below 1",
+     scene(objects=[POLY, "4 1 2 3" + M, ""] + SQ + ["", SPHERE]))
+case("line_short_polygon_vertex", "OBJECT (POLYGON) VERTEX needs 3 numbers, line 21 has 2; "
+     "reading on at line 23: bad OBJECT (POLYGON) VERTEX Z: expected a number, found 'End'",
+     scene(objects=[POLY, "3 1 2 3", "", "0 0 0", "1 0 0", "0 1" + M], tail=["", "End"]))
+case("line_short_patch", "OBJECT (PATCH) patch needs 12 numbers, line 17 has 11; reading on at "
+     "line 19: OBJECT (PATCH) VERTEX ID 0 is below 1",
+     scene(objects=["3 1 1 0 0 0 1 1 1 -", "1 2 3 4 5 6 7 8 9 10 11" + M, ""] +
+           [f"{x} {y} 0" for y in range(3) for x in range(4)] + ["", SPHERE]))
+case("line_short_triangle", "OBJECT (TRIANGLE) triangle needs 18 numbers, line 17 has 17; "
+     "reading on at line 19: bad OBJECT (TRIANGLE) VERTEX Normal Z: expected a number, found 'End'",
+     scene(objects=["6 1 1 0 0 0 1 1 1 -", "0 0 0 0 0 1  1 0 0 0 0 1  0 1 0 0 0" + M],
+           tail=["", "End"]))
+# Triangles may take three lines (the SPD writes them so); this one ends with the file.
+case("line_short_triangle_eof", "OBJECT (TRIANGLE) triangle needs 18 numbers, line 17 has 6; "
+     "reading on at line 18: unexpected end of file: expected OBJECT (TRIANGLE) VERTEX Coord X",
+     scene(objects=["6 1 1 0 0 0 1 1 1 -", "0 0 0 0 0 1" + M, "1 0 0 0 0 1"]))
+case("line_short_text_header", "OBJECT (TEXT) needs 3 numbers and a file name, line 16 has no "
+     "file name; reading on at line 17: unable to open TEXT (1): " + NOT_FOUND,
+     scene(objects=["7 1 1" + M, SPHERE]))
+TEXT = "7 1 1 - text"
+AT = 'AT 0 0 0 "text"'
+case("line_short_text_spacing", "TEXT SPACING needs 1 number, line 17 has 0; reading on at line "
+     "18: bad TEXT SPACING: expected a number, found 'AT'",
+     scene(objects=[TEXT, "SPACING" + M, AT, "", SPHERE]))
+case("line_short_text_orientation", "TEXT ORIENTATION needs 9 numbers, line 17 has 8; reading on "
+     "at line 18: bad TEXT ORIENTATION: expected a number, found 'AT'",
+     scene(objects=[TEXT, "ORIENTATION 1 0 0 0 1 0 0 0" + M, AT, "", SPHERE]))
+case("line_short_text_scale", "TEXT SCALE needs 3 numbers, line 17 has 2; reading on at line 18: "
+     "bad TEXT SCALE: expected a number, found 'AT'",
+     scene(objects=[TEXT, "SCALE 1 1" + M, AT, "", SPHERE]))
+case("line_short_text_font", "TEXT FONT needs a file name, line 17 has no file name; reading on "
+     "at line 18: unable to open FONT (AT): " + NOT_FOUND,
+     scene(objects=[TEXT, "FONT" + M, AT, "", SPHERE]))
+case("line_short_text_at", "TEXT AT needs 3 numbers and a quoted string, line 17 has 2; reading "
+     "on at line 18: bad TEXT AT: expected a number, found 'AT'",
+     scene(objects=[TEXT, "AT 0 0" + M, AT, "", SPHERE]))
+# The matrix lacks its last row and takes 1 1 1 0 from the next sphere: singular.
+case("line_short_transformation", "TRANSFORMATION needs 18 numbers, line 17 has 14; reading on "
+     "at line 18: TRANSFORMATION Matrix not invertible (singular)",
+     scene(objects=[SPHERE, "65 0 1 0 0 0 0 1 0 0 0 0 1 0" + M, SPHERE]))
+case("line_short_csg", "OBJECT (CSG) needs 5 numbers, line 16 has 4; reading on at line 17: "
+     "OBJECT (CSG) OPERATION 4 is above 2",
+     scene(objects=["66 0 0 0" + M, "4 1 1 0 0 0 1 0 1 0 1", "66 1", SPHERE, "66 2"]))
+# "66" without its code takes the next box's ID, 2: the end of a tree that has no right side.
+case("line_short_csg_code", "OBJECT (CSG) needs 2 numbers, line 18 has 1; reading on at line 19: "
+     "invalid CSG NODE (no right subtree)",
+     scene(objects=["66 0 0 0 0", SPHERE, "66" + M, "2 1 1 0 0 0 1 1 1", SPHERE, "66 2"]))
+case("line_short_list", "OBJECT (LIST) needs 4 numbers, line 16 has 2; reading on at line 17: "
+     "OBJECT (LIST) SURFACE ID 2 is above 1",
+     scene(objects=["67 0" + M, "2 1 1 0 0 0 1 1 1", SPHERE, SPHERE, "67 1"]))
+case("line_short_inline_texture", "TEXTURE (checker) needs 20 numbers, line 17 has 19; reading "
+     "on at line 18: CHECKER SURFACE ID 2 is above 1",
+     scene(objects=[SPHERE, "64 1 0 " + IDENT + M, "2 1 1 0 0 0 1 1 1"]), options="w64 h64 t1")
+# Marble's colour map name is the next texture's ID.
+case("line_short_texture", "TEXTURE (marble) needs 18 numbers and a file name, line 19 has no "
+     "file name; reading on at line 20: unable to open COLOR MAP (1): " + NOT_FOUND,
+     scene(tail=TEX + ["4 1 " + IDENT + M, "1 1 " + IDENT + " 1"]), options="w64 h64 t2")
+case("line_short_colormap", "COLOR MAP needs 3 numbers, line 2 has 2; reading on at line 3: "
+     "bad COLOR MAP Blue: expected a number, found '#'",
+     scene(tail=TEX + ["4 1 " + IDENT + " line_short_colormap.map"]), options="w64 h64 t2",
+     line=-1, extra={"line_short_colormap.map": ("0 0 0\n1 1\n# the rest\n" +
+                                                 "2 2 2\n" * 253, 2)})
+# NFF: numbers run on over line ends too; a short entity reads on to the next one's keyword.
+def nff(*entities, view=("from 0 0 10", "at 0 0 0", "up 0 1 0", "angle 60")):
+    return "\n".join(["v"] + list(view) + ["f 1 1 1 1 0 1 0 1"] + list(entities)) + "\n"
+case("line_short_nff_view_from", "view (v) from needs 3 numbers, line 2 has 2; reading on at line "
+     "3: bad EYE POINT Z: expected a number, found 'at'",
+     nff("s 0 0 0 1", view=("from 0 0" + M, "at 0 0 0", "up 0 1 0", "angle 60")), ext="nff")
+case("line_short_nff_view_up", "view (v) up needs 3 numbers, line 4 has 2; reading on at line 5: "
+     "bad UP VECTOR Z: expected a number, found 'angle'",
+     nff("s 0 0 0 1", view=("from 0 0 10", "at 0 0 0", "up 0 1" + M, "angle 60")), ext="nff")
+case("line_short_nff_view_angle", "view (v) angle needs 1 number, line 5 has 0; reading on at "
+     "line 6: bad view angle: expected a number, found 'f'",
+     nff("s 0 0 0 1", view=("from 0 0 10", "at 0 0 0", "up 0 1 0", "angle" + M)), ext="nff")
+case("line_short_nff_view_resolution", "view (v) resolution needs 2 numbers, line 6 has 1; "
+     "reading on at line 7: bad view resolution height: expected a whole number, found 'f'",
+     nff("s 0 0 0 1", view=("from 0 0 10", "at 0 0 0", "up 0 1 0", "angle 60",
+                            "resolution 512" + M)), ext="nff")
+case("line_short_nff_background", "background (b) needs 3 numbers, line 1 has 2; reading on at "
+     "line 2: bad BACK COLOR Blue: expected a number, found 'v'",
+     "b 0 0" + M + "\n" + nff("s 0 0 0 1"), ext="nff")
+case("line_short_nff_light", "light (l) needs 3 numbers, line 7 has 2; reading on at line 8: bad "
+     "LIGHT Z: expected a number, found 's'", nff("l 0 10" + M, "s 0 0 0 1"), ext="nff")
+case("line_short_nff_fill", "fill (f) needs 8 numbers, line 7 has 7; reading on at line 8: bad "
+     "index of refraction: expected a number, found 's'",
+     nff("f 1 1 1 1 0 1 0" + M, "s 0 0 0 1"), ext="nff")
+case("line_short_nff_sphere", "sphere (s) needs 4 numbers, line 7 has 3; reading on at line 8: "
+     "bad OBJECT (SPHERE) Radius: expected a number, found 's'",
+     nff("s 0 0 0" + M, "s 0 2 0 1"), ext="nff")
+case("line_short_nff_cone", "cone (c) needs 8 numbers, line 7 has 7; reading on at line 8: bad "
+     "OBJECT (CONE) APEX Radius: expected a number, found 's'",
+     nff("c 0 0 0 1 0 1 0" + M, "s 0 0 0 1"), ext="nff")
+case("line_short_nff_polygon_count", "polygon (p) needs 1 number, line 7 has 0; reading on at "
+     "line 8: bad polygon (p) vertex count: expected a whole number, found 's'",
+     nff("p" + M, "s 0 0 0 1"), ext="nff")
+# A polygon entity spans its vertex lines; the error names its first line and all of them.
+case("line_short_nff_polygon", "polygon (p) needs 13 numbers, lines 7-10 have 10; reading on at "
+     "line 11: bad OBJECT (POLYGON) VERTEX X: expected a number, found 's'",
+     nff("p 4" + M, "0 0 0", "1 0 0", "1 1 0", "s 0 0 0 1"), ext="nff")
+case("line_short_nff_patch", "polygonal patch (pp) needs 19 numbers, lines 7-10 have 18; reading "
+     "on at line 11: bad OBJECT (TRIANGLE) VERTEX Normal Z: expected a number, found 's'",
+     nff("pp 3" + M, "0 0 0 0 0 1", "1 0 0 0 0 1", "0 1 0 0 0", "s 0 0 0 1"), ext="nff")
 # --- command line --------------------------------------------------------------------------
 case("cli_unknown_option", "unknown option word 'k3'", scene(), options="w64 h64 k3", line=0)
 case("cli_width_small", "option w8: 8 must be a whole number from 16 to 65535", scene(),
@@ -252,7 +411,7 @@ case("cli_width_small", "option w8: 8 must be a whole number from 16 to 65535", 
 os.makedirs(OUT, exist_ok=True)
 rows = []
 names = set()
-for name, options, expect, text, line, extra in cases:
+for name, options, expect, text, line, extra, ext in cases:
     assert name not in names, name
     names.add(name)
     if line is None:
@@ -263,9 +422,9 @@ for name, options, expect, text, line, extra in cases:
         ls[marked[0]] = ls[marked[0]].replace(M, "")
         text = "\n".join(ls)
     assert M not in text, name
-    with open(os.path.join(OUT, name + ".sff"), "w") as f:
+    with open(os.path.join(OUT, f"{name}.{ext}"), "w") as f:
         f.write(text)
-    where = f"{name}.sff:{line}"
+    where = f"{name}.{ext}:{line}"
     for fname, (content, fline) in (extra or {}).items():
         with open(os.path.join(OUT, fname), "w") as f:
             f.write(content)

@@ -1,10 +1,10 @@
 # Runs sfftrace on one malformed scene and checks that it is rejected properly.
 #
-#   cmake -DSFFTRACE=<binary> -DCASE_DIR=<dir> -DNAME=<name> -DOPTIONS=<options>
+#   cmake -DSFFTRACE=<binary> -DCASE_DIR=<dir> -DNAME=<name> [-DSCENE=<file>] -DOPTIONS=<options>
 #         -DEXPECT=<substring> [-DWORK_DIR=<dir>] -P run_bad_case.cmake
 #
-# The binary runs in CASE_DIR as `sfftrace OPTIONS NAME.sff WORK_DIR/out.ppm`, so the file name
-# in its message is the relative NAME.sff. OPTIONS is one string of space-separated rtrace words
+# The binary runs in CASE_DIR as `sfftrace OPTIONS SCENE WORK_DIR/out.ppm`, so the file name
+# in its message is the relative SCENE (default NAME.sff; NAME.nff for an NFF case). OPTIONS is one string of space-separated rtrace words
 # (e.g. "w64 h64 t2"). WORK_DIR (default: a new directory under the temporary directory) is
 # emptied first. The case passes when
 #   - the program ends by itself within 20 s with a non-zero exit code that is not a signal,
@@ -21,8 +21,11 @@ endforeach()
 if(NOT DEFINED EXPECT OR "${EXPECT}" STREQUAL "")
   message(FATAL_ERROR "run_bad_case.cmake: -DEXPECT=... is required (and must not be empty)")
 endif()
-if(NOT EXISTS "${CASE_DIR}/${NAME}.sff")
-  message(FATAL_ERROR "bad.${NAME}: scene ${CASE_DIR}/${NAME}.sff does not exist")
+if(NOT DEFINED SCENE OR "${SCENE}" STREQUAL "")
+  set(SCENE "${NAME}.sff")
+endif()
+if(NOT EXISTS "${CASE_DIR}/${SCENE}")
+  message(FATAL_ERROR "bad.${NAME}: scene ${CASE_DIR}/${SCENE} does not exist")
 endif()
 
 string(REPLACE "@SEMICOLON@" ";" expect "${EXPECT}")
@@ -52,7 +55,7 @@ endfunction()
 list_dir("${CASE_DIR}" case_dir_before)
 
 execute_process(
-  COMMAND "${SFFTRACE}" ${options} "${NAME}.sff" "${output}"
+  COMMAND "${SFFTRACE}" ${options} "${SCENE}" "${output}"
   WORKING_DIRECTORY "${CASE_DIR}"
   TIMEOUT 20
   RESULT_VARIABLE rc
@@ -60,7 +63,7 @@ execute_process(
   ERROR_VARIABLE err)
 
 string(JOIN " " shown_options ${options})
-set(context "bad.${NAME}: `sfftrace ${shown_options} ${NAME}.sff ${output}` in ${CASE_DIR}
+set(context "bad.${NAME}: `sfftrace ${shown_options} ${SCENE} ${output}` in ${CASE_DIR}
   exit: ${rc}
   stderr: ${err}
   stdout: ${out}

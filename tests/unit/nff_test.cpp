@@ -249,6 +249,25 @@ TEST(NffReader, EntityKeywordsAreCaseSensitive) {
               "t.nff:2: unknown NFF entity 'S' (the entities are v, b, l, f, c, s, p and pp)");
 }
 
+// Numbers run on over line ends; an entity short of them reads on to the next keyword, and the
+// error names the entity's line.
+TEST(NffReader, EntityShortOfNumbersFailsAtItsOwnLine) {
+    EXPECT_EQ(ErrorOf(std::string(kView) + "s 0 0 0\ns 0 2 0 1\n"),
+              "t.nff:2: sphere (s) needs 4 numbers, line 2 has 3; reading on at line 3: bad OBJECT "
+              "(SPHERE) Radius: expected a number, found 's'");
+    EXPECT_EQ(ErrorOf(std::string(kView) + "p 3\n0 0 0\n1 0 0\ns 0 0 0 1\n"),
+              "t.nff:2: polygon (p) needs 10 numbers, lines 2-4 have 7; reading on at line 5: bad "
+              "OBJECT (POLYGON) VERTEX X: expected a number, found 's'");
+    EXPECT_EQ(ErrorOf("v\nfrom 0 0\nat 0 0 0 up 0 1 0 angle 60\ns 0 0 0 1\n"),
+              "t.nff:2: view (v) from needs 3 numbers, line 2 has 2; reading on at line 3: bad EYE "
+              "POINT Z: expected a number, found 'at'");
+    // A word on the line of the number before it, and the end of the file, stay where they are.
+    EXPECT_EQ(ErrorOf(std::string(kView) + "c\n0 0 0 1\n0 1 x 1\n"),
+              "t.nff:4: bad OBJECT (CONE) APEX Z: expected a number, found 'x'");
+    EXPECT_EQ(ErrorOf(std::string(kView) + "s 0 0\n0\n"),
+              "t.nff:3: unexpected end of file: expected OBJECT (SPHERE) Radius");
+}
+
 const std::string kEveryEntity = std::string("b 0.1 0.2 0.3\n") + kView +
                                  "l 1 2 3 0.5 0.5 0.5\nf 1 0 0 1 0.5 30 0 1\ns 0 0 0 1\n"
                                  "c 0 0 0 1 0 1 0 0.5\np 3 0 0 0 1 0 0 0 1 0\n"

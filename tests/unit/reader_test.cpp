@@ -286,6 +286,78 @@ TEST(Reader, ErrorsNameFileLineAndField) {
               "t.sff:16: incomplete CSG OBJECT(S): this CSG tree has no end");
 }
 
+// A record short of numbers on its line reads on into the next (as rtrace's fscanf does); when
+// it then fails, the error names the record's line and what that line holds.
+TEST(Reader, RecordShortOfNumbersFailsAtItsOwnLine) {
+    const std::string objects = std::string(kLightsAndSurfaces) + "Objects\n";
+    // The next surface's type, 2, is read as this one's metalness.
+    EXPECT_EQ(ErrorOf("Lights\n\nSurfaces\n1 1 0 0 0.5 0.5 0.5 0.5 0.5 0.5 30\n"
+                      "2 1 1 1 0.5 0.5 0.5 0 0 0 0 0 0\n"),
+              "t.sff:12: SURFACE type 1 needs 15 numbers, line 12 has 11; reading on at line 13: "
+              "SURFACE METALNESS factor 2 is above 1");
+    EXPECT_EQ(ErrorOf(objects + "1 1 1 0 0 0\n\nEnd\n"),
+              "t.sff:16: OBJECT (SPHERE) needs 7 numbers, line 16 has 6; reading on at line 18: "
+              "bad OBJECT (SPHERE) Radius: expected a number, found 'End'");
+    // A check of the whole record (its cone radii) names the record's line too.
+    EXPECT_EQ(ErrorOf(objects + "4 1 1 0 0 0 1 0 2 0\n4 1 1 0 0 0 1 0 2 0 1\n"),
+              "t.sff:16: OBJECT (CONE) needs 11 numbers, line 16 has 10; reading on at line 17: "
+              "bad OBJECT (CONE) APEX Radius: 4 is larger than the base radius 1");
+    // A data file name taken from the next line.
+    EXPECT_EQ(ErrorOf(objects + "7 1 1\n1 1 1 0 0 0 1\n"),
+              "t.sff:16: OBJECT (TEXT) needs 3 numbers and a file name, line 16 has no file name; "
+              "reading on at line 17: unable to open TEXT (1): no such file beside the scene or "
+              "in the working directory");
+    // Records over several lines, as the SPD writes triangles, read on to the end of the file.
+    EXPECT_EQ(ErrorOf(objects + "6 1 1 0 0 0 1 1 1 -\n0 0 0 0 0 1\n1 0 0 0 0 1\n"),
+              "t.sff:17: OBJECT (TRIANGLE) triangle needs 18 numbers, line 17 has 6; reading on at "
+              "line 18: unexpected end of file: expected OBJECT (TRIANGLE) VERTEX Coord X");
+}
+
+TEST(Reader, RecordErrorsOnTheRecordsOwnLineAreUnchanged) {
+    const std::string objects = std::string(kLightsAndSurfaces) + "Objects\n";
+    // A file that ends on the record's line, a word on it, a malformed number on a later line.
+    EXPECT_EQ(ErrorOf(objects + "1 1 1 0 0\n"),
+              "t.sff:16: unexpected end of file: expected OBJECT (SPHERE) CENTER Z");
+    EXPECT_EQ(ErrorOf(objects + "1 1 1 0 0 x 1\n"),
+              "t.sff:16: bad OBJECT (SPHERE) CENTER Z: expected a number, found 'x'");
+    EXPECT_EQ(ErrorOf(objects + "1 1 1\n0 0 inf\n1\n"),
+              "t.sff:17: bad OBJECT (SPHERE) CENTER Z: 'inf' is not a finite number");
+    // A record that read on and ended does not take the blame for the next one's mistake.
+    EXPECT_EQ(ErrorOf(objects + "6 1 1 0 0 0 1 1 1 -\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n\n"
+                                "1 2 1 0 0 0 1\n"),
+              "t.sff:21: OBJECT (SPHERE) SURFACE ID 2 is above 1");
+    EXPECT_EQ(ErrorOf(objects + "1 1 1\n0 0 0\n1\n66 1\n"),
+              "t.sff:19: CSG next (66 1) outside a CSG tree");
+}
+
+// What a record's line holds is counted as the reader reads it: "2.5.5" is two numbers.
+TEST(Reader, LexerNamesTheRecordThatReadOn) {
+    SffLexer lex("t.sff", "1 2.5.5\n3 x\n", nullptr);
+    lex.BeginRecord("RECORD", 1);
+    lex.DescribeRecord("RECORD (long)", 5, "file name");
+    for (int i = 0; i < 4; ++i) lex.Number("N", 0, 9);
+    try {
+        lex.Number("N", 0, 9);
+        ADD_FAILURE() << "x read as a number";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "t.sff:1: RECORD (long) needs 5 numbers and a file name, line 1 has 3; reading "
+                  "on at line 2: bad N: expected a number, found 'x'");
+    }
+    // Advance ends the record: what fails later is said where it is.
+    SffLexer ended("t.sff", "1\n2\nx\n", nullptr);
+    ended.BeginRecord("RECORD", 2);
+    ended.Number("N", 0, 9);
+    ended.Number("N", 0, 9);
+    ended.Advance();
+    try {
+        ended.Number("N", 0, 9);
+        ADD_FAILURE() << "x read as a number";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()), "t.sff:3: bad N: expected a number, found 'x'");
+    }
+}
+
 TEST(Reader, TextCommandsKeepTheirWordsAndBlanks) {
     const Scene s = Read(std::string(kLightsAndSurfaces) +
                          "Objects\n7 1 1 -\nspacing 0.1\nSCALE 1 1 0.5\n"
