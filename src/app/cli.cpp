@@ -473,6 +473,21 @@ struct Parser {
             o.movie.angles = value();
             return;
         }
+        if (name == "--frames") {
+            const std::string v = value();
+            const size_t dash = v.find('-');
+            o.movie.firstFrame = ParseInt(v.substr(0, dash), name, 1, 1 << 20);
+            o.movie.lastFrame = dash == std::string::npos
+                                    ? o.movie.firstFrame
+                                    : ParseInt(v.substr(dash + 1), name, 1, 1 << 20);
+            if (o.movie.lastFrame < o.movie.firstFrame)
+                Bad("option " + name + ": " + v + " counts down; give A-B with A <= B");
+            return;
+        }
+        if (name == "--part-file") {
+            o.partFile = value();
+            return;
+        }
         if (name == "--movie-frames") {
             o.movie.maxFrames = ParseInt(value(), name, 1, 1 << 20);
             o.movie.maxFramesGiven = true;
@@ -661,6 +676,7 @@ std::string UsageText() {
        sfftrace diff REFERENCE IMAGE [options]         (compare two images, as idiff does)
        sfftrace report DIR -o REPORT.html              (the image tests of a build, in a page)
        sfftrace merge -o IMAGE TILE...                 (tiles of --tile/--crop into the picture)
+       sfftrace farm [--engine slurm|local] SCENE -o IMAGE [options]  (tiles or frames as tasks)
 
 SCENE is an SFF, SCN or NFF file (by extension, else by content; --format sff|scn|nff
 forces it), or - for standard input. IMAGE is written by its extension:
@@ -711,6 +727,8 @@ Options (rtrace word in brackets):
   --movie-frames N           at most N frames, 50 [M+N]; frames go one after another into
                              a .pic/.ppm file, or to numbered files when IMAGE holds %d or
                              %0Nd (frames count from 1; %% is a percent sign)
+  --frames A-B               movie mode: only frames A to B (or A), numbered as the whole
+                             movie numbers them, for batches on several machines
   --mask FILE                write the background mask [BFILE]
   --raw FILE                 write the corner samples before antialiasing [RFILE]
   --jitter                   jitter sample positions [j1]
@@ -724,6 +742,11 @@ Options (rtrace word in brackets):
                              into the very picture of one whole render
   --crop X,Y,W,H             render the window of W x H pixels at X,Y (0,0 top left): the
                              same pixels as the whole render's
+  --part-file FILE           write this run's part of a render to FILE instead of the
+                             outputs: with --tile or --crop the tile (EXR, with the mask and
+                             raw channels --mask and --raw ask for), in movie mode the frames
+                             (one file); what sfftrace farm's tasks do, merge then writes the
+                             outputs
   --format FORMAT            sff | scn | nff | auto: the scene's language (auto: by
                              extension, else by content)
   --scn-cpp                  run an SCN scene through the C preprocessor (cpp) first [C, or

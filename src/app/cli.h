@@ -34,6 +34,7 @@ struct CliOptions {
     ImageFormat defaultFormat = ImageFormat::Pic;  // for "-" and names without extension
     bool sizeGiven = false;                        // w, h, --size, --width or --height
     TileRequest tile;                              // --tile, --crop: render part of the image
+    std::string partFile;    // --part-file: where the tile goes instead of the outputs
     bool fitAspect = false;  // --fit-aspect: the vertical view angle follows the image's shape
     // What the command line asks for that does nothing by itself, said before the render.
     std::vector<std::string> warnings;

@@ -19,6 +19,7 @@
 #include "app/cli.h"
 #include "app/convert.h"
 #include "app/diff.h"
+#include "app/farm.h"
 #include "app/foreign_file.h"
 #include "app/image_shape.h"
 #include "app/merge.h"
@@ -149,6 +150,26 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     return ReadSffText(kStdinName, std::move(text), "", cli.reader, warnings);
 }
 
+// The number of frames of the movie a command line renders (0: no movie), the scene read with
+// its data files first so that a farm submits nothing that fails at once.
+int CountFrames(const sfft::CliOptions& cli) {
+    using namespace sfft;
+    Warnings warnings;
+    const Scene scene = ReadScene(cli, &warnings);
+    if (!cli.movie.Active()) return 0;
+    if (cli.movie.firstFrame != 1 || cli.movie.lastFrame != 0)
+        throw InputError("sfftrace farm: --frames is the farm's own; give the whole movie");
+    return static_cast<int>(ReadMovieCameras(cli.movie, scene.camera).size());
+}
+
+// The sfftrace command beside this renderer (what the farm's tasks run).
+std::string SfftraceCommand() {
+    std::error_code ec;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const std::filesystem::path launcher = self.parent_path() / "sfftrace";
+    return !ec && std::filesystem::exists(launcher) ? launcher.string() : self.string();
+}
+
 int Run(sfft::CliOptions cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
@@ -171,6 +192,8 @@ int Run(sfft::CliOptions cli) {
         }
     };
     CheckTileRequest(cli);
+    CheckPartFile(cli);
+    if (!cli.partFile.empty() && cli.movie.Active()) cli.output = cli.partFile;  // a farm batch
     Scene scene;
     RenderScene renderScene;
     PixelWindow window;  // of the image, what the run renders
@@ -224,6 +247,14 @@ int Run(sfft::CliOptions cli) {
             std::cerr << "sfftrace: warning: " << cli.movie.maxFrames
                       << " movie frames asked for (--movie-frames, M+), the movie files hold "
                       << frames.size() << "\n";
+        const int count = static_cast<int>(frames.size());
+        const MovieFiles& m = cli.movie;
+        if (m.lastFrame > count)
+            throw InputError("--frames " + std::to_string(m.firstFrame) + "-" +
+                             std::to_string(m.lastFrame) + ": the movie has " +
+                             std::to_string(count) + " frame(s)");
+        frames = std::vector<Camera>(frames.begin() + (m.firstFrame - 1),
+                                     m.lastFrame > 0 ? frames.begin() + m.lastFrame : frames.end());
         for (Camera& c : frames) {
             if (cli.fitAspect)
                 c.halfAngleY = FittedHalfAngleY(c.halfAngleX, cli.render.width, cli.render.height);
@@ -265,7 +296,7 @@ int Run(sfft::CliOptions cli) {
         const Tracer tracer(renderScene, embree, &textures, cli.render, camera);
         ProgressBar bar(!cli.quiet && isatty(STDERR_FILENO) && cli.output != "-");
         const int w = render.width, h = render.height;
-        const int frameNumber = static_cast<int>(f + 1);
+        const int frameNumber = cli.movie.firstFrame + static_cast<int>(f);
         auto name = [&](const std::string& given, const FrameNames& numbered) {
             return cli.numberedFrames ? numbered.Name(frameNumber) : given;
         };
@@ -361,6 +392,18 @@ int main(int argc, char** argv) {
             return sfft::RunDiff({args.begin() + 1, args.end()}, std::cout, std::cerr);
         if (!args.empty() && args[0] == "report")
             return sfft::RunReport({args.begin() + 1, args.end()}, std::cout, std::cerr);
+        if (!args.empty() && args[0] == "farm") {
+            const sfft::FarmCommand farm =
+                sfft::ParseFarmCommandLine({args.begin() + 1, args.end()});
+            if (farm.showHelp) {
+                std::cout << sfft::FarmUsageText();
+                return 0;
+            }
+            const sfft::CliOptions cli = sfft::ParseCommandLine(farm.renderArgs);
+            const sfft::FarmPlan plan =
+                sfft::PlanFarm(farm, cli, CountFrames(cli), SfftraceCommand());
+            return sfft::RunFarm(farm, plan, std::cout, std::cerr);
+        }
         if (!args.empty() && args[0] == "merge") {
             const sfft::MergeCommand merge =
                 sfft::ParseMergeCommandLine({args.begin() + 1, args.end()});

@@ -13,6 +13,8 @@ struct MovieFiles {
     std::string eye, look, up, angles;  // empty: not given
     int maxFrames = 50;                 // M+
     bool maxFramesGiven = false;
+    // --frames A-B: only frames A to B (counted from 1, as the whole movie counts them).
+    int firstFrame = 1, lastFrame = 0;  // lastFrame 0: to the end
 
     bool Active() const { return !eye.empty() || !look.empty() || !up.empty() || !angles.empty(); }
 };

@@ -170,19 +170,36 @@ void CheckTileRequest(const CliOptions& cli) {
     if (!cli.toSff.empty()) Bad(what + " renders; --to-sff writes the scene instead");
 }
 
+void CheckPartFile(const CliOptions& cli) {
+    if (cli.partFile.empty()) return;
+    const std::string ext = std::filesystem::path(cli.partFile).extension().string();
+    if (cli.tile.Active()) {
+        if (ext != ".exr") Bad("--part-file " + cli.partFile + ": a tile is written as EXR");
+    } else if (cli.movie.Active()) {
+        if (cli.numberedFrames || !cli.maskOutput.empty() || !cli.rawOutput.empty())
+            Bad("--part-file takes the frames of a movie written into one file, without --mask "
+                "or --raw");
+        if (FormatForPath(cli.partFile, ImageFormat::Oiio) !=
+            FormatForPath(cli.output, cli.defaultFormat))
+            Bad("--part-file " + cli.partFile + ": the frames go in the format of " + cli.output);
+    } else {
+        Bad("--part-file names where a part of a render goes: give --tile, --crop or a movie");
+    }
+}
+
 void WriteTileOutputs(const CliOptions& cli, const RenderResult& result, const PixelWindow& window,
                       StagedFiles* staged) {
     const int w = cli.render.width, h = cli.render.height;
     Tile tile = TileOf(result, window, w, h);
-    if (FormatForPath(cli.output, cli.defaultFormat) == ImageFormat::Oiio &&
-        std::filesystem::path(cli.output).extension() == ".exr") {
+    const std::string& partFile = cli.partFile.empty() ? cli.output : cli.partFile;
+    if (std::filesystem::path(partFile).extension() == ".exr") {
         const std::string settings = PixelSettings(cli);
         tile.attributes = {{"sfftrace:fingerprint",
                             Fingerprint(ReadTextFile(cli.scene, FileLoc{}, "scene"), settings)},
                            {"sfftrace:settings", settings},
                            {"sfftrace:scene", std::filesystem::absolute(cli.scene).string()},
                            {"sfftrace:tile", cli.tile.Describe()}};
-        WriteTile(cli.output, tile, staged);
+        WriteTile(partFile, tile, staged);
         return;
     }
     const auto image = [&](int first) {

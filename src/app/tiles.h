@@ -49,9 +49,14 @@ Tile TileOf(const RenderResult& result, const PixelWindow& window, int width, in
 // Refuses what a tile cannot be made of (standard input, a movie, --to-sff), naming it.
 void CheckTileRequest(const CliOptions& cli);
 
-// Writes what a tile or crop render made: an .exr output gets the tile (mask and raw as its
-// channels, and the attributes sfftrace:fingerprint, sfftrace:settings, sfftrace:scene,
-// sfftrace:tile); any other format the window as an image of its own, as do --mask and --raw.
+// Refuses a --part-file that is neither a tile's EXR (--tile, --crop) nor a file of a movie's
+// frames in the output's format.
+void CheckPartFile(const CliOptions& cli);
+
+// Writes what a tile or crop render made: the --part-file, or an .exr output, gets the tile (mask
+// and raw as its channels, and the attributes sfftrace:fingerprint, sfftrace:settings,
+// sfftrace:scene, sfftrace:tile); any other format the window as an image of its own, as do --mask
+// and --raw.
 void WriteTileOutputs(const CliOptions& cli, const RenderResult& result, const PixelWindow& window,
                       StagedFiles* staged);
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The man page docs/sfftrace.1 against --help: the options of each section (OPTIONS, DIFF,
-REPORT, MERGE) are exactly those that `sfftrace --help` and `sfftrace diff|report|merge --help`
+REPORT, MERGE, FARM) are exactly those of `sfftrace --help` and `sfftrace diff|report|merge|farm --help`
 list, the version in its title is the program's, and groff formats it without a warning."""
 import argparse, re, subprocess, sys
 
@@ -33,7 +33,7 @@ for chunk in re.split(r'^\.SH ', page, flags=re.M)[1:]:
     sections[title.strip().strip('"')] = options
 
 for section, words in (('OPTIONS', []), ('DIFF', ['diff']), ('REPORT', ['report']),
-                       ('MERGE', ['merge'])):
+                       ('MERGE', ['merge']), ('FARM', ['farm'])):
     want, have = help_options(*words), sections.get(section, set())
     if not want:
         failures.append(f'sfftrace {" ".join(words)} --help lists no options')

@@ -1,0 +1,415 @@
+#include "app/farm.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "app/cli.h"
+#include "app/tiles.h"
+#include "image/image_io.h"
+#include "util/error.h"
+#include "util/subprocess.h"
+#include "util/text_file.h"
+
+namespace sfft {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void Bad(const std::string& message) {
+    throw InputError("sfftrace farm: " + message);
+}
+
+int Count(const std::string& text, const std::string& option, int least) {
+    char* end = nullptr;
+    const long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || v < least || v > 100000)
+        Bad("option " + option + ": '" + text + "' is not a whole number from " +
+            std::to_string(least));
+    return static_cast<int>(v);
+}
+
+std::string Quoted(const std::string& word) {
+    std::string q = "'";
+    for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::string CommandLine(const std::vector<std::string>& argv) {
+    std::string line;
+    for (const std::string& word : argv) line += (line.empty() ? "" : " ") + Quoted(word);
+    return line;
+}
+
+std::string ReadWhole(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void WriteWhole(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw OutputError::CannotWrite(path, std::strerror(errno));
+}
+
+std::string LastLine(const std::string& text) {
+    std::string t = text;
+    while (!t.empty() && (t.back() == '\n' || t.back() == ' ')) t.pop_back();
+    const size_t at = t.rfind('\n');
+    return at == std::string::npos ? t : t.substr(at + 1);
+}
+
+// A task's products that a marker stands for (numbered frames) get the stamp once it succeeds.
+bool NeedsMarker(const FarmTask& task) {
+    return fs::path(task.product).extension() == ".done";
+}
+
+// Names the tasks whose products are missing after a run, with the last line of their logs.
+std::string FailedTasks(const FarmPlan& plan, const std::function<std::string(size_t)>& log) {
+    std::string failed;
+    for (size_t i = 0; i < plan.tasks.size(); ++i)
+        if (!TaskDone(plan.tasks[i]))
+            failed += "\n  " + plan.tasks[i].name + " failed: " + LastLine(log(i));
+    return failed;
+}
+
+int RunLocal(const FarmCommand& command, const FarmPlan& plan, int threadsPerTask,
+             std::ostream& out, std::ostream& err) {
+    std::vector<size_t> pending;
+    for (size_t i = 0; i < plan.tasks.size(); ++i)
+        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
+    out << "sfftrace farm: " << pending.size() << " of " << plan.tasks.size()
+        << " task(s) to run on this machine\n";
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const int jobs = command.jobs > 0 ? command.jobs : static_cast<int>(cores);
+    std::vector<std::string> logs(plan.tasks.size());
+    std::atomic<size_t> next{0};
+    std::mutex mutex;
+    std::vector<std::thread> pool;
+    for (int j = 0; j < std::min<int>(jobs, static_cast<int>(pending.size())); ++j)
+        pool.emplace_back([&] {
+            for (size_t k; (k = next.fetch_add(1)) < pending.size();) {
+                const FarmTask& task = plan.tasks[pending[k]];
+                std::vector<std::string> argv = task.argv;
+                if (threadsPerTask > 0)
+                    argv.insert(argv.end(), {"--threads", std::to_string(threadsPerTask)});
+                const ProcessResult r = RunProgram(argv, nullptr);
+                if (r.Succeeded() && NeedsMarker(task)) WriteWhole(task.product, task.stamp);
+                std::lock_guard<std::mutex> lock(mutex);
+                logs[pending[k]] = r.started ? r.err : r.startError;
+                if (!r.Succeeded()) logs[pending[k]] += "\n(" + r.HowItEnded() + ")";
+            }
+        });
+    for (std::thread& t : pool) t.join();
+    const std::string failed = FailedTasks(plan, [&](size_t i) { return logs[i]; });
+    if (!failed.empty()) {
+        err << "sfftrace farm: not merged:" << failed << "\n";
+        return 1;
+    }
+    if (plan.finish.empty()) return 0;
+    const ProcessResult merged = RunProgram(plan.finish, nullptr);
+    if (!merged.Succeeded()) {
+        err << "sfftrace farm: the merge failed (" << merged.HowItEnded() << "): " << merged.err;
+        return 1;
+    }
+    return 0;
+}
+
+std::string JobId(const std::string& parsable) {
+    std::string id = parsable.substr(0, parsable.find_first_of(";\n"));
+    while (!id.empty() && (id.back() == ' ' || id.back() == '\r')) id.pop_back();
+    return id;
+}
+
+// threadsPerTask -1: the render options give them; else each task takes its job's CPUs.
+int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTask,
+             std::ostream& out, std::ostream& err) {
+    const std::string cwd = fs::current_path().string();
+    std::vector<size_t> pending;
+    for (size_t i = 0; i < plan.tasks.size(); ++i)
+        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
+    std::string array;
+    for (size_t i : pending) array += (array.empty() ? "" : ",") + std::to_string(i);
+
+    std::string tasks = "#!/bin/sh\n# sfftrace farm: the render's tasks, one per array index.\n";
+    tasks += "#SBATCH --job-name=sfftrace\n#SBATCH --output=" + plan.workDir + "/task-%a.log\n";
+    tasks += "cd " + Quoted(cwd) + " || exit 2\n";
+    // Unless the render options say, a task takes as many threads as its job has CPUs.
+    const std::string threads =
+        threadsPerTask < 0 ? "" : " --threads \"${SLURM_CPUS_PER_TASK:-1}\"";
+    tasks += "case \"$SLURM_ARRAY_TASK_ID\" in\n";
+    for (size_t i = 0; i < plan.tasks.size(); ++i) {
+        const FarmTask& t = plan.tasks[i];
+        tasks += std::to_string(i) + ") # " + t.name + "\n  " + CommandLine(t.argv) + threads;
+        tasks +=
+            NeedsMarker(t) ? " && printf '%s' " + Quoted(t.stamp) + " > " + Quoted(t.product) : "";
+        tasks += "\n  ;;\n";
+    }
+    tasks += "*) echo \"sfftrace farm: no task $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n";
+    const std::string merge =
+        "#!/bin/sh\n# sfftrace farm: the merge, after every task.\n"
+        "#SBATCH --job-name=sfftrace-merge\n#SBATCH --output=" +
+        plan.workDir + "/merge.log\ncd " + Quoted(cwd) + " || exit 2\nexec " +
+        CommandLine(plan.finish) + "\n";
+    const std::string tasksScript = plan.workDir + "/tasks.sh";
+    const std::string mergeScript = plan.workDir + "/merge.sh";
+
+    std::vector<std::string> submitTasks = {"sbatch", "--parsable", "--array=" + array};
+    submitTasks.insert(submitTasks.end(), command.sbatch.begin(), command.sbatch.end());
+    const bool waitOnTasks = command.wait && plan.finish.empty();
+    if (waitOnTasks) submitTasks.push_back("--wait");
+    submitTasks.push_back(tasksScript);
+    std::vector<std::string> submitMerge = {"sbatch", "--parsable"};
+    submitMerge.insert(submitMerge.end(), command.sbatch.begin(), command.sbatch.end());
+    if (command.wait) submitMerge.push_back("--wait");
+    const auto afterTasks = [&](const std::string& arrayId) {
+        std::vector<std::string> argv = submitMerge;
+        if (!pending.empty())
+            argv.insert(argv.end(),
+                        {"--dependency=afterok:" + arrayId, "--kill-on-invalid-dep=yes"});
+        argv.push_back(mergeScript);
+        return argv;
+    };
+
+    if (command.dryRun) {
+        out << "# " << tasksScript << "\n" << tasks << "\n";
+        if (!plan.finish.empty()) out << "# " << mergeScript << "\n" << merge << "\n";
+        if (!pending.empty()) out << CommandLine(submitTasks) << "\n";
+        if (!plan.finish.empty()) out << CommandLine(afterTasks("ARRAY_ID")) << "\n";
+        return 0;
+    }
+    if (!ProgramExists("sbatch"))
+        Bad("--engine slurm: sbatch is not on PATH (Slurm's client commands are needed)");
+    WriteWhole(tasksScript, tasks);
+    WriteWhole(mergeScript, merge);
+    std::string arrayId;
+    if (!pending.empty()) {
+        const ProcessResult r = RunProgram(submitTasks, nullptr);
+        arrayId = JobId(r.out);
+        if (!r.started || arrayId.empty()) {
+            err << "sfftrace farm: sbatch failed (" << r.HowItEnded() << "): " << r.err
+                << r.startError;
+            return 1;
+        }
+        if (waitOnTasks && !r.Succeeded()) {
+            err << "sfftrace farm: job array " << arrayId << " failed:"
+                << FailedTasks(
+                       plan,
+                       [&](size_t i) {
+                           return ReadWhole(plan.workDir + "/task-" + std::to_string(i) + ".log");
+                       })
+                << "\n";
+            return 1;
+        }
+        out << "sfftrace farm: job array " << arrayId << ", " << pending.size() << " of "
+            << plan.tasks.size() << " task(s)\n";
+    } else {
+        out << "sfftrace farm: every task is done already\n";
+    }
+    if (plan.finish.empty()) return 0;
+    out << std::flush;
+    const ProcessResult r = RunProgram(afterTasks(arrayId), nullptr);
+    const std::string mergeId = JobId(r.out);
+    if (!r.started || mergeId.empty()) {
+        err << "sfftrace farm: sbatch failed (" << r.HowItEnded() << "): " << r.err << r.startError;
+        return 1;
+    }
+    out << "sfftrace farm: merge job " << mergeId << "\n";
+    if (!command.wait) return 0;
+    // A merge cancelled because a task failed (--kill-on-invalid-dep) leaves sbatch --wait
+    // with status 0: the tasks' products say what happened.
+    const std::string failed = FailedTasks(plan, [&](size_t i) {
+        return ReadWhole(plan.workDir + "/task-" + std::to_string(i) + ".log");
+    });
+    if (!failed.empty() || !r.Succeeded()) {
+        err << "sfftrace farm: not merged:"
+            << (failed.empty()
+                    ? "\n  the merge failed: " + LastLine(ReadWhole(plan.workDir + "/merge.log"))
+                    : failed)
+            << "\n";
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace
+
+FarmCommand ParseFarmCommandLine(const std::vector<std::string>& args) {
+    FarmCommand f;
+    size_t i = 0;
+    auto value = [&](const std::string& option) -> std::string {
+        if (i + 1 >= args.size()) Bad("option " + option + " needs a value");
+        return args[++i];
+    };
+    for (; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        if (a == "--engine") {
+            f.engine = value(a);
+            if (f.engine != "slurm" && f.engine != "local")
+                Bad("option --engine: '" + f.engine + "' is not one of local, slurm");
+        } else if (a == "--tiles") {
+            f.tiles = Count(value(a), a, 1);
+        } else if (a == "--frames-per-task") {
+            f.framesPerTask = Count(value(a), a, 1);
+        } else if (a == "--jobs") {
+            f.jobs = Count(value(a), a, 1);
+        } else if (a == "--wait") {
+            f.wait = true;
+        } else if (a == "--dry-run") {
+            f.dryRun = true;
+        } else if (a == "--sbatch") {
+            f.sbatch.push_back(value(a));
+        } else if (a == "--work-dir") {
+            f.workDir = value(a);
+        } else if (a == "-h" || a == "--help") {
+            f.showHelp = true;
+        } else {
+            break;
+        }
+    }
+    f.renderArgs.assign(args.begin() + static_cast<long>(i), args.end());
+    if (!f.showHelp && f.renderArgs.empty())
+        Bad("no render to farm: give SCENE -o IMAGE and its options after the farm options");
+    return f;
+}
+
+std::string FarmUsageText() {
+    return R"(usage: sfftrace farm [farm options] SCENE -o IMAGE [render options]
+
+Runs one render as many tasks: the tiles of a picture (--tile, merged by sfftrace merge into the
+very picture of one whole render), or, with movie options, batches of its frames (--frames).
+A task whose product is there from this render already is not run again: after a failure, the
+same command renders only what is missing.
+
+  --engine slurm|local   slurm: a job array (one task per tile or batch) and a merge job that
+                         waits for it (afterok), submitted with sbatch to the cluster of the
+                         environment (SLURM_CONF); local: the tasks as processes here
+                         (default local)
+  --tiles N              tiles of a picture (default 8; at most one per 16 rows)
+  --frames-per-task K    frames per task of a movie (default 1)
+  --jobs J               local: tasks at once (default: one per core, each one thread)
+  --wait                 slurm: wait for the merge and exit with its status (the failing
+                         tasks named)
+  --dry-run              print the job scripts and the sbatch commands; submit nothing
+  --sbatch OPTION        pass OPTION to sbatch (repeatable: --sbatch --partition=render)
+  --work-dir DIR         where the tasks' tiles, frames, scripts and logs go (default:
+                         IMAGE.farm beside the image); on a cluster, a folder every node sees
+
+The job scripts hold absolute paths and start in the folder farm was run from, so the render
+options' relative paths mean what they mean here; the scene is read (with its data files)
+before anything is submitted.
+)";
+}
+
+FarmPlan PlanFarm(const FarmCommand& command, const CliOptions& cli, int frameCount,
+                  const std::string& sfftrace) {
+    if (cli.output.empty() || cli.output == "-")
+        Bad("the render needs an image file (-o IMAGE) for the merged result");
+    if (cli.scene == "-") Bad("the scene must be a file every task can read, not standard input");
+    if (cli.tile.Active() || !cli.partFile.empty())
+        Bad("--tile, --crop and --part-file are the farm's own; give the whole render");
+    FarmPlan plan;
+    plan.workDir = fs::absolute(command.workDir.empty() ? cli.output + ".farm" : command.workDir)
+                       .lexically_normal()
+                       .string();
+    const std::string stamp =
+        Fingerprint(ReadTextFile(cli.scene, FileLoc{}, "scene"), PixelSettings(cli));
+    const auto task = [&](std::string name, std::vector<std::string> extra, std::string product,
+                          std::string taskStamp) {
+        FarmTask t{std::move(name), {sfftrace}, std::move(product), std::move(taskStamp)};
+        t.argv.insert(t.argv.end(), command.renderArgs.begin(), command.renderArgs.end());
+        t.argv.push_back("-q");
+        t.argv.insert(t.argv.end(), extra.begin(), extra.end());
+        plan.tasks.push_back(std::move(t));
+    };
+    const std::string output = fs::absolute(cli.output).string();
+    if (frameCount == 0) {
+        const int n = command.tiles > 0 ? command.tiles : 8;
+        TileRequest last;
+        last.kind = TileRequest::Kind::Tile;
+        last.index = n - 1;
+        last.count = n;
+        WindowOf(last, cli.render.width, cli.render.height);  // more tiles than bands: refused
+        plan.finish = {sfftrace, "merge", "-q", "-o", output};
+        if (!cli.maskOutput.empty())
+            plan.finish.insert(plan.finish.end(),
+                               {"--mask", fs::absolute(cli.maskOutput).string()});
+        if (!cli.rawOutput.empty())
+            plan.finish.insert(plan.finish.end(), {"--raw", fs::absolute(cli.rawOutput).string()});
+        for (int i = 0; i < n; ++i) {
+            const std::string tile = std::to_string(i) + "/" + std::to_string(n);
+            const std::string file =
+                plan.workDir + "/tile-" + std::to_string(i) + "-of-" + std::to_string(n) + ".exr";
+            task("tile " + tile, {"--tile", tile, "--part-file", file}, file, stamp);
+            plan.finish.push_back(file);
+        }
+        return plan;
+    }
+    const int k = command.framesPerTask;
+    const std::string ext = fs::path(cli.output).extension().string();
+    if (!cli.numberedFrames) {
+        if (!cli.maskOutput.empty() || !cli.rawOutput.empty())
+            Bad("a movie in one file is farmed without --mask and --raw; give them numbered "
+                "names (%d) instead");
+        plan.finish = {sfftrace, "merge", "-q", "-o", output};
+    }
+    for (int first = 1; first <= frameCount; first += k) {
+        const int last = std::min(frameCount, first + k - 1);
+        const std::string range = std::to_string(first) + "-" + std::to_string(last);
+        if (cli.numberedFrames) {
+            task("frames " + range, {"--frames", range},
+                 plan.workDir + "/frames-" + range + ".done", stamp + " frames " + range);
+        } else {
+            const std::string part = plan.workDir + "/frames-" + range + ext;
+            task("frames " + range, {"--frames", range, "--part-file", part}, part, "");
+            plan.finish.push_back(part);
+        }
+    }
+    return plan;
+}
+
+bool TaskDone(const FarmTask& task) {
+    std::error_code ec;
+    if (!fs::is_regular_file(task.product, ec)) return false;
+    if (task.stamp.empty()) return true;
+    if (NeedsMarker(task)) return ReadWhole(task.product) == task.stamp;
+    try {
+        const Tile tile = ReadTile(task.product);
+        const auto it = tile.attributes.find("sfftrace:fingerprint");
+        return it != tile.attributes.end() && it->second == task.stamp;
+    } catch (const InputError&) {
+        return false;
+    }
+}
+
+int RunFarm(const FarmCommand& command, const FarmPlan& plan, std::ostream& out,
+            std::ostream& err) {
+    if (!command.dryRun) {
+        std::error_code ec;
+        fs::create_directories(plan.workDir, ec);
+        if (ec) throw OutputError::CannotWrite(plan.workDir, ec.message());
+    }
+    // Local tasks share the cores; a Slurm task takes the CPUs its job asks for.
+    const bool threadsGiven = std::find(command.renderArgs.begin(), command.renderArgs.end(),
+                                        "--threads") != command.renderArgs.end();
+    if (command.engine == "slurm") return RunSlurm(command, plan, threadsGiven ? -1 : 0, out, err);
+    // -1: the render options give the threads.
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const int jobs = command.jobs > 0 ? command.jobs : static_cast<int>(cores);
+    return RunLocal(command, plan, threadsGiven ? -1 : std::max(1, static_cast<int>(cores) / jobs),
+                    out, err);
+}
+
+}  // namespace sfft
