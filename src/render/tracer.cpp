@@ -61,6 +61,20 @@ Rgb StraussSpecular(const Rgb& ks, const SurfaceShading& s, const StraussCurves&
     return w;
 }
 
+// Textures are looked up in world coordinates, where the rounding error of a hit point (a few
+// ulps of its distance from the eye) survives near the origin and vanishes far from it: a hit
+// on a checker cell boundary at z = -12, seen from an eye at z = 12, is computed at
+// -23.999999999999996 from the eye, so at -11.999999999999996 in the world, in the next cell,
+// but in the scene moved by 9000 at 8988, on the boundary. On a fixed grid as fine as doubles
+// are at the largest coordinates of a scene (2^-35, their spacing up to 2^18, past SFF's 1e5
+// plus a radius of 5e4), a point moves with the scene exactly, and one that exact arithmetic
+// puts on a boundary lies on it at every offset.
+Vec3 OnWorldGrid(const Vec3& p) {
+    constexpr double kSteps = 0x1p35;  // per unit; exact scalings, so only rint rounds
+    return {std::rint(p.x * kSteps) / kSteps, std::rint(p.y * kSteps) / kSteps,
+            std::rint(p.z * kSteps) / kSteps};
+}
+
 bool Refract(const Vec3& d, const Vec3& n, bool inside, double eta, Vec3* t) {
     const double k0 = -glm::dot(d, n);
     if (std::abs(k0) < kRoundoff) return false;
@@ -260,9 +274,10 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
     const bool guardNormal = chain >= 0 && options_.guardPerturbedNormals &&
                              textures_->ModifiesNormal(scene_.textureChains[chain]);
     if (chain >= 0) {
-        Vec3 world = sp.p + scene_.worldOrigin;
+        const Vec3 lookup = OnWorldGrid(sp.p + scene_.worldOrigin);
+        Vec3 world = lookup;
         textures_->Apply(scene_.textureChains[chain], &world, &n, &sp.surface);
-        sp.p = world - scene_.worldOrigin;  // bump3 moves the shading point
+        sp.p += world - lookup;  // bump3 moves the shading point
         if (guardNormal) {
             // z1: keep the perturbation only if the mirror direction stays above the surface.
             k = -2.0 * glm::dot(d, n);

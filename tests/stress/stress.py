@@ -48,7 +48,7 @@ class Scene:
         self.xf = xf or Xf()
         self.camera = (eye, look, up, angles)
         self.background, self.ambient = background, ambient
-        self.lights, self.surfaces, self.objects = [], [], []
+        self.lights, self.surfaces, self.objects, self.textures = [], [], [], []
         self.count = 0  # scene objects so far (sff.md §7: what a transformation's objref counts)
 
     def add(self, record):
@@ -106,6 +106,14 @@ class Scene:
         self.objects.append('66 2')
         return number
 
+    def texture(self, kind, obj, scale, shift, params):
+        """A record of the Textures section on scene object `obj`: texture space maps to the
+        world by p -> scale * p + shift, moved and scaled with the scene."""
+        k, t = self.xf.l(scale), self.xf.p(shift).split()
+        m = [[k, '0', '0', t[0]], ['0', k, '0', t[1]], ['0', '0', k, t[2]], ['0', '0', '0', '1']]
+        self.textures.append(f'{kind} {obj} ' + ' '.join(v for row in m for v in row)
+                             + f' {params}')
+
     def transform(self, m, obj=0):
         """A record 65 on scene object `obj` (0: the last one): m is 4x4, row-major, p' = M p."""
         self.objects.append(f'65 {obj} ' + ' '.join(num(v) for row in m for v in row))
@@ -116,7 +124,8 @@ class Scene:
                  ' '.join(num(a) for a in angles), 'Colors',
                  ' '.join(num(c) for c in self.background), ' '.join(num(c) for c in self.ambient),
                  'Lights'] + self.lights + ['', 'Surfaces'] + self.surfaces + ['', 'Objects']
-        return '\n'.join(lines + self.objects) + '\n'
+        lines += self.objects + (['', 'Textures'] + self.textures if self.textures else [])
+        return '\n'.join(lines) + '\n'
 
 
 # ---- the scenes ----------------------------------------------------------------------------
@@ -126,6 +135,7 @@ FLOOR = '1 0.8 0.8 0.8 0.7 0.7 0.7 0.25 0.25 0.25 30 0 0 0 0'
 STRAUSS = '2 0.3 0.6 0.9 0.5 0.5 0.5 0.4 0.4 0.4 0 0 0'
 GOLD = '2 0.9 0.6 0.2 0.6 0.6 0.6 0.6 0.6 0.6 0 0 0'
 GLASS = '1 0.9 0.95 0.9 0.1 0.1 0.1 0.2 0.2 0.2 100 0 0.8 0.8 0.8'
+SLATE = '1 0.25 0.3 0.35 0.7 0.7 0.7 0.25 0.25 0.25 30 0 0 0 0'
 
 
 def floor_quad(scene, surf, half=8.0, y=0.0):
@@ -192,6 +202,26 @@ def all_primitives(xf=None):
     s.csg(1, lambda: s.box(blue, (1.6, 0.6, 0.6), (0.6, 0.6, 0.6)),
           lambda: s.sphere(red, (1.6, 1.2, 0.6), 0.75))
     s.text(gold, (-1.6, 0.0, 4.6), 'AB', (0.7, 0.7, 0.3))
+    return s
+
+
+def checker_far_edge(xf=None, boundary=0.0):
+    """A checker floor (unit cells) to z = -12, where the gaze meets it: the centre row of
+    corner rays runs along the floor's far edge and a cell boundary, a tie that the hit points'
+    rounding decides (`boundary` moves the cells along z off it). Shadows, a glass sphere over
+    the checker and a marble ball. Every coordinate and texture matrix is a whole or dyadic
+    number, so that a move by whole units changes no number relative to the eye and no texture
+    point."""
+    s = Scene(xf, eye=(0, 2, 12), look=(0, 1, 0))
+    s.light((5, 10, 6), (1, 1, 1))
+    s.light((-6, 8, 3), (0.6, 0.6, 0.6))
+    red, floor, slate, glass, blue = (s.surface(t) for t in (RED, FLOOR, SLATE, GLASS, STRAUSS))
+    floor_quad(s, floor, half=12.0)
+    ball = s.sphere(red, (-2, 1, -2), 1)
+    s.sphere(glass, (1.5, 0.75, 1.5), 0.75, refr=1.5)
+    s.box(blue, (2.5, 0.5, -3.5), (0.5, 0.5, 0.5))
+    s.texture(1, 1, 1, (0, 0.5, boundary), str(slate))  # the floor mid-cell in y
+    s.texture(4, ball, 0.5, (0, 0, 0), '-')
     return s
 
 
@@ -318,6 +348,24 @@ def far_case(offset):
 
 for _offset in (9000, -9000, 90000, -90000):
     case(f'far_{_offset:+d}')(far_case(_offset))
+
+
+def exact_far_case(offset):
+    def run(r):
+        near = r.render(checker_far_edge(), 'near', ['--samples', '1'])
+        # The picture is worth comparing: its centre row lies on a cell boundary.
+        sides = [r.render(checker_far_edge(boundary=b), f'boundary_{b:+g}', ['--samples', '1'])
+                 for b in (-2.0 ** -20, 2.0 ** -20)]
+        over, _ = diff(*sides, limit=0)
+        print(f'the cell boundary moved 2^-20 off the centre row either way changes {over} pixels')
+        check(over >= W, 'the centre row of corners does not lie on a cell boundary')
+        far = r.render(checker_far_edge(Xf(1, (offset,) * 3)), f'far_{offset:+g}', ['--samples', '1'])
+        expect_same(far, near, f'moved by {offset:+g} in x, y and z', 0.0, limit=0)
+    return run
+
+
+for _offset in (9000, -9000, 90000, -90000):
+    case(f'exact_far_{_offset:+d}')(exact_far_case(_offset))
 
 
 def scale_case(s, distance):

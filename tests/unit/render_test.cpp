@@ -339,6 +339,21 @@ int PixelsOver(const Image& a, const Image& b, float limit) {
     return over;
 }
 
+// Textures are looked up at the same point relative to the scene wherever it lies: the centre
+// row of corners meets the floor along a checker cell boundary (z = 0), where near the origin
+// the hit points' rounding error alone would pick the cells.
+TEST(Render, TexturesMatchExactlyFarFromTheOrigin) {
+    auto checkered = [](double offset) {
+        std::ostringstream textures;
+        textures << "\nTextures\n1 4 1 0 0 " << offset << " 0 1 0 " << offset + 0.5 << " 0 0 1 "
+                 << offset << " 0 0 0 1 1\n";
+        return TestScene(offset, textures.str().c_str());
+    };
+    const Image near = Render(checkered(0.0), 2);
+    for (double offset : {9000.0, -90000.0})
+        EXPECT_EQ(PixelsOver(Render(checkered(offset), 2), near, 0.0f), 0) << "offset " << offset;
+}
+
 // A box minus a box that shares three of its faces is the remaining box, with no speckles
 // where the faces coincide.
 TEST(Render, CsgCoincidentFacesRenderClean) {
