@@ -298,6 +298,9 @@ int WriteTile(const char* path, const SfftOiioWindow* window, int channels,
     spec.full_width = window->fullWidth;
     spec.full_height = window->fullHeight;
     spec.channelnames.assign(channelNames, channelNames + channels);
+    // Tiles are parts on their way to a merge: zip compression took longer than rendering them
+    // (docs/farm.md).
+    spec.attribute("compression", "none");
     for (int i = 0; i < attributeCount; ++i)
         spec.attribute(attributes[i].name, attributes[i].value);
     if (!output->open(path, spec) || !output->write_image(OIIO::TypeDesc::FLOAT, pixels) ||
