@@ -109,7 +109,13 @@ struct Texels {
 // One texture, its numbers decoded once as the reference decodes them when reading.
 struct Layer {
     TextureType type = TextureType::Null;
-    std::optional<Mat4> toTexture;  // world to texture space
+    // World to texture space: toTexture(p - origin). For an affine matrix (L, t), origin is t
+    // and toTexture the reference's inverse less its translation, L^-1: a scene moved by whole
+    // units on the world grid moves p and t alike, so p - t is exact, and the texture point is
+    // the same at every offset, ties included, where the reference's L^-1 p - L^-1 t rounds
+    // each offset differently. A projective matrix keeps the whole inverse (origin 0).
+    std::optional<Mat4> toTexture;
+    Vec3 origin{0.0};
     double scale = 0.0, offset = 0.0, turbulence = 0.0;
     double weight = 0.0, lambda = 0.0, threshold = 0.0;  // fbm: weight = lambda^(-1/2 - omega)
     int octaves = 0;
@@ -205,6 +211,15 @@ Layer MakeLayer(const Texture& t, size_t surfaceCount,
         require(layer.toTexture.has_value(),
                 "TEXTURE Matrix not invertible (a row or pivot below 1e-12)");
         NormalizeProjective(&*layer.toTexture);
+        const auto& m = t.matrix->m;
+        if (m[3][0] == 0.0 && m[3][1] == 0.0 && m[3][2] == 0.0) {
+            // Then the inverse is affine too. Texture space's origin lies at t / m33 (t for the
+            // usual m33 = 1), the point that the inverse's translation takes to 0.
+            for (int r = 0; r < 3; ++r) {
+                layer.origin[r] = m[r][3] / m[3][3];
+                layer.toTexture->m[r][3] = 0.0;
+            }
+        }
     }
     layer.surface = t.surface;
     if (t.colorMap) layer.map = t.colorMap->entries;
@@ -467,7 +482,7 @@ void TextureSet::Apply(const std::vector<int>& chain, Vec3* p, Vec3* n,
     Vec3 q = *p;
     for (int index : chain) {
         const Layer& layer = impl_->layers[index];
-        if (layer.toTexture) q = MapPoint(*layer.toTexture, q);
+        if (layer.toTexture) q = MapPoint(*layer.toTexture, q - layer.origin);
         impl_->Apply(layer, &q, n, surface, p);
     }
 }

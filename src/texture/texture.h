@@ -25,7 +25,8 @@ class TextureSet {
 
     // Applies the textures `chain` (indices into Scene::textures, in order) at the world-space
     // hit point *p, as the reference's surface_texture does: each texture maps the point
-    // through the inverse of its matrix (transforms compound along the chain), then may
+    // through the inverse of its matrix (transforms compound along the chain; an affine one
+    // as L^-1 (p - t), the same point for a scene moved exactly), then may
     // replace or modify *surface and perturb the unit normal *n (which faces the incoming
     // ray). bump3 also moves *p, the shading point.
     void Apply(const std::vector<int>& chain, Vec3* p, Vec3* n, SurfaceShading* surface) const;

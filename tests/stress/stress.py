@@ -205,7 +205,7 @@ def all_primitives(xf=None):
     return s
 
 
-def checker_far_edge(xf=None, boundary=0.0):
+def checker_far_edge(xf=None, boundary=0.0, cell=1.0):
     """A checker floor (unit cells) to z = -12, where the gaze meets it: the centre row of
     corner rays runs along the floor's far edge and a cell boundary, a tie that the hit points'
     rounding decides (`boundary` moves the cells along z off it). Shadows, a glass sphere over
@@ -220,7 +220,7 @@ def checker_far_edge(xf=None, boundary=0.0):
     ball = s.sphere(red, (-2, 1, -2), 1)
     s.sphere(glass, (1.5, 0.75, 1.5), 0.75, refr=1.5)
     s.box(blue, (2.5, 0.5, -3.5), (0.5, 0.5, 0.5))
-    s.texture(1, 1, 1, (0, 0.5, boundary), str(slate))  # the floor mid-cell in y
+    s.texture(1, 1, cell, (0, 0.5, boundary), str(slate))  # the floor mid-cell in y
     s.texture(4, ball, 0.5, (0, 0, 0), '-')
     return s
 
@@ -366,6 +366,34 @@ def exact_far_case(offset):
 
 for _offset in (9000, -9000, 90000, -90000):
     case(f'exact_far_{_offset:+d}')(exact_far_case(_offset))
+
+
+def exact_far_cells_case(offset):
+    """exact_far's scene with checker cells of 0.7 and of 0.9, not dyadic numbers, placed so
+    that a cell boundary runs along the far edge (z = -12) and another along the centre column
+    (x = 0): exact arithmetic puts those corners on the boundaries, and a texture matrix applied
+    with the rounding of each offset's numbers puts them on either side (0.7 at -9000, 0.9 at
+    +9000)."""
+    def scene(cell, xf=None, boundary=-12.0):
+        return checker_far_edge(xf, boundary=boundary, cell=cell)
+
+    def run(r):
+        for cell in (0.7, 0.9):
+            near = r.render(scene(cell), f'near_{cell:g}', ['--samples', '1'])
+            sides = [r.render(scene(cell, boundary=-12.0 + b), f'boundary_{cell:g}_{b:+g}',
+                              ['--samples', '1']) for b in (-2.0 ** -20, 2.0 ** -20)]
+            over, _ = diff(*sides, limit=0)
+            print(f'cells of {cell:g} moved 2^-20 off the far edge either way change {over} pixels')
+            check(over >= W, f'the centre row of corners does not lie on a cell boundary of {cell:g}')
+            far = r.render(scene(cell, Xf(1, (offset,) * 3)), f'far_{cell:g}_{offset:+g}',
+                           ['--samples', '1'])
+            expect_same(far, near, f'cells of {cell:g} moved by {offset:+g} in x, y and z', 0.0,
+                        limit=0)
+    return run
+
+
+for _offset in (9000, -9000):
+    case(f'exact_far_cells_{_offset:+d}')(exact_far_cells_case(_offset))
 
 
 def scale_case(s, distance):

@@ -164,6 +164,28 @@ TEST(Texture, TransformsCompoundAlongTheChain) {
         }
 }
 
+TEST(Texture, MovedSceneGivesTheSameTexturePoint) {
+    // Cells of 0.7, not dyadic, moved with the scene by whole offsets: the point and the
+    // matrix's translation move alike, so the texture point must not change. x = 0 lies on a
+    // cell boundary, which the rounding of 1/0.7 * 9000 would put on either side of it.
+    const Vec3 points[] = {{0.0, 0.375, -0.25}, {-1.75, 2.5, 0.3125}, {3.0, -0.5, 1.125}};
+    for (const double offset : {9000.0, -9000.0, 90000.0, -90000.0, 0x1p17 - 2.0}) {
+        const Vec3 d(offset);
+        Texture checker = Tex(TextureType::Checker), moved = checker;
+        checker.matrix = Scale(0.7);
+        moved.matrix = Translate(d) * Scale(0.7);
+        Texture gradient = Tex(TextureType::Gradient, {0.0, 1.0, 1.0, 1.0}),
+                movedGradient = gradient;
+        gradient.matrix = checker.matrix;
+        movedGradient.matrix = moved.matrix;
+        for (const Vec3& p : points) {
+            ExpectSameSurface(ApplyOne(moved, p + d).s, ApplyOne(checker, p).s);
+            EXPECT_EQ(ApplyOne(movedGradient, p + d).s.color, ApplyOne(gradient, p).s.color)
+                << offset << " " << p.x;
+        }
+    }
+}
+
 // Gradient along X with no map shows the texture-space x: colour ×2 frac(x).
 TEST(Texture, ProjectiveMatrixAsTheReferenceNormalisesIt) {
     Texture t = Tex(TextureType::Gradient, {0.0, 1.0, 0.0, 0.0});
