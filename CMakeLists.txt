@@ -33,6 +33,13 @@ add_compile_options(-Wall -Wextra)
 add_compile_options(-ffp-contract=off)
 # Nothing reads errno after a maths function; without it sqrt is one instruction and vectorises.
 add_compile_options(-fno-math-errno)
+# ThreadSanitizer (clang): the C++ code instrumented (not the launcher, linked statically) and
+# tests/tsan's tests added; docs/robustness.md says what runs under it.
+option(SFFTRACE_TSAN "Build with ThreadSanitizer and add the tests of tests/tsan" OFF)
+if(SFFTRACE_TSAN)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=thread>)
+  add_link_options($<$<LINK_LANGUAGE:CXX>:-fsanitize=thread>)
+endif()
 
 # OpenImageIO lives in a module loaded on first use (src/image/oiio_module.h says why). It is
 # built beside the sfftrace executable, where the loader looks first.

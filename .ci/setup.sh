@@ -2,7 +2,8 @@
 # One-step set-up on Debian 12.
 #   .ci/setup.sh demo   install what is missing, build, render scenes/logo.sff to out/logo.png
 #   .ci/setup.sh test   install what is missing, build, run the whole CTest suite, then again
-#                       under ASan and UBSan, then a short libFuzzer run of the scene readers
+#                       under ASan and UBSan, the multi-threaded tests under TSan, then a
+#                       short libFuzzer run of the scene readers
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-demo}"
@@ -46,6 +47,19 @@ case "$mode" in
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
     cmake --build build-asan --parallel "$(nproc)"
     (cd build-asan && ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
+    # The tests whose renders use more than one thread, under ThreadSanitizer (clang): a report
+    # fails its test, and the canaries (tsan.*) pass only when their race is reported
+    # (docs/robustness.md, "ThreadSanitizer").
+    cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+      -DCMAKE_CXX_COMPILER=clang++ -DSFFTRACE_BUILD_BENCHMARKS=OFF -DSFFTRACE_TSAN=ON
+    cmake --build build-tsan --parallel "$(nproc)" --target sfftrace sfftrace_tests sfftrace_tsan_canary
+    tsan_tests='^(Render|EmbreeScene|EyeCoverage|Robustness|NffSpd)\.|^(cli\.(movie|launcher)|golden\.bundled'
+    tsan_tests+='|stress\.(total_internal_reflection|far_\+90000|surface_acne|tiny_sphere_coverage)'
+    tsan_tests+='|extremes\.(ray_tree_256|sigint_(pic|png|exr)|sigterm_pic|big_scn_spheres_100000'
+    tsan_tests+='|big_csg_wide_10000)|ref\.main\.demo_256_p3|ref\.features\.feat_(tex18_imagemap|opt_ambient)'
+    tsan_tests+='|ref\.scn\.scn_text3d|ref\.mask_and_raw|tsan\.canary_(tbb|embree))$'
+    (export TSAN_OPTIONS="halt_on_error=1 suppressions=$PWD/tests/tsan/suppressions.txt"
+     cd build-tsan && ctest --output-on-failure --parallel "$(nproc)" -R "$tsan_tests" -E TooLargeAnImage)
     # libFuzzer on the SFF, NFF and SCN readers and the scene builder, and on rendering SFF
     # (with ASan and UBSan), 25 s per target: a crash, a sanitizer report, a non-finite pixel or
     # a hang fails CI.

@@ -13,9 +13,15 @@
 #include <string>
 #include <utility>
 
+#include "util/thread_sanitizer.h"
+
 namespace sfft {
 
 namespace {
+
+// rtcCommitScene hands the scene to Embree's BVH build, which calls the bounds callbacks on
+// TBB's workers: for ThreadSanitizer, which does not see that inside Embree.
+tsan::TaskHandoff bvhBuild;
 
 // What user geometry records per ray beside Embree's float hit fields: the double distance
 // of the last (so the nearest) hit, and the normal of the last hit on a complex primitive that
@@ -424,6 +430,7 @@ struct EmbreeScene::Impl {
         rtcSetGeometryBoundsFunction(
             geom,
             [](const RTCBoundsFunctionArguments* args) {
+                bvhBuild.TaskStarts();
                 const auto* d = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
                 Bounds3 b;
                 for (unsigned m = d->Begin(args->primID); m < d->End(args->primID); ++m) {
@@ -432,6 +439,7 @@ struct EmbreeScene::Impl {
                     b.Extend(member.upper);
                 }
                 SetBounds(b, args->bounds_o);
+                bvhBuild.TaskFinished();
             },
             nullptr);
         const bool clustered = !data->first.empty();
@@ -452,8 +460,10 @@ struct EmbreeScene::Impl {
         rtcSetGeometryBoundsFunction(
             geom,
             [](const RTCBoundsFunctionArguments* args) {
+                bvhBuild.TaskStarts();
                 const auto* d = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
                 SetBounds(PrimBounds(*d->scene, d->prims[args->primID]), args->bounds_o);
+                bvhBuild.TaskFinished();
             },
             nullptr);
         rtcSetGeometryIntersectFunction(geom, &ComplexIntersect);
@@ -589,7 +599,12 @@ void ErrorCallback(void*, RTCError code, const char* message) {
 EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
-    impl_->device = rtcNewDevice(nullptr);
+    {
+        // Embree's own settings, strings that its BVH build compares on TBB's workers through
+        // libstdc++: not ours to check (tsan::IgnoredAccesses).
+        const tsan::IgnoredAccesses embreeOwn;
+        impl_->device = rtcNewDevice(nullptr);
+    }
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
     rtcSetDeviceErrorFunction(impl_->device, &ErrorCallback, nullptr);
     impl_->scene = rtcNewScene(impl_->device);
@@ -605,7 +620,9 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     impl_->AddComplex();
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);
+    bvhBuild.WorkHandedToTasks();
     rtcCommitScene(impl_->scene);
+    bvhBuild.AllTasksFinished();
     impl_->BoundPrimitives();
 }
 

@@ -18,6 +18,7 @@
 
 #include "image/quantize.h"
 #include "render/coverage.h"
+#include "util/thread_sanitizer.h"
 
 namespace sfft {
 
@@ -394,17 +395,16 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     // Each task is a fixed run of rows (the simple partitioner splits the same way for any
     // thread count), so what carries from sample to sample (the shadow cache) depends on the
     // image alone.
-    tbb::parallel_for(
-        tbb::blocked_range<int>(firstBand, endBand + 1, 1),
-        [&](const tbb::blocked_range<int>& r) {
-            ThreadContext& local = startTask();
-            for (int e = r.begin(); e < r.end(); ++e) {
-                const int y = edgeRow(e);
-                sampler.CornerRows(y, y + 1, edges(e), local);
-            }
-            report(r.end() - r.begin());
-        },
-        tbb::simple_partitioner());
+    tbb::parallel_for(tbb::blocked_range<int>(firstBand, endBand + 1, 1),
+                      tsan::TbbBody([&](const tbb::blocked_range<int>& r) {
+                          ThreadContext& local = startTask();
+                          for (int e = r.begin(); e < r.end(); ++e) {
+                              const int y = edgeRow(e);
+                              sampler.CornerRows(y, y + 1, edges(e), local);
+                          }
+                          report(r.end() - r.begin());
+                      }),
+                      tbb::simple_partitioner());
 
     Image& floats = result.image;
     ByteImage& bytes = result.bytes;
@@ -431,8 +431,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
         ordered.emplace(rows, bands);
     }
     tbb::parallel_for(
-        tbb::blocked_range<int>(0, slots, 1),
-        [&](const tbb::blocked_range<int>&) {
+        tbb::blocked_range<int>(0, slots, 1), tsan::TbbBody([&](const tbb::blocked_range<int>&) {
             StoredSample* inner = innerRows();
             // Rows of the bands outside the kept ones are resolved too (what the band carries
             // from pixel to pixel must be the whole render's) into this buffer, and dropped.
@@ -502,7 +501,7 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                 report(2 * (bottom - top) - 1);
                 if (ordered) ordered->Done(b, std::move(bandBytes), top, bottom - top);
             }
-        },
+        }),
         tbb::simple_partitioner());
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
     for (const NonFinitePixels& bad : bandNonFinite) result.nonFinite.Add(bad);  // image order
