@@ -14,7 +14,8 @@ packages=(cmake ninja-build g++ cpp pkg-config python3 libembree-dev libopenimag
 # The fuzz targets need clang and its libFuzzer runtime; the package tests dpkg-shlibdeps (for
 # cpack's DEB), groff (the man page), a real browser (the HTML report), and the farm tests a
 # throw-away Slurm cluster (tests/farm/slurm_cluster.py starts and stops it).
-if [ "$mode" = test ]; then packages+=(clang libclang-rt-14-dev dpkg-dev groff-base chromium slurm-wlm munge); fi
+if [ "$mode" = test ]; then packages+=(clang libclang-rt-14-dev dpkg-dev groff-base chromium slurm-wlm munge
+                                parallel); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

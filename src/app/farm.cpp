@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <mutex>
 #include <ostream>
 #include <thread>
 
@@ -85,35 +84,70 @@ std::string FailedTasks(const FarmPlan& plan, const std::function<std::string(si
     return failed;
 }
 
-int RunLocal(const FarmCommand& command, const FarmPlan& plan, int threadsPerTask,
-             std::ostream& out, std::ostream& err) {
-    std::vector<size_t> pending;
-    for (size_t i = 0; i < plan.tasks.size(); ++i)
-        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
-    out << "sfftrace farm: " << pending.size() << " of " << plan.tasks.size()
-        << " task(s) to run on this machine\n";
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const int jobs = command.jobs > 0 ? command.jobs : static_cast<int>(cores);
-    std::vector<std::string> logs(plan.tasks.size());
+std::string TaskLog(const FarmPlan& plan, size_t i) {
+    return plan.workDir + "/task-" + std::to_string(i) + ".log";
+}
+
+// Runs the pending tasks through GNU parallel: one shell line each, its standard error to the
+// task's log, the stamp written once it succeeds.
+void RunWithGnuParallel(const FarmPlan& plan, const std::vector<size_t>& pending, int jobs,
+                        const std::string& threads) {
+    std::string lines;
+    for (size_t i : pending) {
+        const FarmTask& t = plan.tasks[i];
+        lines += CommandLine(t.argv) + threads + " 2> " + Quoted(TaskLog(plan, i));
+        if (NeedsMarker(t))
+            lines += " && printf '%s' " + Quoted(t.stamp) + " > " + Quoted(t.product);
+        lines += "\n";
+    }
+    RunProgram({"parallel", "--will-cite", "--halt", "never", "-j", std::to_string(jobs)}, &lines);
+}
+
+// Runs the pending tasks in a pool of threads, each starting one process at a time.
+void RunInPool(const FarmPlan& plan, const std::vector<size_t>& pending, int jobs,
+               const std::vector<std::string>& threads) {
     std::atomic<size_t> next{0};
-    std::mutex mutex;
     std::vector<std::thread> pool;
     for (int j = 0; j < std::min<int>(jobs, static_cast<int>(pending.size())); ++j)
         pool.emplace_back([&] {
             for (size_t k; (k = next.fetch_add(1)) < pending.size();) {
                 const FarmTask& task = plan.tasks[pending[k]];
                 std::vector<std::string> argv = task.argv;
-                if (threadsPerTask > 0)
-                    argv.insert(argv.end(), {"--threads", std::to_string(threadsPerTask)});
+                argv.insert(argv.end(), threads.begin(), threads.end());
                 const ProcessResult r = RunProgram(argv, nullptr);
                 if (r.Succeeded() && NeedsMarker(task)) WriteWhole(task.product, task.stamp);
-                std::lock_guard<std::mutex> lock(mutex);
-                logs[pending[k]] = r.started ? r.err : r.startError;
-                if (!r.Succeeded()) logs[pending[k]] += "\n(" + r.HowItEnded() + ")";
+                WriteWhole(TaskLog(plan, pending[k]),
+                           (r.started ? r.err : r.startError) +
+                               (r.Succeeded() ? "" : "\n(" + r.HowItEnded() + ")"));
             }
         });
     for (std::thread& t : pool) t.join();
-    const std::string failed = FailedTasks(plan, [&](size_t i) { return logs[i]; });
+}
+
+int RunLocal(const FarmCommand& command, const FarmPlan& plan, int threadsPerTask,
+             std::ostream& out, std::ostream& err) {
+    const bool gnuParallel =
+        command.runner == "parallel" || (command.runner.empty() && ProgramExists("parallel"));
+    if (gnuParallel && !ProgramExists("parallel"))
+        Bad("--runner parallel: GNU parallel is not installed (not on PATH)");
+    std::vector<size_t> pending;
+    for (size_t i = 0; i < plan.tasks.size(); ++i)
+        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
+    out << "sfftrace farm: " << pending.size() << " of " << plan.tasks.size()
+        << " task(s) to run on this machine (" << (gnuParallel ? "GNU parallel" : "own pool")
+        << ")\n"
+        << std::flush;
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const int jobs = command.jobs > 0 ? command.jobs : static_cast<int>(cores);
+    const std::vector<std::string> threads =
+        threadsPerTask > 0 ? std::vector<std::string>{"--threads", std::to_string(threadsPerTask)}
+                           : std::vector<std::string>{};
+    if (gnuParallel)
+        RunWithGnuParallel(plan, pending, jobs, threads.empty() ? "" : " " + CommandLine(threads));
+    else
+        RunInPool(plan, pending, jobs, threads);
+    const std::string failed =
+        FailedTasks(plan, [&](size_t i) { return ReadWhole(TaskLog(plan, i)); });
     if (!failed.empty()) {
         err << "sfftrace farm: not merged:" << failed << "\n";
         return 1;
@@ -205,12 +239,7 @@ int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
         }
         if (waitOnTasks && !r.Succeeded()) {
             err << "sfftrace farm: job array " << arrayId << " failed:"
-                << FailedTasks(
-                       plan,
-                       [&](size_t i) {
-                           return ReadWhole(plan.workDir + "/task-" + std::to_string(i) + ".log");
-                       })
-                << "\n";
+                << FailedTasks(plan, [&](size_t i) { return ReadWhole(TaskLog(plan, i)); }) << "\n";
             return 1;
         }
         out << "sfftrace farm: job array " << arrayId << ", " << pending.size() << " of "
@@ -230,9 +259,8 @@ int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
     if (!command.wait) return 0;
     // A merge cancelled because a task failed (--kill-on-invalid-dep) leaves sbatch --wait
     // with status 0: the tasks' products say what happened.
-    const std::string failed = FailedTasks(plan, [&](size_t i) {
-        return ReadWhole(plan.workDir + "/task-" + std::to_string(i) + ".log");
-    });
+    const std::string failed =
+        FailedTasks(plan, [&](size_t i) { return ReadWhole(TaskLog(plan, i)); });
     if (!failed.empty() || !r.Succeeded()) {
         err << "sfftrace farm: not merged:"
             << (failed.empty()
@@ -265,6 +293,10 @@ FarmCommand ParseFarmCommandLine(const std::vector<std::string>& args) {
             f.framesPerTask = Count(value(a), a, 1);
         } else if (a == "--jobs") {
             f.jobs = Count(value(a), a, 1);
+        } else if (a == "--runner") {
+            f.runner = value(a);
+            if (f.runner != "parallel" && f.runner != "pool")
+                Bad("option --runner: '" + f.runner + "' is not one of parallel, pool");
         } else if (a == "--wait") {
             f.wait = true;
         } else if (a == "--dry-run") {
@@ -300,6 +332,8 @@ same command renders only what is missing.
   --tiles N              tiles of a picture (default 8; at most one per 16 rows)
   --frames-per-task K    frames per task of a movie (default 1)
   --jobs J               local: tasks at once (default: one per core, each one thread)
+  --runner parallel|pool local: run the tasks through GNU parallel (the default where it is
+                         installed) or sfftrace's own pool of processes
   --wait                 slurm: wait for the merge and exit with its status (the failing
                          tasks named)
   --dry-run              print the job scripts and the sbatch commands; submit nothing

@@ -16,6 +16,7 @@ struct FarmCommand {
     int tiles = 0;                 // --tiles N (0: the default, 8)
     int framesPerTask = 1;         // --frames-per-task K
     int jobs = 0;                  // --jobs J: local tasks at once (0: one per core)
+    std::string runner;            // --runner parallel|pool ("": GNU parallel if installed)
     bool wait = false, dryRun = false;
     std::vector<std::string> sbatch;  // --sbatch OPTION, each passed to sbatch
     std::string workDir;              // --work-dir (default: beside the image, IMAGE.farm)
