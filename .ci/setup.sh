@@ -40,14 +40,15 @@ case "$mode" in
   test)
     (cd build && ctest --output-on-failure --parallel "$(nproc)")
     # The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (the reference
-    # picture comparisons aside: they only repeat the renders above, slowly). GCC 12's
+    # picture comparisons aside: they only repeat the renders above, slowly; cli.tiles and
+    # cli.diff in their short form, SFFTRACE_TEST_QUICK). GCC 12's
     # -Wmaybe-uninitialized misfires inside libstdc++'s <regex> under the sanitizers.
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DSFFTRACE_BUILD_BENCHMARKS=OFF \
       -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -Wno-maybe-uninitialized" \
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
     cmake --build build-asan --parallel "$(nproc)"
-    (cd build-asan && ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
+    (cd build-asan && SFFTRACE_TEST_QUICK=1 ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
     # The tests whose renders use more than one thread, under ThreadSanitizer (clang): a report
     # fails its test, and the canaries (tsan.*) pass only when their race is reported
     # (docs/robustness.md, "ThreadSanitizer").

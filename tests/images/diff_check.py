@@ -12,6 +12,9 @@ ap.add_argument('--bin', required=True)
 ap.add_argument('--idiff', default='idiff')
 ap.add_argument('--cases', type=int, default=40)
 a = ap.parse_args()
+# The sanitizer builds (SFFTRACE_TEST_QUICK=1, .ci/setup.sh) check the code paths on fewer pairs.
+if os.environ.get('SFFTRACE_TEST_QUICK') == '1':
+    a.cases = min(a.cases, 8)
 a.bin = os.path.abspath(a.bin)
 tmp = tempfile.mkdtemp(prefix='diff-check-')
 failures = []

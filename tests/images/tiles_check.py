@@ -56,6 +56,10 @@ if os.path.isdir(a.shared):
         ('compat_rtrace', spd('1/gears.sff'), ['--compat', 'rtrace', '--samples', '1']),
         ('shadows_refractive', os.path.join(a.shared, 'scenes', 'demo.sff'), ['--shadows', 'refractive', 't2']),
     ]
+# The sanitizer builds (SFFTRACE_TEST_QUICK=1, .ci/setup.sh) check the code paths, not every
+# option again: four option sets and the ambient cache (state carried along a band).
+if os.environ.get('SFFTRACE_TEST_QUICK') == '1':
+    cases = cases[:4] + [c for c in cases if c[0] == 'ambient_cache']
 size = ['--size', '120x100']
 for number, (name, scene, options) in enumerate(cases):
     words = [o for o in options if not o.startswith('-') and not o[0].isdigit()]
