@@ -57,7 +57,8 @@ for name in a.scenes.split(','):
         wall, _ = timed(['farm', '--engine', 'local', '--jobs', '2', '--tiles', str(a.tiles), *size,
                          scene, '-o', 'farm.png'])
         runs['split'].append(wall)
-        tiles = sorted(os.path.join(tmp, 'farm.png.farm', f) for f in os.listdir(os.path.join(tmp, 'farm.png.farm')))
+        tiles = sorted(os.path.join(tmp, 'farm.png.farm', f) for f in os.listdir(os.path.join(tmp, 'farm.png.farm'))
+                       if f.endswith('.exr'))
         wall, _ = timed(['merge', '-q', '-o', 'merged.png', *tiles])
         runs['merge'].append(wall)
     med = lambda xs: statistics.median(xs)
