@@ -67,23 +67,16 @@ std::vector<std::string> SplitWords(const std::string& s) {
 
 // The long option of --help nearest to a mistyped one, within two edits ("" if none).
 std::string NearestLongOption(const std::string& typed) {
-    if (typed.size() > 64) return {};
     const std::string help = UsageText();
-    std::string best;
-    size_t bestDistance = 3;
+    std::vector<std::string> names;
     for (size_t at = help.find("--"); at != std::string::npos; at = help.find("--", at + 2)) {
         size_t end = at + 2;
         while (end < help.size() &&
                (std::isalnum(static_cast<unsigned char>(help[end])) || help[end] == '-'))
             ++end;
-        const std::string name = help.substr(at, end - at);
-        const size_t distance = EditDistance(typed, name);
-        if (name.size() > 2 && distance < bestDistance) {
-            best = name;
-            bestDistance = distance;
-        }
+        if (end - at > 2) names.push_back(help.substr(at, end - at));
     }
-    return best;
+    return NearestWithinTwoEdits(typed, names);
 }
 
 // A word before the scene that is no rtrace option word but a file name given once too often:

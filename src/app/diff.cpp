@@ -84,15 +84,10 @@ const std::map<std::string, bool DiffCommand::*>& SwitchOptions() {
 }
 
 std::string Nearest(const std::string& name) {
-    std::string best;
-    size_t bestDistance = 3;
-    const auto consider = [&](const std::string& candidate) {
-        const size_t distance = EditDistance(name, candidate);
-        if (distance < bestDistance) best = candidate, bestDistance = distance;
-    };
-    for (const auto& option : ValueOptions()) consider(option.first);
-    for (const auto& option : SwitchOptions()) consider(option.first);
-    return best;
+    std::vector<std::string> names;
+    for (const auto& option : ValueOptions()) names.push_back(option.first);
+    for (const auto& option : SwitchOptions()) names.push_back(option.first);
+    return NearestWithinTwoEdits(name, names);
 }
 
 nlohmann::json Json(const Comparison& c, const DiffCommand& d) {

@@ -75,17 +75,24 @@ bool NeedsMarker(const FarmTask& task) {
     return fs::path(task.product).extension() == ".done";
 }
 
-// Names the tasks whose products are missing after a run, with the last line of their logs.
-std::string FailedTasks(const FarmPlan& plan, const std::function<std::string(size_t)>& log) {
-    std::string failed;
-    for (size_t i = 0; i < plan.tasks.size(); ++i)
-        if (!TaskDone(plan.tasks[i]))
-            failed += "\n  " + plan.tasks[i].name + " failed: " + LastLine(log(i));
-    return failed;
-}
-
 std::string TaskLog(const FarmPlan& plan, size_t i) {
     return plan.workDir + "/task-" + std::to_string(i) + ".log";
+}
+
+// The tasks whose products are not there (yet) from this render.
+std::vector<size_t> PendingTasks(const FarmPlan& plan) {
+    std::vector<size_t> pending;
+    for (size_t i = 0; i < plan.tasks.size(); ++i)
+        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
+    return pending;
+}
+
+// Names the tasks whose products are missing after a run, with the last line of their logs.
+std::string FailedTasks(const FarmPlan& plan) {
+    std::string failed;
+    for (size_t i : PendingTasks(plan))
+        failed += "\n  " + plan.tasks[i].name + " failed: " + LastLine(ReadWhole(TaskLog(plan, i)));
+    return failed;
 }
 
 // Runs the pending tasks through GNU parallel: one shell line each, its standard error to the
@@ -124,21 +131,18 @@ void RunInPool(const FarmPlan& plan, const std::vector<size_t>& pending, int job
     for (std::thread& t : pool) t.join();
 }
 
-int RunLocal(const FarmCommand& command, const FarmPlan& plan, int threadsPerTask,
+// `jobs` tasks at once, each with threadsPerTask threads (-1: as the render options say).
+int RunLocal(const FarmCommand& command, const FarmPlan& plan, int jobs, int threadsPerTask,
              std::ostream& out, std::ostream& err) {
     const bool gnuParallel =
         command.runner == "parallel" || (command.runner.empty() && ProgramExists("parallel"));
     if (gnuParallel && !ProgramExists("parallel"))
         Bad("--runner parallel: GNU parallel is not installed (not on PATH)");
-    std::vector<size_t> pending;
-    for (size_t i = 0; i < plan.tasks.size(); ++i)
-        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
+    const std::vector<size_t> pending = PendingTasks(plan);
     out << "sfftrace farm: " << pending.size() << " of " << plan.tasks.size()
         << " task(s) to run on this machine (" << (gnuParallel ? "GNU parallel" : "own pool")
         << ")\n"
         << std::flush;
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const int jobs = command.jobs > 0 ? command.jobs : static_cast<int>(cores);
     const std::vector<std::string> threads =
         threadsPerTask > 0 ? std::vector<std::string>{"--threads", std::to_string(threadsPerTask)}
                            : std::vector<std::string>{};
@@ -146,8 +150,7 @@ int RunLocal(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
         RunWithGnuParallel(plan, pending, jobs, threads.empty() ? "" : " " + CommandLine(threads));
     else
         RunInPool(plan, pending, jobs, threads);
-    const std::string failed =
-        FailedTasks(plan, [&](size_t i) { return ReadWhole(TaskLog(plan, i)); });
+    const std::string failed = FailedTasks(plan);
     if (!failed.empty()) {
         err << "sfftrace farm: not merged:" << failed << "\n";
         return 1;
@@ -171,9 +174,7 @@ std::string JobId(const std::string& parsable) {
 int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTask,
              std::ostream& out, std::ostream& err) {
     const std::string cwd = fs::current_path().string();
-    std::vector<size_t> pending;
-    for (size_t i = 0; i < plan.tasks.size(); ++i)
-        if (!TaskDone(plan.tasks[i])) pending.push_back(i);
+    const std::vector<size_t> pending = PendingTasks(plan);
     std::string array;
     for (size_t i : pending) array += (array.empty() ? "" : ",") + std::to_string(i);
 
@@ -238,8 +239,8 @@ int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
             return 1;
         }
         if (waitOnTasks && !r.Succeeded()) {
-            err << "sfftrace farm: job array " << arrayId << " failed:"
-                << FailedTasks(plan, [&](size_t i) { return ReadWhole(TaskLog(plan, i)); }) << "\n";
+            err << "sfftrace farm: job array " << arrayId << " failed:" << FailedTasks(plan)
+                << "\n";
             return 1;
         }
         out << "sfftrace farm: job array " << arrayId << ", " << pending.size() << " of "
@@ -259,8 +260,7 @@ int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
     if (!command.wait) return 0;
     // A merge cancelled because a task failed (--kill-on-invalid-dep) leaves sbatch --wait
     // with status 0: the tasks' products say what happened.
-    const std::string failed =
-        FailedTasks(plan, [&](size_t i) { return ReadWhole(TaskLog(plan, i)); });
+    const std::string failed = FailedTasks(plan);
     if (!failed.empty() || !r.Succeeded()) {
         err << "sfftrace farm: not merged:"
             << (failed.empty()
@@ -420,7 +420,7 @@ bool TaskDone(const FarmTask& task) {
     if (task.stamp.empty()) return true;
     if (NeedsMarker(task)) return ReadWhole(task.product) == task.stamp;
     try {
-        const Tile tile = ReadTile(task.product);
+        const Tile tile = ReadTileHeader(task.product);
         const auto it = tile.attributes.find("sfftrace:fingerprint");
         return it != tile.attributes.end() && it->second == task.stamp;
     } catch (const InputError&) {
@@ -442,8 +442,8 @@ int RunFarm(const FarmCommand& command, const FarmPlan& plan, std::ostream& out,
     // -1: the render options give the threads.
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const int jobs = command.jobs > 0 ? command.jobs : static_cast<int>(cores);
-    return RunLocal(command, plan, threadsGiven ? -1 : std::max(1, static_cast<int>(cores) / jobs),
-                    out, err);
+    return RunLocal(command, plan, jobs,
+                    threadsGiven ? -1 : std::max(1, static_cast<int>(cores) / jobs), out, err);
 }
 
 }  // namespace sfft

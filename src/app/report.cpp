@@ -68,7 +68,7 @@ ImageTestResult ReadResult(const fs::path& file) {
     if (j.contains("references") && j["references"].is_array())
         for (const auto& reference : j["references"])
             if (reference.is_string()) r.references.push_back(reference.get<std::string>());
-    r.comparisonsJson = j.contains("comparisons") ? j["comparisons"].dump() : "[]";
+    r.comparisons = j.value("comparisons", nlohmann::json::array());
     return r;
 }
 
@@ -147,7 +147,7 @@ std::string Figures(const ImageTestResult& r) {
 }
 
 std::string ComparisonTable(const ImageTestResult& r) {
-    const nlohmann::json comparisons = nlohmann::json::parse(r.comparisonsJson);
+    const nlohmann::json& comparisons = r.comparisons;
     if (!comparisons.is_array() || comparisons.empty()) return {};
     std::string html =
         "<table class=\"numbers\"><tr><th>compared with</th><th>verdict</th><th>pixels over "

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,7 @@ struct ImageTestResult {
     std::string rendered, reference, difference;  // PNG file names in `folder` ("" if none)
     std::string matched, comparedWith;            // reference paths ("" if none)
     std::vector<std::string> references;          // the reference and its alternates
-    std::string comparisonsJson;                  // sfftrace diff's JSON of each, an array
+    nlohmann::json comparisons;                   // sfftrace diff's JSON of each, an array
 };
 
 // The results under `buildDir`; only those of the tests CTest ran last when its log

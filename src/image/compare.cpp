@@ -1,7 +1,5 @@
 #include "image/compare.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -14,6 +12,7 @@
 #include "image/oiio_loader.h"
 #include "util/error.h"
 #include "util/staged_files.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -21,26 +20,9 @@ namespace {
 
 // OpenImageIO says only "Could not open file"; the system's reason is the user's answer.
 void CheckReadable(const std::string& path) {
-    const int fd = open(path.c_str(), O_RDONLY);
-    int error = fd < 0 ? errno : 0;
-    struct stat info {};
-    if (fd >= 0 && fstat(fd, &info) == 0 && S_ISDIR(info.st_mode)) error = EISDIR;
-    if (fd >= 0) close(fd);
-    if (error) throw InputError(path + ": cannot read: " + std::strerror(error));
-}
-
-// A PIC's bytes (OpenImageIO would read a .pic as Softimage's format).
-struct PicBytes {
-    int width = 0, height = 0;
-    std::vector<unsigned char> bytes;
-};
-
-PicBytes ReadPicBytes(const std::string& path) {
-    const Image image = ReadPic(path);
-    PicBytes pic{image.width, image.height, {}};
-    pic.bytes.reserve(image.pixels.size());
-    for (float v : image.pixels) pic.bytes.push_back(static_cast<unsigned char>(v * 256.0f));
-    return pic;
+    const int fd = OpenForReading(path);
+    if (fd < 0) throw InputError(path + ": cannot read: " + std::strerror(errno));
+    close(fd);
 }
 
 struct Source {
@@ -51,12 +33,12 @@ struct Source {
     }
     SfftOiioImageSource ForModule() const {
         if (path.empty()) return {nullptr, nullptr, 0, 0, 0};
-        if (pic.bytes.empty()) return {path.c_str(), nullptr, 0, 0, 0};
-        return {nullptr, pic.bytes.data(), pic.width, pic.height, 3};
+        if (pic.pixels.empty()) return {path.c_str(), nullptr, 0, 0, 0};
+        return {nullptr, pic.pixels.data(), pic.width, pic.height, 3};
     }
 
     std::string path;
-    PicBytes pic;
+    ByteImage pic;  // a PIC's bytes (OpenImageIO would read a .pic as Softimage's format)
 };
 
 }  // namespace

@@ -307,13 +307,13 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
     });
 }
 
-Image ReadPic(const std::string& path) {
+ByteImage ReadPicBytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError("unable to open IMAGE (" + path + "): " + std::strerror(errno));
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (bytes.size() < 4) throw InputError(path + ": truncated PIC header");
     auto u8 = [&](size_t i) { return static_cast<unsigned char>(bytes[i]); };
-    Image image;
+    ByteImage image;
     image.width = u8(0) | (u8(1) << 8);
     image.height = u8(2) | (u8(3) << 8);
     const size_t count = static_cast<size_t>(image.width) * image.height * 3;
@@ -321,8 +321,17 @@ Image ReadPic(const std::string& path) {
         throw InputError(path + ": truncated PIC data (" + std::to_string(bytes.size() - 4) +
                          " bytes for " + std::to_string(image.width) + "x" +
                          std::to_string(image.height) + ")");
-    image.pixels.resize(count);
-    for (size_t i = 0; i < count; ++i) image.pixels[i] = u8(4 + i) / 256.0f;
+    image.pixels.assign(bytes.begin() + 4, bytes.begin() + 4 + static_cast<long>(count));
+    return image;
+}
+
+Image ReadPic(const std::string& path) {
+    const ByteImage bytes = ReadPicBytes(path);
+    Image image;
+    image.width = bytes.width;
+    image.height = bytes.height;
+    image.pixels.resize(bytes.pixels.size());
+    for (size_t i = 0; i < bytes.pixels.size(); ++i) image.pixels[i] = bytes.pixels[i] / 256.0f;
     return image;
 }
 
@@ -382,20 +391,22 @@ void WriteTile(const std::string& path, const Tile& tile, StagedFiles* staged) {
         char error[512] = "";
         if (OiioModule().writeTile(temp.c_str(), &window, static_cast<int>(names.size()),
                                    names.data(), tile.pixels.data(), attributes.data(),
-                                   static_cast<int>(attributes.size()), error,
-                                   sizeof error) != 0)
+                                   static_cast<int>(attributes.size()), error, sizeof error) != 0)
             CannotWrite(path, error);
     });
 }
 
-Tile ReadTile(const std::string& path) {
-    Tile tile;
+namespace {
+
+Tile ReadTileWith(const std::string& path, bool pixels) {
+    struct Reading {
+        Tile tile;
+        bool pixels, tooLarge = false;
+    } reading{Tile{}, pixels};
     const auto allocate = [](void* context, const SfftOiioWindow* w, int channels,
                              const char* names) -> float* {
-        Tile& t = *static_cast<Tile*>(context);
-        if (w->width <= 0 || w->height <= 0 ||
-            static_cast<double>(w->width) * w->height * channels > 1e9)
-            return nullptr;
+        Reading& r = *static_cast<Reading*>(context);
+        Tile& t = r.tile;
         t.fullWidth = w->fullWidth, t.fullHeight = w->fullHeight;
         t.x = w->x, t.y = w->y, t.width = w->width, t.height = w->height;
         for (const char* at = names; *at;) {
@@ -403,16 +414,31 @@ Tile ReadTile(const std::string& path) {
             t.channels.emplace_back(at, end ? end : at + std::strlen(at));
             at = end ? end + 1 : at + std::strlen(at);
         }
+        if (!r.pixels) return nullptr;
+        r.tooLarge = w->width <= 0 || w->height <= 0 ||
+                     static_cast<double>(w->width) * w->height * channels > 1e9;
+        if (r.tooLarge) return nullptr;
         t.pixels.resize(static_cast<size_t>(w->width) * w->height * channels);
         return t.pixels.data();
     };
     const auto take = [](void* context, const char* name, const char* value) {
-        static_cast<Tile*>(context)->attributes[name] = value;
+        static_cast<Reading*>(context)->tile.attributes[name] = value;
     };
     char error[512] = "";
-    if (OiioModule().readTile(path.c_str(), &tile, allocate, take, error, sizeof error) != 0)
+    if (OiioModule().readTile(path.c_str(), &reading, allocate, take, error, sizeof error) != 0)
         throw InputError(path + ": cannot read: " + error);
-    return tile;
+    if (reading.tooLarge) throw InputError(path + ": cannot read: image too large");
+    return reading.tile;
+}
+
+}  // namespace
+
+Tile ReadTile(const std::string& path) {
+    return ReadTileWith(path, true);
+}
+
+Tile ReadTileHeader(const std::string& path) {
+    return ReadTileWith(path, false);
 }
 
 }  // namespace sfft

@@ -68,7 +68,9 @@ class FrameWriter {
     std::FILE* file_ = nullptr;
 };
 
-// Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first).
+// Reads a PIC file (4-byte header: uint16 LE width, height; then RGB bytes, top row first):
+// its bytes, or as byte/256 (the reference's display values).
+ByteImage ReadPicBytes(const std::string& path);
 Image ReadPic(const std::string& path);
 
 // Reads any image OpenImageIO reads, or a PIC file, as float RGB in 0..1 (a PIC's bytes as
@@ -96,5 +98,7 @@ void WriteTile(const std::string& path, const Tile& tile, StagedFiles* staged = 
 // Reads a tile (any image OpenImageIO reads; one that is no window of a larger image reads as
 // a window that is the whole). Throws InputError ("PATH: cannot read: REASON").
 Tile ReadTile(const std::string& path);
+// The same without its pixels: where it lies and what it says of itself.
+Tile ReadTileHeader(const std::string& path);
 
 }  // namespace sfft

@@ -315,16 +315,15 @@ int ReadTile(const char* path, void* context, SfftOiioAllocateTile allocate,
     auto input = OIIO::ImageInput::open(path);
     if (!input) return Fail(error, errorSize, WithPrinted(OIIO::geterror(), printed.Release()));
     const OIIO::ImageSpec& spec = input->spec();
-    const SfftOiioWindow window{spec.full_width, spec.full_height, spec.x - spec.full_x,
-                                spec.y - spec.full_y, spec.width, spec.height};
+    const SfftOiioWindow window{spec.full_width,      spec.full_height, spec.x - spec.full_x,
+                                spec.y - spec.full_y, spec.width,       spec.height};
     std::string names;
     for (const std::string& name : spec.channelnames) names += (names.empty() ? "" : ",") + name;
     for (const OIIO::ParamValue& p : spec.extra_attribs)
         if (p.type() == OIIO::TypeDesc::STRING && OIIO::Strutil::starts_with(p.name(), "sfftrace:"))
             take(context, p.name().c_str(), p.get_string().c_str());
     float* pixels = allocate(context, &window, spec.nchannels, names.c_str());
-    if (!pixels) return Fail(error, errorSize, "image too large");
-    if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels))
+    if (pixels && !input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels))
         return Fail(error, errorSize, WithPrinted(input->geterror(), printed.Release()));
     return 0;
 }

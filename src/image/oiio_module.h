@@ -72,7 +72,8 @@ struct SfftOiioAttribute {
 };
 
 // Called by readTile with the tile's window and channel names (comma-separated) once known;
-// returns room for width*height*channels floats, or nullptr to abandon the read.
+// returns room for width*height*channels floats, or nullptr to read no pixels (the header
+// alone).
 typedef float* (*SfftOiioAllocateTile)(void* context, const SfftOiioWindow* window, int channels,
                                        const char* channelNames);
 // Called by readTile for each string attribute whose name starts with "sfftrace:".

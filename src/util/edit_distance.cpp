@@ -19,4 +19,19 @@ size_t EditDistance(const std::string& a, const std::string& b) {
     return d[a.size()][b.size()];
 }
 
+std::string NearestWithinTwoEdits(const std::string& typed,
+                                  const std::vector<std::string>& candidates) {
+    if (typed.size() > 64) return {};
+    std::string best;
+    size_t bestDistance = 3;
+    for (const std::string& candidate : candidates) {
+        const size_t distance = EditDistance(typed, candidate);
+        if (distance < bestDistance) {
+            best = candidate;
+            bestDistance = distance;
+        }
+    }
+    return best;
+}
+
 }  // namespace sfft

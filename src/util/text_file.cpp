@@ -29,11 +29,23 @@ struct Descriptor {
 
 }  // namespace
 
+int OpenForReading(const std::string& path) {
+    const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat info {};
+    if (fd >= 0 && fstat(fd, &info) == 0 && S_ISDIR(info.st_mode)) {
+        close(fd);
+        errno = EISDIR;
+        return -1;
+    }
+    return fd;
+}
+
 std::string ReadTextFile(const std::string& path, const FileLoc& loc, const std::string& what) {
     const bool stdinput = path == "-";
     const std::string name = stdinput ? kStdinName : path;
-    const Descriptor in{stdinput ? 0 : open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+    const Descriptor in{stdinput ? 0 : OpenForReading(path)};
     if (in.fd < 0) CannotRead(name, loc, "unable to open " + what, errno);
+    // Standard input may be a folder too (OpenForReading refuses one given by name).
     struct stat info {};
     if (fstat(in.fd, &info) == 0 && S_ISDIR(info.st_mode))
         CannotRead(name, loc, "unable to open " + what, EISDIR);

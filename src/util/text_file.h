@@ -16,6 +16,10 @@ namespace sfft {
 // file's role in messages ("scene", "COLOR MAP").
 std::string ReadTextFile(const std::string& path, const FileLoc& loc, const std::string& what);
 
+// Opens `path` for reading (O_CLOEXEC); -1 with errno set when it cannot, EISDIR for a folder
+// (which open() alone would accept).
+int OpenForReading(const std::string& path);
+
 // How messages name standard input.
 inline const char* const kStdinName = "<stdin>";
 
