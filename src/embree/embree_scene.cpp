@@ -19,9 +19,10 @@ namespace sfft {
 
 namespace {
 
-// rtcCommitScene hands the scene to Embree's BVH build, which calls the bounds callbacks on
-// TBB's workers: for ThreadSanitizer, which does not see that inside Embree.
-tsan::TaskHandoff bvhBuild;
+// The bounds callbacks run on TBB's workers during rtcCommitScene, where ThreadSanitizer sees
+// no handoff. They only read the scene, which nothing writes during the build, so TSan does not
+// check them (tsan::IgnoredAccesses): marking the handoff at each callback instead cost one
+// release per primitive, which runs out TSan's epochs and hides real races.
 
 // What user geometry records per ray beside Embree's float hit fields: the double distance
 // of the last (so the nearest) hit, and the normal of the last hit on a complex primitive that
@@ -430,7 +431,7 @@ struct EmbreeScene::Impl {
         rtcSetGeometryBoundsFunction(
             geom,
             [](const RTCBoundsFunctionArguments* args) {
-                bvhBuild.TaskStarts();
+                const tsan::IgnoredAccesses readsTheSceneOnly;
                 const auto* d = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
                 Bounds3 b;
                 for (unsigned m = d->Begin(args->primID); m < d->End(args->primID); ++m) {
@@ -439,7 +440,6 @@ struct EmbreeScene::Impl {
                     b.Extend(member.upper);
                 }
                 SetBounds(b, args->bounds_o);
-                bvhBuild.TaskFinished();
             },
             nullptr);
         const bool clustered = !data->first.empty();
@@ -460,10 +460,9 @@ struct EmbreeScene::Impl {
         rtcSetGeometryBoundsFunction(
             geom,
             [](const RTCBoundsFunctionArguments* args) {
-                bvhBuild.TaskStarts();
+                const tsan::IgnoredAccesses readsTheSceneOnly;
                 const auto* d = static_cast<const ComplexGeometryData*>(args->geometryUserPtr);
                 SetBounds(PrimBounds(*d->scene, d->prims[args->primID]), args->bounds_o);
-                bvhBuild.TaskFinished();
             },
             nullptr);
         rtcSetGeometryIntersectFunction(geom, &ComplexIntersect);
@@ -620,9 +619,7 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     impl_->AddComplex();
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);
-    bvhBuild.WorkHandedToTasks();
     rtcCommitScene(impl_->scene);
-    bvhBuild.AllTasksFinished();
     impl_->BoundPrimitives();
 }
 

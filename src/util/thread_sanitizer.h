@@ -1,9 +1,9 @@
 // Happens-before edges that ThreadSanitizer cannot see by itself. Debian's libtbb and libembree3
 // are not instrumented, so TSan misses the synchronisation inside them: a TBB task's body is
-// copied by the thread that spawns the task and run by the thread that takes it, a parallel loop
-// returns once all its tasks are done, and Embree's BVH build calls the bounds callbacks on TBB's
-// workers once the scene is committed. Without these annotations TSan reports each such handoff
-// as a data race (docs/robustness.md, "ThreadSanitizer"). Outside a TSan build they are nothing.
+// copied by the thread that spawns the task and run by the thread that takes it, and a parallel
+// loop returns once all its tasks are done. Without these annotations TSan reports each such
+// handoff as a data race (docs/robustness.md, "ThreadSanitizer"). Outside a TSan build they are
+// nothing.
 //
 // The edges are atomic operations (a release store or increment, an acquire load), which TSan
 // models: a release store replaces what was released at its address before, where
@@ -35,28 +35,14 @@ namespace sfft::tsan {
 #ifdef SFFTRACE_THREAD_SANITIZER
 // The calling thread's memory accesses are not checked nor recorded while one lives: for data
 // of an uninstrumented library that it accesses through libstdc++, whose calls TSan cannot tell
-// from ours.
+// from ours, and for callbacks that such a library runs on threads of its own with no handoff
+// TSan can see, where they only read what nothing writes meanwhile.
 class IgnoredAccesses {
   public:
     IgnoredAccesses() { __tsan_ignore_thread_begin(); }
     ~IgnoredAccesses() { __tsan_ignore_thread_end(); }
     IgnoredAccesses(const IgnoredAccesses&) = delete;
     IgnoredAccesses& operator=(const IgnoredAccesses&) = delete;
-};
-
-// Work handed to tasks that TSan cannot follow there (Embree's BVH build), and their end:
-//   WorkHandedToTasks(); <the tasks run>; AllTasksFinished();
-// with TaskStarts() first and TaskFinished() last in each task. Tasks are not ordered with each
-// other, so a race between two of them is still reported.
-class TaskHandoff {
-  public:
-    void WorkHandedToTasks() { handed_.store(0, std::memory_order_release); }
-    void TaskStarts() const { handed_.load(std::memory_order_acquire); }
-    void TaskFinished() { finished_.fetch_add(1, std::memory_order_release); }
-    void AllTasksFinished() const { finished_.load(std::memory_order_acquire); }
-
-  private:
-    std::atomic<char> handed_{0}, finished_{0};
 };
 
 // A TBB body whose handoffs TSan sees. TBB copies the body into every task it spawns, on the
@@ -118,14 +104,6 @@ AnnotatedTbbBody<Body> TbbBody(Body body) {
 class IgnoredAccesses {
   public:
     IgnoredAccesses() {}  // user-provided: not an unused variable
-};
-
-class TaskHandoff {
-  public:
-    void WorkHandedToTasks() {}
-    void TaskStarts() const {}
-    void TaskFinished() {}
-    void AllTasksFinished() const {}
 };
 
 template <class Body>
