@@ -292,10 +292,6 @@ struct Parser {
         *path = word.substr(1);
     }
 
-    [[noreturn]] void NotYet(const std::string& word, const std::string& what) {
-        Bad("option '" + word + "': " + what + " is not supported yet");
-    }
-
     void LongOption(const std::string& name, const std::function<std::string()>& value) {
         RenderOptions& r = o.render;
         if (name == "--help" || name == "-h") {

@@ -18,12 +18,6 @@ struct Crossing {
     Vec3 normal{0.0};          // the leaf's outward normal, where the leaf computes it here
 };
 
-// Whether the ray starts inside a solid, given its crossings beyond the start in order: a
-// solid whose first crossing leaves it was entered before.
-inline bool StartsInside(const std::vector<Crossing>& c) {
-    return !c.empty() && !c.front().entering;
-}
-
 // The crossings of `op` applied to two solids, both given by their crossings in increasing t.
 // As in the reference, a ray is inside a solid where its next crossing leaves it, and a
 // crossing of one solid bounds the result when the other's state there allows it (union:

@@ -139,15 +139,6 @@ RenderScene Builder::Build() {
     for (Group& g : out_.groups) g.bounds = NodeBounds(g, g.root);
     if (options_.rtraceCompatible)
         for (size_t g = 0; g < out_.groups.size(); ++g) AddRtraceCsgShading(static_cast<int>(g));
-    for (const Prim& p : out_.prims) {
-        if (p.kind == PrimKind::Group) continue;
-        if (p.surface < 0) {
-            out_.hasTransparency = true;  // interpolated surfaces: be conservative
-            continue;
-        }
-        const Rgb& kt = out_.surfaces[p.surface].transparent;
-        if (kt.r > 1e-12 || kt.g > 1e-12 || kt.b > 1e-12) out_.hasTransparency = true;
-    }
     for (TriangleMesh* mesh : {&out_.polygonMesh, &out_.triangleMesh})
         mesh->vertices.reserve(mesh->vertices.size() + 1);
     return std::move(out_);

@@ -111,8 +111,6 @@ struct RenderScene {
     std::vector<SmoothTriangle> smoothTriangles;
     TriangleMesh polygonMesh;   // flat-shaded polygons
     TriangleMesh triangleMesh;  // triangles with interpolated normals
-
-    bool hasTransparency = false;
 };
 
 struct BuildOptions {

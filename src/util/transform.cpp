@@ -44,23 +44,6 @@ Vec3 Mat4::TransformNormal(const Vec3& n) const {
                 c20 * n.x + c21 * n.y + c22 * n.z);
 }
 
-double Mat4::Determinant() const {
-    const auto& a = m;
-    double det = 0.0;
-    for (int c = 0; c < 4; ++c) {
-        // Minor of a[0][c].
-        int cols[3], k = 0;
-        for (int j = 0; j < 4; ++j)
-            if (j != c) cols[k++] = j;
-        const double minor =
-            a[1][cols[0]] * (a[2][cols[1]] * a[3][cols[2]] - a[2][cols[2]] * a[3][cols[1]]) -
-            a[1][cols[1]] * (a[2][cols[0]] * a[3][cols[2]] - a[2][cols[2]] * a[3][cols[0]]) +
-            a[1][cols[2]] * (a[2][cols[0]] * a[3][cols[1]] - a[2][cols[1]] * a[3][cols[0]]);
-        det += ((c % 2) ? -1.0 : 1.0) * a[0][c] * minor;
-    }
-    return det;
-}
-
 std::optional<Mat4> Mat4::Inverse() const {
     // Gauss-Jordan elimination with partial pivoting.
     double a[4][8];

@@ -22,7 +22,6 @@ struct Mat4 {
     // Inverse-transpose of the linear part applied to a normal.
     Vec3 TransformNormal(const Vec3& n) const;
     std::optional<Mat4> Inverse() const;
-    double Determinant() const;
 };
 
 // a * b: b is applied first.
