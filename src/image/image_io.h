@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "image/image.h"
 #include "image/quantize.h"
-#include "render/sampler.h"
 #include "util/staged_files.h"
 
 namespace sfft {

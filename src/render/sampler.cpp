@@ -1,6 +1,5 @@
 #include "render/sampler.h"
 
-#include <emmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
@@ -11,14 +10,13 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <new>
 #include <optional>
 #include <stdexcept>
 
-#include "image/quantize.h"
 #include "render/coverage.h"
 #include "util/thread_sanitizer.h"
+#include "util/uninitialized_allocator.h"
 
 namespace sfft {
 
@@ -296,34 +294,6 @@ class PixelSampler {
     float backgroundMissed_;
 };
 
-// Hands the bands' 8-bit rows to a sink in image order: a band done before those above it
-// keeps its rows until theirs are out.
-class BandsInOrder {
-  public:
-    BandsInOrder(const ByteRowSink& sink, int bands) : sink_(sink), waiting_(bands) {}
-
-    void Done(int band, std::vector<unsigned char> bytes, int firstRow, int count) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        waiting_[band] = {std::move(bytes), firstRow, count, true};
-        for (; next_ < waiting_.size() && waiting_[next_].done; ++next_) {
-            Rows& rows = waiting_[next_];
-            sink_(rows.bytes.data(), rows.firstRow, rows.count);
-            rows.bytes = std::vector<unsigned char>();  // released, not just emptied
-        }
-    }
-
-  private:
-    struct Rows {
-        std::vector<unsigned char> bytes;
-        int firstRow = 0, count = 0;
-        bool done = false;
-    };
-    const ByteRowSink& sink_;
-    std::mutex mutex_;
-    std::vector<Rows> waiting_;
-    size_t next_ = 0;
-};
-
 }  // namespace
 
 // Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band (kBandRows pixel rows)
@@ -358,23 +328,23 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
     const int slots = tbb::this_task_arena::max_concurrency();
     const size_t cornerCount = static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch;
-    const size_t pixelCount = static_cast<size_t>(w) * kept;
-    RenderResult result;
+    FilmLayout layout;
+    layout.width = w;
+    layout.firstRow = keepFrom;
+    layout.rows = kept;
+    layout.bytePixels = options.bytePixels;
+    layout.raw = options.wantRaw;
+    layout.mask = options.wantMask;
+    if (options.bytePixels && rows && options.rowCount > 0)
+        throw std::invalid_argument("RenderImage: a row sink takes whole images only");
     std::vector<StoredSample, UninitializedAllocator<StoredSample>> corners;
+    std::optional<Film> film;
     try {
         corners.resize(cornerCount);
-        if (!options.bytePixels)
-            result.image.pixels.resize(pixelCount * 3);
-        else if (!rows)
-            result.bytes.pixels.resize(pixelCount * 3);
-        if (options.wantRaw) result.raw.pixels.resize(pixelCount * 3);
-        if (options.wantMask) result.mask.resize(pixelCount);
+        film.emplace(layout, bands, rows);
     } catch (const std::bad_alloc&) {
         const double bytes =
-            static_cast<double>(cornerCount * sizeof(StoredSample)) +
-            static_cast<double>(pixelCount) * (options.bytePixels ? 3.0 : 3.0 * sizeof(float)) +
-            static_cast<double>(pixelCount) * sizeof(float) *
-                ((options.wantRaw ? 3.0 : 0.0) + (options.wantMask ? 1.0 : 0.0));
+            static_cast<double>(cornerCount * sizeof(StoredSample)) + layout.Bytes();
         char message[160];
         std::snprintf(message, sizeof message,
                       "not enough memory for a %dx%d image: it needs %.1f GB", w, h, bytes / 1e9);
@@ -406,40 +376,18 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                       }),
                       tbb::simple_partitioner());
 
-    Image& floats = result.image;
-    ByteImage& bytes = result.bytes;
-    if (options.bytePixels) {
-        bytes.width = w;
-        bytes.height = kept;
-    } else {
-        floats.width = w;
-        floats.height = kept;
-    }
-    if (options.wantRaw) {
-        result.raw.width = w;
-        result.raw.height = kept;
-    }
-    std::vector<NonFinitePixels> bandNonFinite(static_cast<size_t>(bands));
     // Bands are taken in image order, each starting its run of samples afresh (StartRun), so
     // what a band computes depends on the image alone, whichever thread takes it; rows for a
     // sink then leave about as fast as they are resolved.
     std::atomic<int> nextBand{firstBand};
-    std::optional<BandsInOrder> ordered;
-    if (options.bytePixels && rows) {
-        if (options.rowCount > 0)
-            throw std::invalid_argument("RenderImage: a row sink takes whole images only");
-        ordered.emplace(rows, bands);
-    }
     tbb::parallel_for(
         tbb::blocked_range<int>(0, slots, 1), tsan::TbbBody([&](const tbb::blocked_range<int>&) {
             StoredSample* inner = innerRows();
-            // Rows of the bands outside the kept ones are resolved too (what the band carries
-            // from pixel to pixel must be the whole render's) into this buffer, and dropped.
-            const bool dropsRows = keepFrom > firstBand * kBandRows ||
-                                   keepFrom + kept < std::min(endBand * kBandRows, h);
-            std::vector<float> rowColours(
-                options.bytePixels || dropsRows ? static_cast<size_t>(w) * 3 : 0);
-            bool coloursAreBackground = false;
+            // Rows that the film quantises, or does not keep (what a band carries from pixel to
+            // pixel must be the whole render's, so the rows of bands outside the kept ones are
+            // resolved too), are resolved into this buffer.
+            std::vector<float> scratch(static_cast<size_t>(w) * 3);
+            bool scratchIsBackground = false;
             // A failure elsewhere (a sink that cannot write) cancels the loop: stop taking bands.
             for (int b; !tbb::is_current_task_group_canceling() &&
                         (b = nextBand.fetch_add(1)) < endBand;) {
@@ -451,104 +399,44 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                     if (y == bottom) return edges(b + 1);
                     return inner + static_cast<size_t>(y - top - 1) * pitch;
                 };
-                std::vector<unsigned char> bandBytes(
-                    ordered ? static_cast<size_t>(bottom - top) * w * 3 : 0);
-                NonFinitePixels nonFinite;
+                Film::Band out = film->StartBand(b, top, bottom);
+                // Pixel row y - 1 is resolved from corner rows y - 1 and y.
                 for (int y = top + 1; y <= bottom; ++y) {
                     const StoredSample* above = row(y - 1);
                     const StoredSample* below = row(y);
-                    // The row's colours go to the image, or with bytePixels to a buffer that
-                    // is quantised into the bytes (or the band's, for a sink) once the row is
-                    // done.
-                    const bool keep = y - 1 >= keepFrom && y - 1 < keepFrom + kept;
-                    const size_t rowStart = static_cast<size_t>(y - 1 - keepFrom) * w * 3;
-                    const bool inBuffer = options.bytePixels || !keep;
-                    float* colours = inBuffer ? rowColours.data() : &floats.pixels[rowStart];
+                    const bool keep = out.Keeps(y - 1);
+                    float* colours = out.Colours(y - 1, scratch.data());
+                    const bool inScratch = colours == scratch.data();
                     const bool backgroundRow =
                         !options.wantRaw && !options.wantMask && sampler.BackgroundRow(y);
-                    // The row buffer may still hold the background row just written.
-                    if (backgroundRow && !(inBuffer && coloursAreBackground)) {
+                    // The scratch row may still hold the background row just written.
+                    if (backgroundRow && !(inScratch && scratchIsBackground)) {
                         const float* rgb = sampler.BackgroundRgb();
                         for (int x = 0; x < w; ++x) std::copy(rgb, rgb + 3, &colours[x * 3]);
                     }
-                    coloursAreBackground = backgroundRow;
+                    if (inScratch) scratchIsBackground = backgroundRow;
                     for (int x = 1; x <= w && !backgroundRow; ++x) {
-                        const size_t index = static_cast<size_t>(y - 1 - keepFrom) * w + (x - 1);
                         float missed;
                         sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x],
                                         &colours[(x - 1) * 3], &missed, local);
+                        if (!keep) continue;
                         // The raw image holds each pixel's bottom-right corner, as the
                         // reference's.
-                        if (!keep) continue;
-                        if (options.wantRaw) {
-                            float* raw = &result.raw.pixels[index * 3];
-                            raw[0] = below[x].r;
-                            raw[1] = below[x].g;
-                            raw[2] = below[x].b;
-                        }
-                        if (options.wantMask) result.mask[index] = missed;
+                        if (options.wantRaw)
+                            out.SetRaw(x - 1, y - 1, below[x].r, below[x].g, below[x].b);
+                        if (options.wantMask) out.SetMask(x - 1, y - 1, missed);
                     }
-                    if (!keep) continue;
-                    nonFinite.Add(FindNonFinitePixels(colours, w, y - 1, 1));
-                    if (options.bytePixels) {
-                        unsigned char* out =
-                            ordered ? &bandBytes[static_cast<size_t>(y - top - 1) * w * 3]
-                                    : &bytes.pixels[rowStart];
-                        QuantizeBytes(colours, static_cast<size_t>(w) * 3, out);
-                    }
+                    if (keep) out.RowDone(y - 1, colours);
                 }
-                bandNonFinite[b] = nonFinite;
                 report(2 * (bottom - top) - 1);
-                if (ordered) ordered->Done(b, std::move(bandBytes), top, bottom - top);
+                film->BandDone(std::move(out));
             }
         }),
         tbb::simple_partitioner());
+    RenderResult result;
+    static_cast<FilmPictures&>(result) = film->TakePictures();
     contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
-    for (const NonFinitePixels& bad : bandNonFinite) result.nonFinite.Add(bad);  // image order
     return result;
-}
-
-void NonFinitePixels::Add(const NonFinitePixels& later) {
-    if (count == 0) {
-        x = later.x;
-        y = later.y;
-    }
-    count += later.count;
-}
-
-NonFinitePixels FindNonFinitePixels(const Image& image, int y0, int y1) {
-    if (y1 < 0) y1 = image.height;
-    return FindNonFinitePixels(image.pixels.data() + static_cast<size_t>(image.width) * y0 * 3,
-                               image.width, y0, y1 - y0);
-}
-
-// Whether none of the values is NaN or infinite (exponent bits all set), four at a time.
-static bool AllFinite(const float* values, size_t count) {
-    const __m128i exponent = _mm_set1_epi32(0x7f800000);
-    __m128i special = _mm_setzero_si128();
-    size_t i = 0;
-    for (; i + 4 <= count; i += 4) {
-        const __m128i bits = _mm_loadu_si128(reinterpret_cast<const __m128i*>(values + i));
-        special = _mm_or_si128(special, _mm_cmpeq_epi32(_mm_and_si128(bits, exponent), exponent));
-    }
-    bool finite = _mm_movemask_epi8(special) == 0;
-    for (; i < count; ++i) finite = finite && std::isfinite(values[i]);
-    return finite;
-}
-
-NonFinitePixels FindNonFinitePixels(const float* rgb, int width, int firstRow, int rows) {
-    NonFinitePixels found;
-    const size_t end = static_cast<size_t>(width) * rows;
-    if (AllFinite(rgb, end * 3)) return found;
-    for (size_t p = 0; p < end; ++p) {
-        const float* c = &rgb[p * 3];
-        if (std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])) continue;
-        if (found.count++ == 0) {
-            found.x = static_cast<int>(p % width);
-            found.y = firstRow + static_cast<int>(p / width);
-        }
-    }
-    return found;
 }
 
 }  // namespace sfft

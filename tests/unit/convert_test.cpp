@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "image/image_io.h"
+#include "util/error.h"
 
 namespace sfft {
 namespace {
