@@ -1,16 +1,15 @@
 /* sfftrace's command: starts the renderer, sfftrace-render beside it, with glibc's malloc tuned
  * for few page faults.
  *
- * On virtual machines first-touch page faults are the largest cost of a simple render (25 us
- * per 4 KiB page on the KVM guests the benchmarks ran on, and a 1024x1024 render touches some
- * 30 MB). glibc backs its large blocks with transparent huge pages only when its tunable
- * glibc.malloc.hugetlb is set as the process starts, so where the kernel gives them on request
- * ("[madvise]") this launcher sets it. It also has the heap grow 32 MiB at a time
- * (glibc.malloc.top_pad; the default 128 KiB steps left the heap's huge pages 4 KiB pages at
- * their first touch, and the reader's growing vectors faulted page by page: reading lattice took
- * 35 ms, 15 ms so). Only touched pages become resident. It is C and needs only libc: the
- * renderer restarting itself cost 5 ms more per run, its libraries being loaded twice. A
- * GLIBC_TUNABLES that already names a tunable, with any value, keeps it. */
+ * On virtual machines first-touch page faults are the largest cost of a simple render
+ * (docs/performance.md, "Measurements behind the code"). glibc backs its large blocks with
+ * transparent huge pages only when its tunable glibc.malloc.hugetlb is set as the process
+ * starts, so where the kernel gives them on request ("[madvise]") this launcher sets it. It also
+ * has the heap grow 32 MiB at a time (glibc.malloc.top_pad: with the default 128 KiB steps the
+ * heap's huge pages stay 4 KiB pages at their first touch, and the reader's growing vectors
+ * fault page by page). Only touched pages become resident. It is C and needs only libc, where a
+ * renderer that restarts itself would load its libraries twice. A GLIBC_TUNABLES that already
+ * names a tunable, with any value, keeps it. */
 #include <errno.h>
 #include <limits.h>
 #include <stdio.h>

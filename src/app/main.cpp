@@ -50,8 +50,8 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
 
-// TBB starts its worker threads on first use, which took ~2 ms at Embree's first commit; a
-// thread that uses TBB while the scene is read and Embree's device made hides most of it.
+// TBB starts its worker threads on first use, at Embree's first commit, a cost a thread that
+// uses TBB while the scene is read and Embree's device made hides (docs/performance.md).
 // Joined on every way out.
 class TbbWarmUp {
   public:
@@ -227,7 +227,7 @@ int Run(sfft::CliOptions cli) {
     }
 
     // The textures copy what they need from the scene description, which is then released
-    // before Embree builds (184 B per object: 1.8 GB at 10^7 spheres, once the peak).
+    // before Embree builds: the description is a large share of the peak for big scenes.
     const TextureSet textures(scene);
     const Camera sceneCamera = scene.camera;
     scene = Scene{};

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -83,20 +84,20 @@ struct UserGeometryData {
 
 // Transformed quadrics and groups: one user primitive each.
 struct ComplexGeometryData {
-    const RenderScene* scene = nullptr;
+    const ShapeSet* scene = nullptr;
     std::vector<int> prims;
 };
 
 // A mesh of the primitives Embree sees (those outside groups); Embree's primID indexes
-// `triangle`, the triangle's index in the RenderScene mesh.
+// `triangle`, the triangle's index in the ShapeSet mesh.
 struct MeshData {
-    const RenderScene* scene = nullptr;
+    const ShapeSet* scene = nullptr;
     const TriangleMesh* mesh = nullptr;
     std::vector<std::uint32_t> triangle;
 };
 
 // Whether a mesh primitive faces away from a ray going along `dir`.
-bool Backfacing(const RenderScene& scene, int index, const Vec3& dir) {
+bool Backfacing(const ShapeSet& scene, int index, const Vec3& dir) {
     const Prim& prim = scene.prims[index];
     if (prim.kind == PrimKind::Polygon)
         return glm::dot(dir, scene.polygonNormals[prim.index]) >= 0.0;
@@ -273,7 +274,7 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
 // Orders the points (and their shapes) so that every run of `clusterSize` from the first on
 // lies close together: split at a multiple of clusterSize near the middle along the longest
 // axis of their bounds, and so on down (as a BVH builder splits, not along a Morton curve,
-// whose jumps put far-apart points in one run: shells renders 8 % faster so).
+// whose jumps put far-apart points in one run; docs/performance.md has the measurements).
 void OrderForClusters(std::vector<std::pair<Vec3, int>>::iterator begin,
                       std::vector<std::pair<Vec3, int>>::iterator end, size_t clusterSize) {
     const size_t n = static_cast<size_t>(end - begin);
@@ -334,7 +335,34 @@ void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
 }  // namespace
 
 struct EmbreeScene::Impl {
-    const RenderScene* rs = nullptr;
+    const ShapeSet* rs = nullptr;
+    // Embree reports errors through a callback, from inside its C API and on any of its
+    // threads, which an exception must not cross: the first is kept, and thrown once Embree
+    // has returned (Check).
+    struct Errors {
+        std::mutex mutex;
+        std::string first;
+
+        static void Record(void* self, RTCError code, const char* message) {
+            auto* errors = static_cast<Errors*>(self);
+            const std::lock_guard<std::mutex> lock(errors->mutex);
+            if (errors->first.empty())
+                errors->first = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
+                                (message ? message : "");
+        }
+    } errors;
+
+    void Check() {
+        const std::lock_guard<std::mutex> lock(errors.mutex);
+        if (!errors.first.empty()) throw std::runtime_error(errors.first);
+    }
+    // What Embree made, where it returns null on failure.
+    template <class T>
+    T Made(T handle) {
+        if (handle) return handle;
+        Check();
+        throw std::runtime_error("Embree failed without saying why");
+    }
     // The box of every top-level primitive but the largest: a ray that leaves the largest (a
     // ground polygon) and cannot meet it again meets nothing if it misses this box, and is
     // answered without Embree (most of tree's shadow rays leave its floor past the tree). A ray
@@ -383,6 +411,13 @@ struct EmbreeScene::Impl {
     }
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+
+    // Also when the constructor throws.
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+
     UserGeometryData<Sphere> spheres;
     UserGeometryData<Box> boxes;
     UserGeometryData<Cone> cones;
@@ -425,7 +460,7 @@ struct EmbreeScene::Impl {
             data->first.push_back(static_cast<unsigned>(order.size()));
         }
         for (int i : data->shapeIndex) data->prims.push_back(prims[i]);
-        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+        RTCGeometry geom = Made(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER));
         rtcSetGeometryUserPrimitiveCount(geom, data->Primitives());
         rtcSetGeometryUserData(geom, data);
         rtcSetGeometryBoundsFunction(
@@ -454,7 +489,7 @@ struct EmbreeScene::Impl {
         complex.scene = rs;
         for (int p : rs->complexPrims) complex.prims.push_back(p);
         if (complex.prims.empty()) return;
-        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+        RTCGeometry geom = Made(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER));
         rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(complex.prims.size()));
         rtcSetGeometryUserData(geom, &complex);
         rtcSetGeometryBoundsFunction(
@@ -477,7 +512,7 @@ struct EmbreeScene::Impl {
             if (rs->prims[mesh.prim[i]].group < 0)
                 data->triangle.push_back(static_cast<std::uint32_t>(i));
         if (data->triangle.empty()) return;
-        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        RTCGeometry geom = Made(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
         // The mesh's own buffers where Embree can read them as they are (48 B per triangle not
         // copied): the vertices when their vector has the spare element Embree's 16-byte loads
         // read past the last one, the indices when no triangle belongs to a group.
@@ -486,9 +521,9 @@ struct EmbreeScene::Impl {
             rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                        mesh.vertices.data(), 0, kVertex, mesh.vertices.size());
         } else {
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                                  RTC_FORMAT_FLOAT3, kVertex,
-                                                                  mesh.vertices.size() + 1));
+            auto* v = static_cast<float*>(
+                Made(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                             kVertex, mesh.vertices.size() + 1)));
             std::memcpy(v, mesh.vertices.data(), mesh.vertices.size() * kVertex);
         }
         if (data->triangle.size() == mesh.indices.size()) {
@@ -496,8 +531,8 @@ struct EmbreeScene::Impl {
                                        mesh.indices.data(), 0, kTriangle, mesh.indices.size());
         } else {
             auto* idx = static_cast<std::uint32_t*>(
-                rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, kTriangle,
-                                        data->triangle.size()));
+                Made(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                             kTriangle, data->triangle.size())));
             for (size_t i = 0; i < data->triangle.size(); ++i)
                 std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(), kTriangle);
         }
@@ -555,7 +590,7 @@ struct EmbreeScene::Impl {
     }
 };
 
-double UserBoxDepth(const RenderScene& rs) {
+double UserBoxDepth(const ShapeSet& rs) {
     Bounds3 all;
     double volume = 0.0;
     for (size_t i = 0; i < rs.prims.size(); ++i) {
@@ -577,26 +612,19 @@ double UserBoxDepth(const RenderScene& rs) {
 namespace {
 
 // Where the user primitives' boxes pile up (shells: spheres on a spiral, each overlapping its
-// neighbours almost wholly; a box depth of 70, against 0.6 or less in every other SPD scene) a
-// ray enters dozens of boxes before its hit, and Embree's tests of boxes that are nearly each
-// other decide nothing. There the shapes become primitives in clusters of eight neighbours,
-// tested in one call (spheres side by side first, see ClusterFilter): shells renders 29 %
-// faster than with single primitives in Embree leaves of 4 to 8. Where boxes are apart,
-// clusters only add tests (of four: lattice 3x, balls 1.6x, tree 1.9x slower).
-unsigned ClusterSize(const RenderScene& rs) {
+// neighbours almost wholly) a ray enters dozens of boxes before its hit, and Embree's tests of
+// boxes that are nearly each other decide nothing. There the shapes become primitives in
+// clusters of eight neighbours, tested in one call (spheres side by side first, see
+// ClusterFilter). Where boxes are apart, clusters only add tests, so only piled-up scenes get
+// them (docs/performance.md, "Measurements behind the code").
+unsigned ClusterSize(const ShapeSet& rs) {
     constexpr double kPiledUp = 8.0;
     return UserBoxDepth(rs) > kPiledUp ? SphereBlock::kSize : 1;
 }
 
-void ErrorCallback(void*, RTCError code, const char* message) {
-    throw std::runtime_error("Embree error " + std::to_string(static_cast<int>(code)) + ": " +
-                             (message ? message : ""));
-}
-
 }  // namespace
 
-EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
-    : impl_(std::make_unique<Impl>()) {
+EmbreeScene::EmbreeScene(const ShapeSet& rs, bool cullBackfaces) : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
     {
         // Embree's own settings, strings that its BVH build compares on TBB's workers through
@@ -605,8 +633,8 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
         impl_->device = rtcNewDevice(nullptr);
     }
     if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
-    rtcSetDeviceErrorFunction(impl_->device, &ErrorCallback, nullptr);
-    impl_->scene = rtcNewScene(impl_->device);
+    rtcSetDeviceErrorFunction(impl_->device, &Impl::Errors::Record, &impl_->errors);
+    impl_->scene = impl_->Made(rtcNewScene(impl_->device));
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
     const unsigned cluster = ClusterSize(rs);
@@ -620,13 +648,11 @@ EmbreeScene::EmbreeScene(const RenderScene& rs, bool cullBackfaces)
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);
     rtcCommitScene(impl_->scene);
+    impl_->Check();
     impl_->BoundPrimitives();
 }
 
-EmbreeScene::~EmbreeScene() {
-    if (impl_->scene) rtcReleaseScene(impl_->scene);
-    if (impl_->device) rtcReleaseDevice(impl_->device);
-}
+EmbreeScene::~EmbreeScene() = default;
 
 void EmbreeScene::PrepareThread() {
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);

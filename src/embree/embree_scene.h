@@ -1,12 +1,12 @@
-// The one place that talks to Embree (3.x API). Quadrics are user geometry that call the
-// double-precision intersectors of src/geometry; polygons and triangles are native meshes;
-// transformed quadrics and groups (CSG trees, lists) are user geometry over
-// render/primitives.
+// The one place that talks to Embree (3.x API): the accelerator over a ShapeSet. Quadrics are
+// user geometry that call the double-precision intersectors of src/geometry; polygons and
+// triangles are native meshes; the complex primitives (transformed quadrics, glyphs, patches,
+// groups: CSG trees and lists) are user geometry over IntersectComplex (geometry/shapes.h).
 #pragma once
 
 #include <memory>
 
-#include "render/primitives.h"
+#include "geometry/shapes.h"
 
 namespace sfft {
 
@@ -30,13 +30,13 @@ struct OcclusionResult {
 // How many of the user-geometry primitives' boxes (top level, meshes aside) cover a point of
 // their union box on average: the sum of their volumes over the union's (0 for a flat union).
 // Where it is high, user primitives are clusters of neighbours (embree_scene.cpp says why).
-double UserBoxDepth(const RenderScene& rs);
+double UserBoxDepth(const ShapeSet& rs);
 
 class EmbreeScene {
   public:
     // `cullBackfaces`: rays never hit polygons and triangles from behind (rtrace b1, b2): a
     // polygon whose normal, a triangle whose three vertex normals, point along the ray.
-    EmbreeScene(const RenderScene& scene, bool cullBackfaces = false);
+    EmbreeScene(const ShapeSet& scene, bool cullBackfaces = false);
     ~EmbreeScene();
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;

@@ -1,7 +1,7 @@
 // The interface of libsfftrace_osd, the loadable module that holds every OpenSubdiv call.
-// OpenSubdiv and the OpenMP runtime it pulls in cost every process 0.5 ms of loading on the
-// development machine (Debian 12), and only renders that tessellate patches use them, so
-// sfftrace loads the module on first use (util/module.h). Module and executable come from one
+// OpenSubdiv and the OpenMP runtime it pulls in would cost every process their loading, and
+// only renders that tessellate patches use them, so sfftrace loads the module on first use
+// (util/module.h; docs/performance.md has the cost). Module and executable come from one
 // build, so the interface passes C++ types.
 #pragma once
 

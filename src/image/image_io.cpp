@@ -118,8 +118,8 @@ std::string PngBytes(const AnyImage& image, int channels) {
             previous[i % channels] = values[i];
         }
     }
-    // Level 3: against zlib's default 6, 2.4x faster on SPD rings at 1024x1024 (0.146 -> 0.060
-    // s) for files 5-14 % larger.
+    // Level 3 rather than zlib's default 6: much faster for slightly larger files
+    // (docs/performance.md, "Measurements behind the code").
     uLongf packedSize = compressBound(filtered.size());
     std::string packed(packedSize, '\0');
     if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packedSize,

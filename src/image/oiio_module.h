@@ -1,7 +1,7 @@
 // The C interface of libsfftrace_oiio, the loadable module that holds every OpenImageIO call.
-// OpenImageIO and its dependency tree (DICOM, camera raw, video, ... codecs) take 0.4 s and
-// 130 MB to load on Debian 12, more than many whole renders, so sfftrace loads the module only
-// when a scene reads, or an output asks for, a format other than PIC, PPM and PNG.
+// OpenImageIO and its dependency tree (DICOM, camera raw, video, ... codecs) take longer to
+// load than many whole renders (docs/performance.md), so sfftrace loads the module only when a
+// scene reads, or an output asks for, a format other than PIC, PPM and PNG.
 #pragma once
 
 #include <cstddef>

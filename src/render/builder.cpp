@@ -8,7 +8,7 @@
 
 #include "geometry/patch_tessellation.h"
 #include "geometry/polygon.h"
-#include "render/primitives.h"
+#include "geometry/shapes.h"
 #include "render/render_scene.h"
 
 namespace sfft {

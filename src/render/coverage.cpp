@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/primitives.h"
+#include "geometry/shapes.h"
 
 namespace sfft {
 

@@ -323,8 +323,8 @@ RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
     };
     // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h). All corner
     // rows live in one uninitialised block, large enough for transparent huge pages and first
-    // touched by the tasks that trace them (a vector per row took ~800 page faults at
-    // 1024x1024): row edgeRow(e) at edges(e), then kBandRows inner rows per thread slot.
+    // touched by the tasks that trace them (a vector per row faults page by page): row
+    // edgeRow(e) at edges(e), then kBandRows inner rows per thread slot.
     auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
     const int slots = tbb::this_task_arena::max_concurrency();
     const size_t cornerCount = static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch;

@@ -16,15 +16,15 @@ namespace sfft {
 
 // Leaves the elements a vector grows by uninitialised (`resize` without zeroing): the renderer
 // writes every pixel of its image and every corner sample, from several threads, and zeroing
-// them first cost one thread the first touch of every page (4 ms for 1024 x 1024 RGB floats).
+// them first would cost one thread the first touch of every page.
 // Types whose objects the storage itself provides (trivially copyable and destructible, so
 // implicit-lifetime) are not constructed at all, so member defaults (a Sample's) are not written
 // either; others are default-initialised.
 //
 // Buffers of half a huge page or more are aligned to whole huge pages and advised as such:
 // first touches then fault once per 2 MiB instead of once per 4 KiB (malloc's unaligned blocks
-// left their partial huge pages at the ends in 4 KiB pages: ~1300 faults for a 1024 x 1024
-// render, each costly in a virtual machine; 1024 x 1024's 1.6 MB of corner rows took 390).
+// leave their partial huge pages at the ends in 4 KiB pages, each fault costly in a virtual
+// machine; docs/performance.md has the counts).
 template <class T>
 struct UninitializedAllocator : std::allocator<T> {
     static constexpr std::size_t kHugePage = std::size_t{2} << 20;

@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "embree/embree_scene.h"
+#include "geometry/shapes.h"
 #include "geometry/sphere.h"
 #include "image/quantize.h"
 #include "render/camera.h"
 #include "render/coverage.h"
-#include "render/primitives.h"
 #include "render/sampler.h"
 #include "sff/reader.h"
 

@@ -292,19 +292,27 @@ TEST(Robustness, RaysLeavingConvexSurfacesNeverReturn) {
 // length (the start root dropped, the far one kept), for 1000 random chords, near and far.
 // A polygon through the eye (the render frame's origin): the shading point of a hit there is
 // the origin itself, whose origin offset for the rays leaving it once came out NaN (the fuzzer's
-// find: Embree rejected the ray and aborted).
+// find: Embree rejected the ray and aborted). Such a ray must be the ray it is: it passes the
+// polygon it leaves and meets the sphere behind.
 TEST(Robustness, RaysLeavingAPointAtTheEye) {
-    const auto b = Build("5 1 1 0 0 0 1 1 1 -\n3 1 2 3\n\n0 0 20\n0 0.1 0\n1 1 0\n\n");
+    const auto b = Build(
+        "5 1 1 0 0 0 1 1 1 -\n3 1 2 3\n\n0 0 20\n0 0.1 0\n1 1 0\n\n"
+        "1 1 1 0.25 -0.275 -5 1\n");
     for (const Vec3& normal : {Vec3(0, 0, -1), Vec3(0.6, -0.8, 0), Vec3(-1, 0, 0)}) {
         TraceRay q = WorldRay(*b, Vec3(0, 0, 20), Vec3(0.01, -0.011, -1));
         EXPECT_EQ(q.ray.org, Vec3(0.0));
         q.tMin = 1e-6;
-        q.source = 0;
+        q.source = b->rs.prims[0].kind == PrimKind::Polygon ? 0 : 1;
         q.sourceSkipped = true;
         q.offsetNormal = normal;
         Hit hit;
-        b->embree->Intersect(q, &hit);  // no abort
-        b->embree->Occluded(q);
+        ASSERT_TRUE(b->embree->Intersect(q, &hit));
+        EXPECT_NE(hit.prim, q.source);
+        EXPECT_NEAR(hit.t, 24.0, 0.01);  // the sphere's near side, about z = -4
+        EXPECT_TRUE(b->embree->Occluded(q));
+        bool found = false;
+        b->embree->IntersectCoherent(&q, 1, &hit, &found);
+        EXPECT_TRUE(found);
     }
 }
 

@@ -1,4 +1,4 @@
-#include "render/primitives.h"
+#include "geometry/shapes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,9 +15,9 @@ struct LocalRay {
 };
 
 // The ray in the primitive's own frame (unchanged without a transformation).
-LocalRay ToLocal(const RenderScene& scene, const Prim& prim, const Ray& ray) {
+LocalRay ToLocal(const ShapeSet& shapes, const Prim& prim, const Ray& ray) {
     if (prim.transform < 0) return {ray, nullptr};
-    const Transform& x = scene.transforms[prim.transform];
+    const Transform& x = shapes.transforms[prim.transform];
     const Vec3 o = x.fromRender.TransformPoint(ray.org);
     const Vec3 d = x.fromRender.TransformPoint(ray.org + ray.dir) - o;
     return {{o, glm::normalize(d)}, &x};
@@ -30,25 +30,25 @@ double ToRenderDistance(const LocalRay& local, const Ray& ray, double t) {
     return glm::dot(p - ray.org, ray.dir);
 }
 
-Roots QuadricRoots(const RenderScene& scene, const Prim& prim, const Ray& ray) {
+Roots QuadricRoots(const ShapeSet& shapes, const Prim& prim, const Ray& ray) {
     switch (prim.kind) {
         case PrimKind::Sphere:
-            return SphereRoots(scene.spheres[prim.index], ray);
+            return SphereRoots(shapes.spheres[prim.index], ray);
         case PrimKind::Box:
-            return BoxRoots(scene.boxes[prim.index], ray);
+            return BoxRoots(shapes.boxes[prim.index], ray);
         default:
-            return ConeRoots(scene.cones[prim.index], ray);
+            return ConeRoots(shapes.cones[prim.index], ray);
     }
 }
 
-Vec3 QuadricNormal(const RenderScene& scene, const Prim& prim, const Vec3& p) {
+Vec3 QuadricNormal(const ShapeSet& shapes, const Prim& prim, const Vec3& p) {
     switch (prim.kind) {
         case PrimKind::Sphere:
-            return SphereNormal(scene.spheres[prim.index], p);
+            return SphereNormal(shapes.spheres[prim.index], p);
         case PrimKind::Box:
-            return BoxNormal(scene.boxes[prim.index], p);
+            return BoxNormal(shapes.boxes[prim.index], p);
         default:
-            return ConeNormal(scene.cones[prim.index], p);
+            return ConeNormal(shapes.cones[prim.index], p);
     }
 }
 
@@ -57,25 +57,25 @@ bool IsMesh(PrimKind kind) {
 }
 
 // The triangles of a mesh-backed primitive: (mesh, first, count).
-void MeshRange(const RenderScene& scene, const Prim& prim, const TriangleMesh** mesh, int* first,
+void MeshRange(const ShapeSet& shapes, const Prim& prim, const TriangleMesh** mesh, int* first,
                int* count) {
     if (prim.kind == PrimKind::Polygon) {
-        *mesh = &scene.polygonMesh;
-        *first = scene.polygonTriangles[prim.index][0];
-        *count = scene.polygonTriangles[prim.index][1];
+        *mesh = &shapes.polygonMesh;
+        *first = shapes.polygonTriangles[prim.index][0];
+        *count = shapes.polygonTriangles[prim.index][1];
     } else {
-        *mesh = &scene.triangleMesh;
+        *mesh = &shapes.triangleMesh;
         *first = prim.index;
         *count = 1;
     }
 }
 
-std::vector<Crossing> UnionOf(const RenderScene& scene, const Group& group,
+std::vector<Crossing> UnionOf(const ShapeSet& shapes, const Group& group,
                               const std::vector<int>& nodes, const Ray& ray, double tMin,
                               int source) {
     std::vector<Crossing> all;
     for (size_t i = 0; i < nodes.size(); ++i) {
-        std::vector<Crossing> c = GroupCrossings(scene, group, nodes[i], ray, tMin, source);
+        std::vector<Crossing> c = GroupCrossings(shapes, group, nodes[i], ray, tMin, source);
         all = i == 0 ? std::move(c) : CombineCsg(CsgOp::Union, all, c);
     }
     return all;
@@ -89,7 +89,7 @@ bool MeetsBox(const Bounds3& b, const Ray& ray) {
 
 // The primitive the reference shades hit `c` of a group as (--compat=rtrace): it evaluates the
 // tree as the reference does, to learn the path it records for that crossing.
-int RtraceShadingPrim(const RenderScene& scene, const Group& group, const Ray& ray, double tMin,
+int RtraceShadingPrim(const ShapeSet& shapes, const Group& group, const Ray& ray, double tMin,
                       int source, const Crossing& c) {
     const RtraceCsgShading& rt = *group.rtrace;
     if (rt.nodes[rt.root].IsLeaf()) {
@@ -101,7 +101,7 @@ int RtraceShadingPrim(const RenderScene& scene, const Group& group, const Ray& r
     std::vector<bool> known(rt.leafNode.size(), false);
     const RtraceCrossingsFn crossings = [&](int leaf) -> const std::vector<Crossing>& {
         if (!known[leaf]) {
-            lists[leaf] = GroupCrossings(scene, group, rt.leafNode[leaf], ray, tMin, source);
+            lists[leaf] = GroupCrossings(shapes, group, rt.leafNode[leaf], ray, tMin, source);
             known[leaf] = true;
         }
         return lists[leaf];
@@ -120,45 +120,46 @@ int RtraceShadingPrim(const RenderScene& scene, const Group& group, const Ray& r
 
 }  // namespace
 
-std::vector<Crossing> GroupCrossings(const RenderScene& scene, const Group& group, int node,
+std::vector<Crossing> GroupCrossings(const ShapeSet& shapes, const Group& group, int node,
                                      const Ray& ray, double tMin, int source) {
     const GroupNode& n = group.nodes[node];
     if (n.kind == GroupNode::Kind::Leaf)
-        return PrimCrossings(scene, n.prim, ray, tMin, n.prim == source);
+        return PrimCrossings(shapes, n.prim, ray, tMin, n.prim == source);
     if (n.kind == GroupNode::Kind::List) {
         // A list is one surface made of its members: all their crossings, nearest first.
         std::vector<Crossing> all;
         for (int member : n.left) {
-            const std::vector<Crossing> c = GroupCrossings(scene, group, member, ray, tMin, source);
+            const std::vector<Crossing> c =
+                GroupCrossings(shapes, group, member, ray, tMin, source);
             all.insert(all.end(), c.begin(), c.end());
         }
         std::sort(all.begin(), all.end(),
                   [](const Crossing& a, const Crossing& b) { return a.t < b.t; });
         return all;
     }
-    const std::vector<Crossing> left = UnionOf(scene, group, n.left, ray, tMin, source);
-    return CombineCsg(n.op, left, UnionOf(scene, group, n.right, ray, tMin, source));
+    const std::vector<Crossing> left = UnionOf(shapes, group, n.left, ray, tMin, source);
+    return CombineCsg(n.op, left, UnionOf(shapes, group, n.right, ray, tMin, source));
 }
 
-Bounds3 PrimBounds(const RenderScene& scene, int index) {
-    const Prim& prim = scene.prims[index];
-    if (prim.kind == PrimKind::Group) return scene.groups[prim.index].bounds;
-    if (prim.kind == PrimKind::Glyph) return GlyphBounds(scene.glyphs[prim.index]);
-    if (prim.kind == PrimKind::Patch) return PatchBounds(scene.patches[prim.index]);
+Bounds3 PrimBounds(const ShapeSet& shapes, int index) {
+    const Prim& prim = shapes.prims[index];
+    if (prim.kind == PrimKind::Group) return shapes.groups[prim.index].bounds;
+    if (prim.kind == PrimKind::Glyph) return GlyphBounds(shapes.glyphs[prim.index]);
+    if (prim.kind == PrimKind::Patch) return PatchBounds(shapes.patches[prim.index]);
     Bounds3 b;
     if (IsMesh(prim.kind)) {
         const TriangleMesh* mesh;
         int first, count;
-        MeshRange(scene, prim, &mesh, &first, &count);
+        MeshRange(shapes, prim, &mesh, &first, &count);
         for (int i = first; i < first + count; ++i)
             for (auto v : mesh->indices[i]) b.Extend(Vec3(mesh->vertices[v]));
         return b;
     }
-    const Bounds3 local = prim.kind == PrimKind::Sphere ? SphereBounds(scene.spheres[prim.index])
-                          : prim.kind == PrimKind::Box  ? BoxBounds(scene.boxes[prim.index])
-                                                        : ConeBounds(scene.cones[prim.index]);
+    const Bounds3 local = prim.kind == PrimKind::Sphere ? SphereBounds(shapes.spheres[prim.index])
+                          : prim.kind == PrimKind::Box  ? BoxBounds(shapes.boxes[prim.index])
+                                                        : ConeBounds(shapes.cones[prim.index]);
     if (prim.transform < 0) return local;
-    const Mat4& m = scene.transforms[prim.transform].toRender;
+    const Mat4& m = shapes.transforms[prim.transform].toRender;
     for (int corner = 0; corner < 8; ++corner)
         b.Extend(m.TransformPoint(Vec3(corner & 1 ? local.upper.x : local.lower.x,
                                        corner & 2 ? local.upper.y : local.lower.y,
@@ -166,17 +167,17 @@ Bounds3 PrimBounds(const RenderScene& scene, int index) {
     return b;
 }
 
-std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const Ray& ray,
-                                    double tMin, bool fromSurface) {
-    const Prim& prim = scene.prims[index];
+std::vector<Crossing> PrimCrossings(const ShapeSet& shapes, int index, const Ray& ray, double tMin,
+                                    bool fromSurface) {
+    const Prim& prim = shapes.prims[index];
     std::vector<Crossing> out;
     auto add = [&](double t, float u, float v) {
         if (!(t > tMin)) return;
-        const Vec3 n = PrimNormal(scene, index, ray.org + t * ray.dir, u, v);
+        const Vec3 n = PrimNormal(shapes, index, ray.org + t * ray.dir, u, v);
         out.push_back({t, glm::dot(n, ray.dir) < 0.0, index, false, u, v});
     };
     if (prim.kind == PrimKind::Glyph) {
-        const GlyphPrism& g = scene.glyphs[prim.index];
+        const GlyphPrism& g = shapes.glyphs[prim.index];
         // --compat=rtrace: the reference tests its own box first.
         if (g.referenceBox && !MeetsBox(*g.referenceBox, ray)) return out;
         std::vector<GlyphCrossing> glyph;
@@ -186,7 +187,7 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
         return out;
     }
     if (prim.kind == PrimKind::Patch) {
-        for (const PatchHit& h : IntersectPatchAll(scene.patches[prim.index], ray, tMin, 1e300))
+        for (const PatchHit& h : IntersectPatchAll(shapes.patches[prim.index], ray, tMin, 1e300))
             out.push_back({h.t, glm::dot(h.normal, ray.dir) < 0.0, index, false,
                            static_cast<float>(h.u), static_cast<float>(h.v), h.normal});
         return out;
@@ -195,7 +196,7 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
         if (fromSurface) return out;  // a flat surface cannot be met again
         const TriangleMesh* mesh;
         int first, count;
-        MeshRange(scene, prim, &mesh, &first, &count);
+        MeshRange(shapes, prim, &mesh, &first, &count);
         for (int i = first; i < first + count; ++i) {
             const auto& idx = mesh->indices[i];
             TriangleHit h;
@@ -207,8 +208,8 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
         }
         return out;
     }
-    const LocalRay local = ToLocal(scene, prim, ray);
-    Roots roots = QuadricRoots(scene, prim, local.ray);
+    const LocalRay local = ToLocal(shapes, prim, ray);
+    Roots roots = QuadricRoots(shapes, prim, local.ray);
     int first = 0;
     if (fromSurface && roots.count == 2)
         first = std::abs(roots.t[0]) <= std::abs(roots.t[1]) ? 1 : 0;
@@ -218,31 +219,31 @@ std::vector<Crossing> PrimCrossings(const RenderScene& scene, int index, const R
     return out;
 }
 
-bool PrimBlocks(const RenderScene& scene, int index, const Ray& ray, double tMin, double tMax,
+bool PrimBlocks(const ShapeSet& shapes, int index, const Ray& ray, double tMin, double tMax,
                 int source) {
-    const Prim& prim = scene.prims[index];
+    const Prim& prim = shapes.prims[index];
     const bool quadric =
         prim.kind == PrimKind::Sphere || prim.kind == PrimKind::Box || prim.kind == PrimKind::Cone;
     if (quadric && prim.transform < 0) {
         double t;
-        return NearestRoot(QuadricRoots(scene, prim, ray), tMin, tMax, index == source, &t);
+        return NearestRoot(QuadricRoots(shapes, prim, ray), tMin, tMax, index == source, &t);
     }
     Hit hit;
-    return IntersectComplex(scene, index, ray, tMin, tMax, source, &hit);
+    return IntersectComplex(shapes, index, ray, tMin, tMax, source, &hit);
 }
 
-Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, float v) {
-    const Prim& prim = scene.prims[index];
+Vec3 PrimNormal(const ShapeSet& shapes, int index, const Vec3& p, float u, float v) {
+    const Prim& prim = shapes.prims[index];
     switch (prim.kind) {
         case PrimKind::Polygon:
-            return scene.polygonNormals[prim.index];
+            return shapes.polygonNormals[prim.index];
         case PrimKind::Triangle: {
-            const SmoothTriangle& tri = scene.smoothTriangles[prim.index];
+            const SmoothTriangle& tri = shapes.smoothTriangles[prim.index];
             return glm::normalize((1.0 - u - v) * tri.normal[0] + double(u) * tri.normal[1] +
                                   double(v) * tri.normal[2]);
         }
         case PrimKind::Patch:
-            return PatchNormal(scene.patches[prim.index], u, v);
+            return PatchNormal(shapes.patches[prim.index], u, v);
         case PrimKind::Group:
         case PrimKind::Glyph:
             // Groups are never shaded themselves; glyphs hand their normal over with the hit.
@@ -250,29 +251,29 @@ Vec3 PrimNormal(const RenderScene& scene, int index, const Vec3& p, float u, flo
         default:
             break;
     }
-    if (prim.transform < 0) return QuadricNormal(scene, prim, p);
-    const Transform& x = scene.transforms[prim.transform];
-    const Vec3 n = QuadricNormal(scene, prim, x.fromRender.TransformPoint(p));
+    if (prim.transform < 0) return QuadricNormal(shapes, prim, p);
+    const Transform& x = shapes.transforms[prim.transform];
+    const Vec3 n = QuadricNormal(shapes, prim, x.fromRender.TransformPoint(p));
     return glm::normalize(x.toRender.TransformNormal(n) * x.orientation);
 }
 
-bool IntersectComplex(const RenderScene& scene, int index, const Ray& ray, double tMin, double tMax,
+bool IntersectComplex(const ShapeSet& shapes, int index, const Ray& ray, double tMin, double tMax,
                       int source, Hit* hit) {
-    const Prim& prim = scene.prims[index];
+    const Prim& prim = shapes.prims[index];
     if (prim.kind != PrimKind::Group) {
-        for (const Crossing& c : PrimCrossings(scene, index, ray, tMin, index == source))
+        for (const Crossing& c : PrimCrossings(shapes, index, ray, tMin, index == source))
             if (c.t < tMax) {
                 *hit = {c.t, index, 0.0f, 0.0f, false, index, c.normal};
                 return true;
             }
         return false;
     }
-    const Group& group = scene.groups[prim.index];
-    if (source >= 0 && scene.prims[source].base >= 0) source = scene.prims[source].base;
-    for (const Crossing& c : GroupCrossings(scene, group, group.root, ray, tMin, source))
+    const Group& group = shapes.groups[prim.index];
+    if (source >= 0 && shapes.prims[source].base >= 0) source = shapes.prims[source].base;
+    for (const Crossing& c : GroupCrossings(shapes, group, group.root, ray, tMin, source))
         if (c.t < tMax) {
             *hit = {c.t, c.leaf, c.u, c.v, c.flip, index, c.normal};
-            if (group.rtrace) hit->prim = RtraceShadingPrim(scene, group, ray, tMin, source, c);
+            if (group.rtrace) hit->prim = RtraceShadingPrim(shapes, group, ray, tMin, source, c);
             return true;
         }
     return false;
