@@ -54,27 +54,53 @@ target_include_directories(sfftrace_osd PRIVATE src)
 target_link_libraries(sfftrace_osd PRIVATE OpenSubdiv::osdCPU glm::glm)
 set_target_properties(sfftrace_osd PROPERTIES CXX_VISIBILITY_PRESET hidden)
 
-# Every module's sources; main.cpp is the executable's alone.
-file(GLOB SFFTRACE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
-list(REMOVE_ITEM SFFTRACE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/image/oiio_module.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/osd_module.cpp)
-add_library(sfftrace_core STATIC ${SFFTRACE_CORE_SOURCES})
-target_include_directories(sfftrace_core PUBLIC src)
-target_link_libraries(sfftrace_core PUBLIC embree TBB::tbb glm::glm ZLIB::ZLIB
-                      nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-target_compile_definitions(sfftrace_core PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
-add_dependencies(sfftrace_core sfftrace_oiio sfftrace_osd)
+# The layers of src/, one static library each, from the bottom up (docs/architecture.md draws
+# the graph). A layer sees only its own headers and those of the layers below it that it names:
+# its include directory (<build>/layers/<layer>) links to just its own folders of src/, and the
+# layers it links add theirs, so including a header of a layer not below fails to build.
+set(SFFTRACE_MODULE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/image/oiio_module.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry/osd_module.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+function(sfftrace_add_layer layer)
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "" "FOLDERS;LAYERS;LIBRARIES")
+  set(root ${PROJECT_BINARY_DIR}/layers/${layer})
+  file(MAKE_DIRECTORY ${root})
+  set(sources "")
+  foreach(folder IN LISTS ARG_FOLDERS)
+    file(GLOB folder_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
+    list(APPEND sources ${folder_sources})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src/${folder} ${root}/${folder} SYMBOLIC)
+  endforeach()
+  list(REMOVE_ITEM sources ${SFFTRACE_MODULE_SOURCES})
+  add_library(sfftrace_${layer} STATIC ${sources})
+  target_include_directories(sfftrace_${layer} PUBLIC ${root})
+  list(TRANSFORM ARG_LAYERS PREPEND sfftrace_)
+  target_link_libraries(sfftrace_${layer} PUBLIC ${ARG_LAYERS} ${ARG_LIBRARIES})
+endfunction()
+
+sfftrace_add_layer(util FOLDERS util LIBRARIES glm::glm ${CMAKE_DL_LIBS})
+sfftrace_add_layer(scene FOLDERS scene LAYERS util)
+sfftrace_add_layer(readers FOLDERS sff scn nff LAYERS scene util)
+sfftrace_add_layer(geometry FOLDERS geometry LAYERS scene util)
+sfftrace_add_layer(embree FOLDERS embree LAYERS geometry util LIBRARIES embree)
+sfftrace_add_layer(image FOLDERS image LAYERS util LIBRARIES ZLIB::ZLIB)
+sfftrace_add_layer(texture FOLDERS texture LAYERS image scene util)
+sfftrace_add_layer(render FOLDERS render LAYERS embree geometry texture image scene util
+                   LIBRARIES TBB::tbb)
+sfftrace_add_layer(app FOLDERS app LAYERS render readers embree geometry texture image scene
+                   util LIBRARIES TBB::tbb nlohmann_json::nlohmann_json)
+target_compile_definitions(sfftrace_util PUBLIC SFFTRACE_VERSION="${PROJECT_VERSION}")
+# The modules are loaded at run time (util/module.*), so every build of the layers builds them.
+add_dependencies(sfftrace_util sfftrace_oiio sfftrace_osd)
 
 # Executables elsewhere in the build tree (tests, benchmarks) find the module in its build
 # directory, named at compile time (ASan's dlopen interceptor would defeat an RPATH).
-target_compile_definitions(sfftrace_core PRIVATE
+target_compile_definitions(sfftrace_util PRIVATE
   SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>")
 
 # The renderer, and the sfftrace command that starts it with huge pages (launcher.c says why);
 # the two stay side by side, in the build tree and installed.
 add_executable(sfftrace-render src/app/main.cpp)
-target_link_libraries(sfftrace-render PRIVATE sfftrace_core)
+target_link_libraries(sfftrace-render PRIVATE sfftrace_app)
 add_executable(sfftrace src/app/launcher.c)
 add_dependencies(sfftrace sfftrace-render)
 # The name the CMake package gives it, for this project's own image tests.

@@ -2,10 +2,10 @@
 find_package(benchmark REQUIRED)
 
 add_executable(raw_rays raw_rays.cpp)
-target_link_libraries(raw_rays PRIVATE sfftrace_core benchmark::benchmark)
+target_link_libraries(raw_rays PRIVATE sfftrace_app benchmark::benchmark)
 target_compile_definitions(raw_rays PRIVATE
   SFFTRACE_BENCH_DEFAULT_SCENE="${PROJECT_SOURCE_DIR}/scenes/logo.sff")
 
 # Memory per phase and per container of a scene (bench/scaling.py runs it on generated scenes).
 add_executable(scene_memory scene_memory.cpp)
-target_link_libraries(scene_memory PRIVATE sfftrace_core)
+target_link_libraries(scene_memory PRIVATE sfftrace_app)

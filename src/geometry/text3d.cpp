@@ -10,7 +10,6 @@
 #include <sstream>
 #include <utility>
 
-#include "sff/reader.h"
 #include "util/text_file.h"
 
 namespace sfft {
