@@ -25,22 +25,15 @@ namespace {
 // check them (tsan::IgnoredAccesses): marking the handoff at each callback instead cost one
 // release per primitive, which runs out TSan's epochs and hides real races.
 
-// What user geometry records per ray beside Embree's float hit fields: the double distance
-// of the last (so the nearest) hit, and the normal of the last hit on a complex primitive that
-// computes it with the hit (text).
-struct HitRecord {
-    int exactPrim = -1;
-    double exactT = 0.0;
-    int normalPrim = -1;
-    Vec3 normal{0.0};
-};
-
 // An intersect context that carries the double-precision queries (indexed by the Embree ray's
 // id), so user geometry solves with the exact ray and knows which primitive it leaves from.
 struct QueryContext {
     RTCIntersectContext base;
     const TraceRay* queries;
-    HitRecord* records;
+    // By ray id: the last (so the nearest) user-geometry hit, whole (its distance in double,
+    // the normal a complex primitive computes with the hit); Embree's own hit fields say only
+    // which geometry and primitive it was.
+    Hit* userHits;
     int* occluders;  // by ray id: where occlusion queries record the user-geometry occluder
 };
 
@@ -170,8 +163,7 @@ void SetBounds(const Bounds3& b, RTCBounds* out) {
 // the quadric: it tests quadrics at once and flat objects later, keeping only strictly nearer
 // hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
 // beyond the current closest hit, and record a closest distance `tie` short of their own (the
-// hit travels in the hit's u, v and Ng fields, which user geometry does not otherwise use, and
-// its distance in double in the ray's HitRecord).
+// hit itself goes to the query context's userHits).
 inline double TieTolerance(double t) {
     return 2e-6 * std::fabs(t);
 }
@@ -182,21 +174,10 @@ void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const
     RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, args->N);
     const unsigned n = args->N;
     RTCRayN_tfar(rays, n, i) = static_cast<float>(std::max(lane.tMin, hit.t - TieTolerance(hit.t)));
-    RTCHitN_u(hits, n, i) = static_cast<float>(hit.t);
-    RTCHitN_Ng_x(hits, n, i) = hit.u;
-    RTCHitN_Ng_y(hits, n, i) = hit.v;
-    RTCHitN_Ng_z(hits, n, i) = hit.flip ? -1.0f : 1.0f;
-    std::uint32_t prim = static_cast<std::uint32_t>(hit.prim);
-    float primBits;
-    std::memcpy(&primBits, &prim, sizeof primBits);
-    RTCHitN_v(hits, n, i) = primBits;
     RTCHitN_primID(hits, n, i) = args->primID;
     RTCHitN_geomID(hits, n, i) = args->geomID;
     RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
-    HitRecord& record =
-        reinterpret_cast<const QueryContext*>(args->context)->records[RTCRayN_id(rays, n, i)];
-    record.exactPrim = hit.prim;
-    record.exactT = hit.t;
+    reinterpret_cast<const QueryContext*>(args->context)->userHits[RTCRayN_id(rays, n, i)] = hit;
 }
 
 // The nearest root of a shape in (tMin, tMax), as NearestRoot defines it.
@@ -308,9 +289,6 @@ void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
         if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
                              lane.source, &hit)) {
             RecordUserHit(args, i, lane, hit);
-            HitRecord& record = ctx->records[RTCRayN_id(rays, args->N, i)];
-            record.normalPrim = hit.prim;
-            record.normal = hit.normal;
         }
     }
 }
@@ -546,20 +524,14 @@ struct EmbreeScene::Impl {
 
     // Embree's answer for query q as a Hit. Returns false when there is none, and sets `again`
     // when the ray found the mesh primitive it leaves from and must go on past it.
-    bool Resolve(const TraceRay& q, const RTCRayHit& rh, const HitRecord& record, Hit* hit,
+    bool Resolve(const TraceRay& q, const RTCRayHit& rh, const Hit& userHit, Hit* hit,
                  bool* again) const {
         *again = false;
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
         const MeshData* mesh = meshOf[rh.hit.geomID];
-        if (!mesh) {  // user geometry: the exact hit (see RecordUserHit)
-            std::uint32_t prim;
-            std::memcpy(&prim, &rh.hit.v, sizeof prim);
-            *hit = {rh.hit.u, static_cast<int>(prim), rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z < 0.0f};
+        if (!mesh) {  // user geometry: the hit it recorded (RecordUserHit)
+            *hit = userHit;
             hit->top = Top(rh.hit.geomID, rh.hit.primID, hit->prim);
-            // The float in u is the distance rounded to 24 bits (hit points off by ~1e-7 of it,
-            // which puts points exactly on a checker boundary on either side).
-            if (record.exactPrim == hit->prim) hit->t = record.exactT;
-            if (record.normalPrim == hit->prim) hit->normal = record.normal;
             return true;
         }
         const std::uint32_t triangle = mesh->triangle[rh.hit.primID];
@@ -690,8 +662,8 @@ static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
 }
 
 bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
-    HitRecord record;
-    QueryContext ctx{{}, &q, &record, nullptr};
+    Hit userHit;
+    QueryContext ctx{{}, &q, &userHit, nullptr};
     rtcInitIntersectContext(&ctx.base);
     RTCRayHit rh;
     FillRay(q, 0, &rh.ray);
@@ -702,7 +674,7 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(impl_->scene, &ctx.base, &rh);
         bool again;
-        if (impl_->Resolve(q, rh, record, hit, &again)) return true;
+        if (impl_->Resolve(q, rh, userHit, hit, &again)) return true;
         if (!again) return false;
         rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
         rh.ray.tfar =
@@ -715,24 +687,23 @@ void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hit
                                     bool* found) const {
     constexpr int kStream = 64;
     RTCRayHit rays[kStream];
-    HitRecord records[kStream];
+    Hit userHits[kStream];
     for (int start = 0; start < count; start += kStream) {
         const int n = std::min(kStream, count - start);
-        QueryContext ctx{{}, queries + start, records, nullptr};
+        QueryContext ctx{{}, queries + start, userHits, nullptr};
         rtcInitIntersectContext(&ctx.base);
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         for (int i = 0; i < n; ++i) {
             FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i].ray);
             rays[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
             rays[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            records[i] = HitRecord();
         }
         rtcIntersect1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRayHit));
         for (int i = 0; i < n; ++i) {
             bool again;
             Hit& hit = hits[start + i];
             found[start + i] =
-                impl_->Resolve(queries[start + i], rays[i], records[i], &hit, &again);
+                impl_->Resolve(queries[start + i], rays[i], userHits[i], &hit, &again);
             if (again) found[start + i] = Intersect(queries[start + i], &hit);
         }
     }
