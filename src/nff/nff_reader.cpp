@@ -11,6 +11,7 @@
 #include <optional>
 #include <string_view>
 
+#include "scene/sff_schema.h"
 #include "sff/lexer.h"
 #include "sff/reader.h"
 #include "util/text_file.h"
@@ -20,11 +21,10 @@ namespace sfft {
 namespace {
 
 // The SFF limits that still apply after the mapping (sff.md §7, §10).
-constexpr double kCoordMax = 100000.0;
-constexpr double kRadiusMax = kCoordMax * 0.5;
-constexpr double kRoundoff = 1e-12;
-constexpr double kNearOne = 0.95;
-constexpr double kRefractionMax = 300.0;
+using sff::kCoordMax;
+using sff::kRefractionMax;
+using sff::kRoundoff;
+using sff::kSizeMax;
 // The RTrace writer caps the Phong exponent.
 constexpr double kPhongCap = 100.0;
 // The SPD library merges polygon vertices closer than its EPSILON2 before writing either file.
@@ -72,28 +72,6 @@ void CheckRange(const FileLoc& loc, const std::string& what, double value, doubl
         throw InputError(loc, what + " " + FormatNumber(value) + " is below " + FormatNumber(lo));
     if (value > hi)
         throw InputError(loc, what + " " + FormatNumber(value) + " is above " + FormatNumber(hi));
-}
-
-// A type-1 surface from its 14 numbers, with the derived values the SFF reader computes.
-Surface TypeOneSurface(std::vector<double> written, const FileLoc& loc) {
-    Surface s;
-    s.loc = loc;
-    s.written = std::move(written);
-    const std::vector<double>& w = s.written;
-    s.emitter = w[0] < 0.0;
-    s.noshadow = w[1] < 0.0;
-    s.color = Rgb(std::fabs(w[0]), std::fabs(w[1]), w[2]);
-    for (int c = 0; c < 3; ++c) {
-        s.diffuse[c] = w[3 + c];
-        s.specular[c] = std::min(w[6 + c], kNearOne);
-        s.transparent[c] = std::min(w[11 + c], kNearOne);
-    }
-    s.phong = std::max(3.0, w[9]);
-    s.metalness = Rgb(w[10]);
-    double smooth = 1.0 - 3.0 / s.phong;
-    if (smooth < kRoundoff) smooth = 0.0;
-    s.diffuseFactor = Rgb(1.0) - smooth * s.metalness;
-    return s;
 }
 
 class NffReader {
@@ -329,12 +307,7 @@ void NffReader::ReadView(const FileLoc& loc) {
         scene_.imageSize = size;
     }
 
-    const Vec3 gaze = cam.look - cam.eye;
-    if (glm::length(gaze) < kRoundoff) throw InputError(loc, "EYE POINT equal to LOOK POINT");
-    if (glm::length(cam.up) < kRoundoff) throw InputError(upLoc, "no UP VECTOR (it is zero)");
-    const double cosine = std::fabs(glm::dot(glm::normalize(gaze), glm::normalize(cam.up)));
-    if (cosine > std::cos(5.0 * M_PI / 180.0))
-        throw InputError(upLoc, "bad UP VECTOR: it is within 5 degrees of the view direction");
+    CheckView(cam, upLoc);
 }
 
 void NffReader::ReadBackground(const FileLoc& loc) {
@@ -385,8 +358,8 @@ void NffReader::ReadFill(const FileLoc& loc) {
     const double ior = Number("index of refraction", &iorLoc);
     refraction_ = std::max(ior, 1.0);
     CheckRange(iorLoc, "OBJECT REFRACTION factor", refraction_, 1.0, kRefractionMax);
-    scene_.surfaces.push_back(TypeOneSurface(
-        {r, g, b, kd, kd, kd, ks, ks, ks, std::min(shine, kPhongCap), 0.0, kt, kt, kt}, loc));
+    scene_.surfaces.push_back(sff::SurfaceOfRecord(
+        1, {r, g, b, kd, kd, kd, ks, ks, ks, std::min(shine, kPhongCap), 0.0, kt, kt, kt}, loc));
 }
 
 void NffReader::AddObject(ObjectKind kind, const FileLoc& loc, Shape shape) {
@@ -394,7 +367,7 @@ void NffReader::AddObject(ObjectKind kind, const FileLoc& loc, Shape shape) {
         // The writer would print surface 0, which rtrace rejects; use a matte white one.
         Warn(loc, "object before any fill (f): it gets a matte white surface");
         scene_.surfaces.push_back(
-            TypeOneSurface({1, 1, 1, 1, 1, 1, 0, 0, 0, kPhongCap, 0, 0, 0, 0}, loc));
+            sff::SurfaceOfRecord(1, {1, 1, 1, 1, 1, 1, 0, 0, 0, kPhongCap, 0, 0, 0, 0}, loc));
     }
     Object object;
     object.kind = kind;
@@ -420,7 +393,7 @@ void NffReader::ReadSphere(const FileLoc& loc) {
     s.center = Vector("OBJECT (SPHERE) CENTER", -kCoordMax, kCoordMax);
     FileLoc radiusLoc;
     s.radius = Radius("OBJECT (SPHERE) Radius", &radiusLoc);
-    CheckRange(radiusLoc, "OBJECT (SPHERE) Radius", s.radius, kRoundoff, kRadiusMax);
+    CheckRange(radiusLoc, "OBJECT (SPHERE) Radius", s.radius, kRoundoff, kSizeMax);
     AddObject(ObjectKind::Sphere, loc, s);
 }
 
@@ -439,7 +412,7 @@ void NffReader::ReadCone(const FileLoc& loc) {
         std::swap(c.baseRadius, c.apexRadius);
     }
     c.apexRadius = std::max(c.apexRadius, kRoundoff);
-    CheckRange(loc, "OBJECT (CONE) BASE Radius", c.baseRadius, kRoundoff, kRadiusMax);
+    CheckRange(loc, "OBJECT (CONE) BASE Radius", c.baseRadius, kRoundoff, kSizeMax);
     if (glm::length(c.apex - c.base) < kRoundoff)
         throw InputError(loc, "bad OBJECT (CONE) APEX and BASE: they are the same point");
     AddObject(ObjectKind::Cone, loc, c);
@@ -508,8 +481,8 @@ Scene ReadNffText(const std::string& name, std::string text, Warnings* warnings)
 }
 
 Scene ReadNffFile(const std::string& path, Warnings* warnings) {
-    return ReadNffText(path == "-" ? kStdinName : path, ReadTextFile(path, FileLoc{}, "scene"),
-                       warnings);
+    SceneSource in = ReadSceneSource(path, "scene");
+    return ReadNffText(in.name, std::move(in.text), warnings);
 }
 
 bool LooksLikeNff(const std::string& text) {

@@ -28,7 +28,7 @@ CameraModel::CameraModel(const Camera& camera, int width, int height, const Lens
         if (glm::length(camera.look - eye_) < 1e-12)
             throw InputError(camera.loc, "the stereo eye lands on the LOOK POINT");
         Frame(eye_, camera.look, up, &gaze_, &screenX_, &screenY_, &gazeDistance_);
-        if (std::abs(glm::dot(gaze_, up)) > std::cos(5.0 * M_PI / 180.0))
+        if (UpAlongGaze(gaze_, up))
             throw InputError(
                 camera.loc,
                 "bad UP VECTOR for the stereo eye: within 5 degrees of its view direction");

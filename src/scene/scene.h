@@ -1,5 +1,6 @@
-// The plain scene description: what an SFF (or, later, SCN/NFF) file says, with the source
-// location of every record. No Embree, no rendering state; the builder turns it into geometry.
+// The plain scene description: what an SFF, SCN or NFF file says (SCN and NFF as their SFF
+// translation would), with the source location of every record. No Embree, no rendering state;
+// the builder turns it into geometry. src/scene/sff_schema.h has the records' layouts.
 #pragma once
 
 #include <array>
@@ -21,6 +22,16 @@ struct Camera {
     double halfAngleX = 30.0, halfAngleY = 30.0;  // degrees, centre to edge
     FileLoc loc;
 };
+
+// What the reference refuses in a view (sff.md §8): the eye on the look point, a zero up vector,
+// or one within 5 degrees of the view direction, which leaves the image plane's axes undefined.
+enum class ViewFault { None, EyeAtLook, NoUp, UpAlongGaze };
+ViewFault FindViewFault(const Vec3& eye, const Vec3& look, const Vec3& up);
+// The last test alone, on unit vectors.
+bool UpAlongGaze(const Vec3& unitGaze, const Vec3& unitUp);
+// Throws a reader's InputError for a fault of `camera`'s view: at camera.loc for the eye, at
+// `upLoc` for the up vector.
+void CheckView(const Camera& camera, const FileLoc& upLoc);
 
 enum class LightType { Point = 1, Spot = 2, Extended = 3, Planar = 4 };
 

@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <iostream>
 #include <iterator>
 #include <map>
 #include <optional>
 
+#include "scene/sff_schema.h"
 #include "scn/scn_colors.h"
 #include "scn/scn_preprocess.h"
 #include "sff/reader.h"
@@ -99,15 +99,12 @@ const std::map<std::string, std::string>& Keywords() {
     return table;
 }
 
-bool IsTextureKind(const Token& t) {
-    static const char* kinds[] = {"checker", "blotch",   "bump",     "marble", "fbm",
-                                  "fbmbump", "wood",     "round",    "bozo",   "ripples",
-                                  "waves",   "spotted",  "dents",    "agate",  "wrinkles",
-                                  "granite", "gradient", "imagemap", "gloss",  "bump3"};
-    if (t.keyword)
-        for (const char* k : kinds)
-            if (t.text == k) return true;
-    return false;
+// A texture's keyword is its SFF name (the null texture has none).
+std::optional<TextureType> TextureKind(const Token& t) {
+    if (!t.keyword) return std::nullopt;
+    const std::optional<TextureType> type = sff::TextureTypeNamed(t.text);
+    if (type == TextureType::Null) return std::nullopt;
+    return type;
 }
 
 bool IsWord(char c) {
@@ -284,6 +281,12 @@ std::string Join(const std::vector<double>& v, std::string (*fmt)(double) = Fmt)
     return s;
 }
 
+// A record's number in the SFF text.
+template <typename Kind>
+std::string Id(Kind kind) {
+    return std::to_string(static_cast<int>(kind));
+}
+
 std::string Str(const Vec3& v) {
     return Fmt(v.x) + " " + Fmt(v.y) + " " + Fmt(v.z);
 }
@@ -414,10 +417,9 @@ class ScnParser {
     // Output.
     int CurrentSurface(int line);
     // "id S R": the record's start with the current (or given) surface and refraction.
-    std::string Head(int id, int line) { return HeadWith(id, CurrentSurface(line)); }
-    std::string HeadWith(int id, int surface) {
-        return std::to_string(id) + " " + std::to_string(surface) + " " +
-               Fmt(scopes_.back().refraction);
+    std::string Head(ObjectKind kind, int line) { return HeadWith(kind, CurrentSurface(line)); }
+    std::string HeadWith(ObjectKind kind, int surface) {
+        return Id(kind) + " " + std::to_string(surface) + " " + Fmt(scopes_.back().refraction);
     }
     void Emit(const std::string& text, int line) { objects_.push_back({text, line}); }
     void Record(const std::string& text, int line) {
@@ -434,7 +436,7 @@ class ScnParser {
     void PrismOrPyramid(bool pyramid, const Token& at);
     void Torus(const Token& at);
     size_t TreeBase() const;
-    std::string DataFile(int id, int surface);
+    std::string DataFile(ObjectKind kind, int surface);
 
     const ScnSourceMap& map_;
     Lexer lex_;
@@ -793,7 +795,7 @@ bool ScnParser::Attribute() {
         scopes_.back().refraction = r;
     } else if (IsKey("transform")) {
         TransformStatement();
-    } else if (IsKey("texture") || IsTextureKind(tok_)) {
+    } else if (IsKey("texture") || TextureKind(tok_)) {
         TextureStatement();
     } else {
         return false;
@@ -832,12 +834,12 @@ void ScnParser::LightStatement() {
     if (AcceptKey("point")) {
         const Vec3 p = Point(false);
         const Vec3 c = IsColorStart() ? Color(true) : Vec3(1.0);
-        s = "1 " + Str(p) + " " + Str(c);
+        s = Id(LightType::Point) + " " + Str(p) + " " + Str(c);
     } else if (AcceptKey("directional")) {
         const Vec3 v = Vector();
         const Vec3 c = IsColorStart() ? Color(false) : Vec3(1.0);
         // scn2sff: a point light far away opposite the direction, negated = unattenuated.
-        s = "1 " + Str(-glm::normalize(v) * 100000.0) + " " + Str(-c);
+        s = Id(LightType::Point) + " " + Str(-glm::normalize(v) * 100000.0) + " " + Str(-c);
     } else if (AcceptKey("spot")) {
         const Vec3 p = Point(false);
         const Vec3 v = Vector();
@@ -847,19 +849,22 @@ void ScnParser::LightStatement() {
             angle = Angle90();
             if (IsRealStart()) factor = Positive();
         }
-        s = "2 " + Str(p) + " " + Str(c) + " " + Str(v) + " " + Fmt(angle) + " " + Fmt(factor);
+        s = Id(LightType::Spot) + " " + Str(p) + " " + Str(c) + " " + Str(v) + " " + Fmt(angle) +
+            " " + Fmt(factor);
     } else if (AcceptKey("extended")) {
         const Vec3 p = Point(false);
         const Vec3 c = Color(true);
         const double r = Positive();
         const int n = Integer();
-        s = "3 " + Str(p) + " " + Str(c) + " " + Fmt(r) + " " + std::to_string(n);
+        s = Id(LightType::Extended) + " " + Str(p) + " " + Str(c) + " " + Fmt(r) + " " +
+            std::to_string(n);
     } else if (AcceptKey("linear")) {
         const Vec3 p = Point(false);
         const Vec3 c = Color(true);
         const Vec3 v = Vector();
         const int n = Integer();
-        s = "4 " + Str(p) + " " + Str(c) + " " + Str(v) + " 0 0 0 " + std::to_string(n) + " 0";
+        s = Id(LightType::Planar) + " " + Str(p) + " " + Str(c) + " " + Str(v) + " 0 0 0 " +
+            std::to_string(n) + " 0";
     } else if (AcceptKey("planar")) {
         const Vec3 p = Point(false);
         const Vec3 c = Color(true);
@@ -867,8 +872,8 @@ void ScnParser::LightStatement() {
         const Vec3 v2 = Vector();
         const int n1 = Integer();
         const int n2 = Integer();
-        s = "4 " + Str(p) + " " + Str(c) + " " + Str(v1) + " " + Str(v2) + " " +
-            std::to_string(n1) + " " + std::to_string(n2);
+        s = Id(LightType::Planar) + " " + Str(p) + " " + Str(c) + " " + Str(v1) + " " + Str(v2) +
+            " " + std::to_string(n1) + " " + std::to_string(n2);
     } else {
         ParseError();
     }
@@ -1069,6 +1074,10 @@ void ScnParser::TextureStatement() {
         return m ? Join(std::vector<double>(m->begin(), m->end()))
                  : std::string(Join(std::vector<double>(16, 0.0)));
     };
+    // A record 64 for scene object 0, the latest.
+    auto record = [](TextureType type, const std::string& matrix) {
+        return std::to_string(sff::kTextureRecord) + " " + Id(type) + " 0 " + matrix;
+    };
     auto push = [&](const std::string& line) {
         Scope& scope = scopes_.back();
         if (static_cast<int>(scope.textures.size()) >= kMaxStack)
@@ -1084,16 +1093,18 @@ void ScnParser::TextureStatement() {
         std::vector<const Mat*> all;
         for (size_t i = TreeBase(); i < scopes_.size(); ++i)
             for (const Mat& m : scopes_[i].transforms) all.push_back(&m);
-        for (auto it = all.rbegin(); it != all.rend(); ++it) push("64 0 0 " + matrixText(**it));
+        for (auto it = all.rbegin(); it != all.rend(); ++it)
+            push(record(TextureType::Null, matrixText(**it)));
         return;
     }
     if (prefixed && (IsKey("scale") || IsKey("translate") || IsKey("rotate") || IsKey("general"))) {
         const std::optional<Mat> m = Transformation(true);
-        push("64 0 0 " + matrixText(m ? m : Identity()));
+        push(record(TextureType::Null, matrixText(m ? m : Identity())));
         return;
     }
-    if (!IsTextureKind(tok_)) ParseError();
-    const std::string kind = Take().text;
+    const std::optional<TextureType> type = TextureKind(tok_);
+    if (!type) ParseError();
+    Take();
     std::vector<std::string> p;
     auto num = [&](double v) { p.push_back(Fmt(v)); };
     auto map = [&]() { p.push_back(tok_.type == Tok::File ? Take().text : std::string("-")); };
@@ -1103,94 +1114,100 @@ void ScnParser::TextureStatement() {
         // scn2sff names the latest surface, not the shared one (scn.md §14.2).
         p.push_back(std::to_string(surfaces_.size()));
     };
-    int type;
-    if (kind == "checker") {
-        type = 1;
-        tsurface();
-    } else if (kind == "blotch") {
-        type = 2;
-        num(Unit());
-        tsurface();
-        map();
-    } else if (kind == "bump") {
-        type = 3;
-        num(Unit());
-    } else if (kind == "marble" || kind == "spotted" || kind == "agate" || kind == "granite") {
-        type = kind == "marble" ? 4 : kind == "spotted" ? 12 : kind == "agate" ? 14 : 16;
-        map();
-    } else if (kind == "fbm") {
-        type = 5;
-        num(Unit());
-        num(Positive());
-        num(Unit());
-        num(Positive());
-        num(Unit());
-        p.push_back(std::to_string(Integer()));
-        map();
-    } else if (kind == "fbmbump") {
-        type = 6;
-        const double offset = Unit(), scale = Positive();
-        Positive();
-        const int octaves = Integer();
-        // scn2sff writes the scale twice and drops lambda (scn.md §14.3).
-        num(offset);
-        num(scale);
-        num(scale);
-        p.push_back(std::to_string(octaves));
-    } else if (kind == "wood") {
-        type = 7;
-        if (IsColorStart()) {
-            const Vec3 c = Color(false);
-            for (int i = 0; i < 3; ++i) num(c[i]);
-        } else {
-            p.push_back("-1");
+    switch (*type) {
+        case TextureType::Checker:
+            tsurface();
+            break;
+        case TextureType::Blotch:
+            num(Unit());
+            tsurface();
+            map();
+            break;
+        case TextureType::Bump:
+        case TextureType::Round:
+        case TextureType::Dents:
+        case TextureType::Wrinkles:
+        case TextureType::Gloss:
+            num(Unit());
+            break;
+        case TextureType::Marble:
+        case TextureType::Spotted:
+        case TextureType::Agate:
+        case TextureType::Granite:
+            map();
+            break;
+        case TextureType::Fbm:
+            num(Unit());
+            num(Positive());
+            num(Unit());
+            num(Positive());
+            num(Unit());
+            p.push_back(std::to_string(Integer()));
+            map();
+            break;
+        case TextureType::FbmBump: {
+            const double offset = Unit(), scale = Positive();
+            Positive();
+            const int octaves = Integer();
+            // scn2sff writes the scale twice and drops lambda (scn.md §14.3).
+            num(offset);
+            num(scale);
+            num(scale);
+            p.push_back(std::to_string(octaves));
+            break;
         }
-    } else if (kind == "round" || kind == "dents" || kind == "wrinkles" || kind == "gloss") {
-        type = kind == "round" ? 8 : kind == "dents" ? 13 : kind == "wrinkles" ? 15 : 19;
-        num(Unit());
-    } else if (kind == "bozo") {
-        type = 9;
-        num(Unit());
-        map();
-    } else if (kind == "ripples") {
-        type = 10;
-        num(Positive());
-        num(Real());
-        num(Unit());
-    } else if (kind == "waves") {
-        type = 11;
-        num(Real());
-        num(Real());
-        num(Real());
-    } else if (kind == "gradient") {
-        type = 17;
-        num(Unit());
-        const Vec3 v = Vector();
-        for (int i = 0; i < 3; ++i) num(v[i]);
-        map();
-    } else if (kind == "imagemap") {
-        type = 18;
-        num(Unit());
-        p.push_back(std::to_string(Integer()));
-        for (int i = 0; i < 2; ++i) {
-            const Token axisAt = tok_;
-            const int axis = Integer();
-            if (axis < 1 || axis > 3) Fail(axisAt, "invalid U/V AXIS code for texture");
-            p.push_back(std::to_string(axis));
+        case TextureType::Wood:
+            if (IsColorStart()) {
+                const Vec3 c = Color(false);
+                for (int i = 0; i < 3; ++i) num(c[i]);
+            } else {
+                p.push_back("-1");
+            }
+            break;
+        case TextureType::Bozo:
+            num(Unit());
+            map();
+            break;
+        case TextureType::Ripples:
+            num(Positive());
+            num(Real());
+            num(Unit());
+            break;
+        case TextureType::Waves:
+            num(Real());
+            num(Real());
+            num(Real());
+            break;
+        case TextureType::Gradient: {
+            num(Unit());
+            const Vec3 v = Vector();
+            for (int i = 0; i < 3; ++i) num(v[i]);
+            map();
+            break;
         }
-        if (tok_.type != Tok::File) ParseError();
-        p.push_back(Take().text);
-    } else if (kind == "bump3") {
-        type = 20;
-        num(Unit());
-        num(IsRealStart() ? Unit() : 0.001);
-    } else {
-        ParseError();
+        case TextureType::ImageMap:
+            num(Unit());
+            p.push_back(std::to_string(Integer()));
+            for (int i = 0; i < 2; ++i) {
+                const Token axisAt = tok_;
+                const int axis = Integer();
+                if (axis < 1 || axis > 3) Fail(axisAt, "invalid U/V AXIS code for texture");
+                p.push_back(std::to_string(axis));
+            }
+            if (tok_.type != Tok::File) ParseError();
+            p.push_back(Take().text);
+            break;
+        case TextureType::Bump3:
+            num(Unit());
+            num(IsRealStart() ? Unit() : 0.001);
+            break;
+        case TextureType::Null:  // TextureKind gives no null texture
+            break;
     }
     std::optional<Mat> m;
     if (IsKey("scale") || IsKey("translate") || IsKey("rotate") || IsKey("general"))
         m = Transformation(true);
-    std::string line = "64 " + std::to_string(type) + " 0 " + matrixText(m);
+    std::string line = record(*type, matrixText(m));
     for (const std::string& s : p) line += " " + s;
     push(line);
 }
@@ -1219,7 +1236,9 @@ void ScnParser::EmitAttributes(int line) {
     const size_t base = TreeBase();
     for (size_t i = scopes_.size(); i-- > base;)
         for (const Mat& m : scopes_[i].transforms)
-            Emit("65 0 " + Join(std::vector<double>(m.begin(), m.end())), line);
+            Emit(std::to_string(sff::kTransformationRecord) + " 0 " +
+                     Join(std::vector<double>(m.begin(), m.end())),
+                 line);
     for (size_t i = scopes_.size(); i-- > base;)
         for (const std::string& t : scopes_[i].textures) Emit(t, line);
 }
@@ -1227,15 +1246,15 @@ void ScnParser::EmitAttributes(int line) {
 // ---- objects ----
 
 void ScnParser::Disc(const Vec3& c, const Vec3& n, double r, int line) {
-    Record(Head(4, line) + " " + Str(c) + " " + Fmt(r) + " " + Str(c + 0.001 * glm::normalize(n)) +
-               " " + Fmt(1e-6 * r),
+    Record(Head(ObjectKind::Cone, line) + " " + Str(c) + " " + Fmt(r) + " " +
+               Str(c + 0.001 * glm::normalize(n)) + " " + Fmt(1e-6 * r),
            line);
     EmitAttributes(line);
 }
 
 void ScnParser::PolygonBlock(const std::vector<std::vector<int>>& faces,
                              const std::vector<Vec3>& verts, int line) {
-    Record(Head(5, line) + " 0 0 0 1 1 1 -", line);
+    Record(Head(ObjectKind::Polygon, line) + " 0 0 0 1 1 1 -", line);
     for (const auto& f : faces) {
         std::string s = std::to_string(f.size());
         for (int i : f) s += " " + std::to_string(i);
@@ -1258,7 +1277,7 @@ bool ScnParser::InCsgOutsideLists() const {
 bool ScnParser::WrapClosed(int line) {
     if (!InCsgOutsideLists()) return false;
     CurrentSurface(line);
-    Record("67 0 0 0 - list begin 0", line);
+    Record(Id(ObjectKind::List) + " 0 0 0 - list begin 0", line);
     EmitAttributes(line);
     PushScope(ScopeKind::Tree);
     return true;
@@ -1267,7 +1286,7 @@ bool ScnParser::WrapClosed(int line) {
 void ScnParser::UnwrapClosed(bool wrapped, int line) {
     if (!wrapped) return;
     PopScope();
-    Record("67 1 - list end 0        ", line);
+    Record(Id(ObjectKind::List) + " 1 - list end 0        ", line);
 }
 
 void ScnParser::Object() {
@@ -1304,7 +1323,7 @@ void ScnParser::Object() {
     for (const char* m : {"truncated", "open", "normal", "general", "file"})
         if (AcceptKey(m)) modifiers_.push_back(m);
     if (IsKey("surface") || IsKey("transform") || IsKey("refraction") || IsKey("texture") ||
-        IsTextureKind(tok_)) {
+        TextureKind(tok_)) {
         if (++levels_ > kMaxLevels) Fail("too many GROUP LEVELS");
         PushScope(ScopeKind::Local);
         while (!AcceptKey("data"))
@@ -1317,14 +1336,14 @@ void ScnParser::Object() {
     ObjectData(kind, at);
 }
 
-std::string ScnParser::DataFile(int id, int surface) {
+std::string ScnParser::DataFile(ObjectKind kind, int surface) {
     Vec3 t(0.0), k(1.0);
     if (IsRealStart()) {
         t = Point(false);
         if (IsRealStart()) k = Point(false);
     }
     if (tok_.type != Tok::File) ParseError();
-    return HeadWith(id, surface) + " " + Str(t) + " " + Str(k) + " " + Take().text;
+    return HeadWith(kind, surface) + " " + Str(t) + " " + Str(k) + " " + Take().text;
 }
 
 void ScnParser::ObjectData(const std::string& kind, const Token& at) {
@@ -1336,7 +1355,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
     if (kind == "sphere") {
         const Vec3 p = Point(false);
         const double r = nonNull(Positive(), "null SPHERE RADIUS");
-        Record(Head(1, line) + " " + Str(p) + " " + Fmt(r), line);
+        Record(Head(ObjectKind::Sphere, line) + " " + Str(p) + " " + Fmt(r), line);
         EmitAttributes(line);
     } else if (kind == "box" || kind == "cube") {
         const Vec3 p = Point(false);
@@ -1346,7 +1365,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
             s.z = Positive();
         }
         if (s.x < kEps || s.y < kEps || s.z < kEps) Fail(at, "null BOX SIZE");
-        Record(Head(2, line) + " " + Str(p) + " " + Str(s), line);
+        Record(Head(ObjectKind::Box, line) + " " + Str(p) + " " + Str(s), line);
         EmitAttributes(line);
     } else if (kind == "cone" || kind == "cylinder") {
         const bool truncated = kind == "cone" && Modifier("truncated");
@@ -1359,9 +1378,9 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
             const bool wrapped = !open && WrapClosed(line);
             const Vec3 apex = r1 < r2 ? p1 : p2, base = r1 < r2 ? p2 : p1;
             const double ra = std::min(r1, r2), rb = std::max(r1, r2);
-            Record(
-                Head(4, line) + " " + Str(base) + " " + Fmt(rb) + " " + Str(apex) + " " + Fmt(ra),
-                line);
+            Record(Head(ObjectKind::Cone, line) + " " + Str(base) + " " + Fmt(rb) + " " +
+                       Str(apex) + " " + Fmt(ra),
+                   line);
             EmitAttributes(line);
             if (!open) {
                 Disc(base, base - apex, rb, line);
@@ -1376,7 +1395,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         if (glm::length(a - b) < kEps) Fail(at, "null CONE HEIGHT");
         const bool cylinder = kind == "cylinder";
         const bool wrapped = !open && WrapClosed(line);
-        Record(Head(4, line) + " " + Str(b) + " " + Fmt(r) + " " + Str(a) + " " +
+        Record(Head(ObjectKind::Cone, line) + " " + Str(b) + " " + Fmt(r) + " " + Str(a) + " " +
                    Fmt(cylinder ? r : 1e-6 * r),
                line);
         EmitAttributes(line);
@@ -1397,7 +1416,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         if (r1 < kEps) Fail(at, "null outer RING RADIUS");
         if (r2 < kEps) Fail(at, "null inner RING RADIUS");
         const double ro = std::max(r1, r2), ri = std::min(r1, r2);
-        Record(Head(4, line) + " " + Str(p) + " " + Fmt(ro) + " " +
+        Record(Head(ObjectKind::Cone, line) + " " + Str(p) + " " + Fmt(ro) + " " +
                    Str(p + 0.001 * glm::normalize(n)) + " " + Fmt(ri),
                line);
         EmitAttributes(line);
@@ -1411,7 +1430,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
                 if (!IsRealStart() && scopes_.size() > 1)
                     Unsupported(at, std::string("triangle ") + (general ? "general" : "normal") +
                                         " file without a translation inside a scope");
-                Record(DataFile(6, general ? 0 : CurrentSurface(line)), line);
+                Record(DataFile(ObjectKind::Triangle, general ? 0 : CurrentSurface(line)), line);
                 EmitAttributes(line);
                 return;
             }
@@ -1433,7 +1452,9 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
                 PopScope();
                 scopes_.back().refraction = refraction;
             }
-            Record(HeadWith(6, general ? 0 : CurrentSurface(line)) + " 0 0 0 1 1 1 -", line);
+            Record(HeadWith(ObjectKind::Triangle, general ? 0 : CurrentSurface(line)) +
+                       " 0 0 0 1 1 1 -",
+                   line);
             Emit(data, line);
             Emit("", line);
             EmitAttributes(line);
@@ -1449,7 +1470,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         PolygonBlock({face}, v, line);
     } else if (kind == "polygon") {
         if (Modifier("file")) {
-            Record(DataFile(5, CurrentSurface(line)), line);
+            Record(DataFile(ObjectKind::Polygon, CurrentSurface(line)), line);
             EmitAttributes(line);
             return;
         }
@@ -1466,13 +1487,13 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         PolygonBlock({face}, v, line);
     } else if (kind == "patch") {
         if (Modifier("file")) {
-            Record(DataFile(3, CurrentSurface(line)), line);
+            Record(DataFile(ObjectKind::Patch, CurrentSurface(line)), line);
             EmitAttributes(line);
             return;
         }
         std::vector<Vec3> v;
         for (int i = 0; i < 12; ++i) v.push_back(Point(false));
-        Record(Head(3, line) + " 0 0 0 1 1 1 -", line);
+        Record(Head(ObjectKind::Patch, line) + " 0 0 0 1 1 1 -", line);
         Emit("1 2 3 4 5 6 7 8 9 10 11 12", line);
         Emit("", line);
         for (const Vec3& p : v) Emit(Str(p), line);
@@ -1480,7 +1501,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         EmitAttributes(line);
     } else if (kind == "text3d") {
         if (!Modifier("file") || tok_.type != Tok::File) ParseError();
-        Record(Head(7, line) + " " + Take().text, line);
+        Record(Head(ObjectKind::Text, line) + " " + Take().text, line);
         EmitAttributes(line);
     } else if (kind == "wedge") {
         const Vec3 p1 = Point(false), p2 = Point(false), p3 = Point(false);
@@ -1595,7 +1616,7 @@ void ScnParser::Torus(const Token& at) {
     const int s = CurrentSurface(line);
     auto tri = [&](const Vec3& p1, const Vec3& c1, const Vec3& p2, const Vec3& c2, const Vec3& p3,
                    const Vec3& c3) {
-        Record(HeadWith(6, s) + " 0 0 0 1 1 1 -", line);
+        Record(HeadWith(ObjectKind::Triangle, s) + " 0 0 0 1 1 1 -", line);
         Emit(Str(p1) + " " + Str(p1 - c1) + " " + Str(p2) + " " + Str(p2 - c2) + " " + Str(p3) +
                  " " + Str(p3 - c3),
              line);
@@ -1653,11 +1674,12 @@ void ScnParser::CsgBegin(bool isList, int op, const Token& at) {
     const std::string sr = std::to_string(surfaceGiven ? s.surface : 0) + " " +
                            (refractionGiven ? Fmt(s.refraction) : std::string("0"));
     if (isList) {
-        Record("67 0 " + sr + " - list begin 0", line);
+        Record(Id(ObjectKind::List) + " 0 " + sr + " - list begin 0", line);
     } else {
         int level = 0;
         for (const Tree& t : trees_) level += t.isList ? 0 : 1;
-        Record("66 0 " + sr + " " + std::to_string(op) + " - csg begin " + std::to_string(level),
+        Record(Id(ObjectKind::Csg) + " 0 " + sr + " " + std::to_string(op) + " - csg begin " +
+                   std::to_string(level),
                line);
     }
     EmitAttributes(line);
@@ -1671,7 +1693,7 @@ void ScnParser::CsgNext(const Token& at) {
     trees_.back().next = true;
     int level = 0;
     for (size_t i = 0; i + 1 < trees_.size(); ++i) level += trees_[i].isList ? 0 : 1;
-    Record("66 1 - csg middle " + std::to_string(level), at.line);
+    Record(Id(ObjectKind::Csg) + " 1 - csg middle " + std::to_string(level), at.line);
 }
 
 void ScnParser::CsgEnd(bool isList, const Token& at) {
@@ -1684,9 +1706,9 @@ void ScnParser::CsgEnd(bool isList, const Token& at) {
     PopScope();
     int level = 0;
     for (const Tree& t : trees_) level += t.isList ? 0 : 1;
-    Record(
-        isList ? "67 1 - list end 0        " : "66 2 - csg end " + std::to_string(level) + "    ",
-        at.line);
+    Record(isList ? Id(ObjectKind::List) + " 1 - list end 0        "
+                  : Id(ObjectKind::Csg) + " 2 - csg end " + std::to_string(level) + "    ",
+           at.line);
 }
 
 // Maps a location in the generated SFF text back to the SCN file (or the file the
@@ -1714,18 +1736,9 @@ Scene ReadScnSource(const std::string& name, std::string text, const ScnSourceMa
     } catch (const InputError& e) {
         throw InputError(MapLoc(e.Loc(), sffName, source, lineMap), e.Message());
     }
-    // Warnings come as "file:line: warning: text"; those about the SFF text are re-located.
-    const std::string prefix = sffName + ":";
-    for (const std::string& w : local.All()) {
-        if (!warnings) break;
-        const size_t colon = w.find(": warning: ", prefix.size());
-        if (w.compare(0, prefix.size(), prefix) == 0 && colon != std::string::npos) {
-            const FileLoc sffLoc{sffName, std::atoi(w.c_str() + prefix.size())};
-            warnings->Add(MapLoc(sffLoc, sffName, source, lineMap), w.substr(colon + 11));
-        } else {
-            warnings->Add(FileLoc{}, w);
-        }
-    }
+    if (warnings)
+        for (const Warning& w : local.Entries())
+            warnings->Add(MapLoc(w.loc, sffName, source, lineMap), w.message);
     auto map = [&](FileLoc& loc) { loc = MapLoc(loc, sffName, source, lineMap); };
     scene.file = name;
     map(scene.camera.loc);
@@ -1766,28 +1779,29 @@ PreprocessChoice Choose(const ScnOptions& options, const std::string& text) {
     return c;
 }
 
+// Reads SCN text; `file` is the path it was read from, which a preprocessor reads itself so that
+// it finds the files it includes beside it ("" for text from elsewhere: the preprocessor reads
+// it on its standard input).
+Scene ReadScn(const std::string& name, std::string text, const std::string& file,
+              const std::string& baseDir, Warnings* warnings, const ScnOptions& options) {
+    const PreprocessChoice c = Choose(options, text);
+    if (!c.run) return ReadScnSource(name, std::move(text), ScnSourceMap(name), baseDir, warnings);
+    PreprocessedScn p = PreprocessScn(options, name, file, file.empty() ? &text : nullptr,
+                                      c.automatic, c.directive, c.line, warnings);
+    return ReadScnSource(name, std::move(p.text), p.map, baseDir, warnings);
+}
+
 }  // namespace
 
 Scene ReadScnText(const std::string& name, std::string text, const std::string& baseDir,
                   Warnings* warnings, const ScnOptions& options) {
-    const PreprocessChoice c = Choose(options, text);
-    if (!c.run) return ReadScnSource(name, std::move(text), ScnSourceMap(name), baseDir, warnings);
-    PreprocessedScn p =
-        PreprocessScn(options, name, "", &text, c.automatic, c.directive, c.line, warnings);
-    return ReadScnSource(name, std::move(p.text), p.map, baseDir, warnings);
+    return ReadScn(name, std::move(text), "", baseDir, warnings, options);
 }
 
 Scene ReadScnFile(const std::string& path, Warnings* warnings, const ScnOptions& options) {
-    if (path == "-")
-        return ReadScnText("-", ReadTextFile(path, FileLoc{}, "SCN scene"), "", warnings, options);
-    std::string text = ReadTextFile(path, FileLoc{}, "SCN scene");
-    const std::string baseDir = std::filesystem::path(path).parent_path().string();
-    const PreprocessChoice c = Choose(options, text);
-    if (!c.run) return ReadScnSource(path, std::move(text), ScnSourceMap(path), baseDir, warnings);
-    // The preprocessor reads the file itself, so that it finds the files it includes beside it.
-    PreprocessedScn p =
-        PreprocessScn(options, path, path, nullptr, c.automatic, c.directive, c.line, warnings);
-    return ReadScnSource(path, std::move(p.text), p.map, baseDir, warnings);
+    SceneSource in = ReadSceneSource(path, "SCN scene");
+    return ReadScn(in.name, std::move(in.text), path == "-" ? "" : path, in.folder, warnings,
+                   options);
 }
 
 }  // namespace sfft

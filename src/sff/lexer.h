@@ -97,7 +97,6 @@ class SffLexer {
 
     FileLoc Loc() const { return {name_, line_}; }
     const std::string& FileName() const { return *name_; }
-    Warnings* GetWarnings() const { return warnings_; }
     int LastLine() const;
     // How many lines start at or after the read position: a bound on the records left.
     size_t LinesLeft() const;

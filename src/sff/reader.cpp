@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <memory>
 #include <new>
 #include <sstream>
 
+#include "scene/sff_schema.h"
 #include "sff/lexer.h"
 #include "util/text_file.h"
 
@@ -18,10 +18,10 @@ namespace sfft {
 
 namespace {
 
-constexpr double kCoordMax = 100000.0;  // the reference's X_MAX
-constexpr double kRoundoff = 1e-12;
-constexpr double kNearOne = 0.95;
-constexpr double kScaleMax = 2147483647.0;  // MAXINT
+using sff::kCoordMax;
+using sff::kRoundoff;
+using sff::kScaleMax;
+using sff::kSizeMax;
 // Lists are reserved at the size their counts promise, up to this: a count is only a claim
 // until the file holds that many records.
 constexpr int kMaxReserve = 4096;
@@ -146,16 +146,10 @@ void SffReader::ReadView() {
     const FileLoc upLoc = lex_.Loc();
     cam.up = ReadVectorLine(lex_, "UP VECTOR", -kCoordMax, kCoordMax);
     lex_.BeginRecord("VIEW Angles", 2);
-    cam.halfAngleX = lex_.Number("HORIZONTAL VIEW Angle", 0.5, 89.5);
-    cam.halfAngleY = lex_.Number("VERTICAL VIEW Angle", 0.5, 89.5);
+    cam.halfAngleX = lex_.Number("HORIZONTAL VIEW Angle", sff::kViewAngleMin, sff::kViewAngleMax);
+    cam.halfAngleY = lex_.Number("VERTICAL VIEW Angle", sff::kViewAngleMin, sff::kViewAngleMax);
     lex_.Advance();
-
-    const Vec3 gaze = cam.look - cam.eye;
-    if (glm::length(gaze) < kRoundoff) throw InputError(cam.loc, "EYE POINT equal to LOOK POINT");
-    if (glm::length(cam.up) < kRoundoff) throw InputError(upLoc, "no UP VECTOR (it is zero)");
-    const double cosine = std::fabs(glm::dot(glm::normalize(gaze), glm::normalize(cam.up)));
-    if (cosine > std::cos(5.0 * M_PI / 180.0))
-        throw InputError(upLoc, "bad UP VECTOR: it is within 5 degrees of the view direction");
+    CheckView(cam, upLoc);
 
     lex_.Advance();  // colours header
     scene_.background = ReadVectorLine(lex_, "BACK COLOR", 0.0, 1.0, "Red", "Green", "Blue");
@@ -169,20 +163,13 @@ void SffReader::ReadLight() {
     const int type = lex_.Integer("LIGHT ID", 1, 255);
     if (type > 4) lex_.Fail("invalid LIGHT ID " + std::to_string(type) + " (types are 1 to 4)");
     light.type = static_cast<LightType>(type);
-    // The numbers of each type's record, its ID included (sff.md §9).
-    static const struct {
-        const char* name;
-        int numbers;
-    } kLightRecords[] = {{"LIGHT (point)", 7},
-                         {"LIGHT (spot)", 13},
-                         {"LIGHT (extended)", 9},
-                         {"LIGHT (planar)", 15}};
-    lex_.DescribeRecord(kLightRecords[type - 1].name, kLightRecords[type - 1].numbers);
+    const sff::LightRecord& record = sff::LightRecordOf(light.type);
+    lex_.DescribeRecord(record.name, record.numbers);
     light.position = ReadVec3(lex_, "LIGHT", -kCoordMax, kCoordMax);
     const char* channel[3] = {"Red", "Green", "Blue"};
     for (int c = 0; c < 3; ++c) {
-        const double value =
-            lex_.Number(FieldName("LIGHT BRIGHTNESS ") + channel[c], -300.0, 300.0);
+        const double value = lex_.Number(FieldName("LIGHT BRIGHTNESS ") + channel[c],
+                                         -sff::kBrightnessMax, sff::kBrightnessMax);
         light.brightness[c] = std::fabs(value);
         light.attenuated[c] = value >= 0.0;
     }
@@ -194,21 +181,21 @@ void SffReader::ReadLight() {
             if (glm::length(dir) <= kRoundoff)
                 lex_.Fail("no LIGHT Vector: the spot direction is zero");
             light.direction = glm::normalize(dir);
-            light.angle = lex_.Number("LIGHT ILLUMINATION Angle", 0.0, 180.0);
-            light.factor = lex_.Number("LIGHT LIGHTING Factor", 1.0, 300.0);
+            light.angle = lex_.Number("LIGHT ILLUMINATION Angle", 0.0, sff::kSpotAngleMax);
+            light.factor = lex_.Number("LIGHT LIGHTING Factor", 1.0, sff::kSpotFactorMax);
             break;
         }
         case LightType::Extended:
             light.radius = lex_.Number("LIGHT Radius", 0.0, kCoordMax);
-            light.samples = lex_.Integer("LIGHT Samples", 1.0, 256.0);
+            light.samples = lex_.Integer("LIGHT Samples", 1.0, sff::kLightSamplesMax);
             break;
         case LightType::Planar:
             light.vector1 = ReadVec3(lex_, "LIGHT VECTOR1", -kCoordMax, kCoordMax);
             if (glm::length(light.vector1) <= kRoundoff)
                 lex_.Fail("no LIGHT1 Vector: the planar light's first vector is zero");
             light.vector2 = ReadVec3(lex_, "LIGHT VECTOR2", -kCoordMax, kCoordMax);
-            light.samples1 = lex_.Integer("LIGHT VECTOR1 Samples", 1.0, 256.0);
-            light.samples2 = lex_.Integer("LIGHT VECTOR2 Samples", 0.0, 256.0);
+            light.samples1 = lex_.Integer("LIGHT VECTOR1 Samples", 1.0, sff::kLightSamplesMax);
+            light.samples2 = lex_.Integer("LIGHT VECTOR2 Samples", 0.0, sff::kLightSamplesMax);
             break;
     }
     lex_.Advance();
@@ -216,61 +203,18 @@ void SffReader::ReadLight() {
 }
 
 void SffReader::ReadSurface() {
-    Surface s;
-    s.loc = lex_.Loc();
+    const FileLoc loc = lex_.Loc();
     lex_.BeginRecord();
-    s.type = lex_.Integer("SURFACE ID", 1, 255);
-    if (s.type > 2)
-        lex_.Fail("invalid SURFACE ID " + std::to_string(s.type) + " (types are 1 and 2)");
-    if (s.type == 2)
-        lex_.DescribeRecord("SURFACE type 2", 13);
-    else
-        lex_.DescribeRecord("SURFACE type 1", 15);
-    auto number = [&](const std::string& what, double lo, double hi) {
-        const double v = lex_.Number(what, lo, hi);
-        s.written.push_back(v);
-        return v;
-    };
-    const double red = number("SURFACE COLOR Red", -1.0, 1.0);
-    const double green = number("SURFACE COLOR Green", -1.0, 1.0);
-    const double blue = number("SURFACE COLOR Blue", 0.0, 1.0);
-    s.emitter = red < 0.0;
-    s.noshadow = green < 0.0;
-    s.color = Rgb(std::fabs(red), std::fabs(green), blue);
-    const char* channel[3] = {"Red", "Green", "Blue"};
-    if (s.type == 1) {
-        for (int c = 0; c < 3; ++c)
-            s.diffuse[c] = number(std::string("SURFACE DIFFUSION ") + channel[c], 0.0, 1.0);
-        for (int c = 0; c < 3; ++c)
-            s.specular[c] = std::min(
-                number(std::string("SURFACE SPECULARITY ") + channel[c], 0.0, 1.0), kNearOne);
-        s.phong = std::max(3.0, number("SURFACE SPECULARITY PHONG factor", 0.0, 300.0));
-        s.metalness = Rgb(number("SURFACE METALNESS factor", 0.0, 1.0));
-        for (int c = 0; c < 3; ++c)
-            s.transparent[c] = std::min(
-                number(std::string("SURFACE TRANSPARENCY ") + channel[c], 0.0, 1.0), kNearOne);
-        double smooth = 1.0 - 3.0 / s.phong;
-        if (smooth < kRoundoff) smooth = 0.0;
-        s.diffuseFactor = Rgb(1.0) - smooth * s.metalness;
-    } else {
-        Rgb smooth;
-        for (int c = 0; c < 3; ++c)
-            smooth[c] = number(std::string("SURFACE SMOOTHNESS ") + channel[c], 0.0, 1.0);
-        for (int c = 0; c < 3; ++c)
-            s.metalness[c] = number(std::string("SURFACE METALNESS ") + channel[c], 0.0, 1.0);
-        for (int c = 0; c < 3; ++c)
-            s.transparent[c] = std::min(
-                number(std::string("SURFACE TRANSPARENCY ") + channel[c], 0.0, 1.0), kNearOne);
-        for (int c = 0; c < 3; ++c) {
-            const double opaque = 1.0 - s.transparent[c];
-            s.diffuse[c] = (1.0 - std::pow(smooth[c], 3.0)) * opaque;
-            s.specular[c] = opaque - s.diffuse[c];
-            s.diffuseFactor[c] = 1.0 - smooth[c] * s.metalness[c];
-        }
-        s.phong = 9.0 / (1.0 / 10000.0 + 3.0 - smooth.r - smooth.g - smooth.b);
-    }
+    const int type = lex_.Integer("SURFACE ID", 1, 255);
+    if (type > 2) lex_.Fail("invalid SURFACE ID " + std::to_string(type) + " (types are 1 and 2)");
+    const sff::SurfaceRecord& record = sff::SurfaceRecordOf(type);
+    lex_.DescribeRecord(record.name, static_cast<long long>(record.numbers.size()) + 1);
+    std::vector<double> written;
+    written.reserve(record.numbers.size());
+    for (const sff::Field& field : record.numbers)
+        written.push_back(lex_.Number(field.name, field.lo, field.hi));
     lex_.Advance();
-    scene_.surfaces.push_back(s);
+    scene_.surfaces.push_back(sff::SurfaceOfRecord(type, std::move(written), loc));
 }
 
 int SffReader::SurfaceIndex(SffLexer& lex, const FieldName& what, bool allowZero) {
@@ -304,9 +248,9 @@ int SffReader::AddObject(Object object) {
 }
 
 void SffReader::ReadObjects() {
-    // Each object takes a line at least: room for them all, so that the vector never doubles
-    // (at 10^7 spheres its last doubling, 1.5 GB copied into 3 GB, was the run's peak). Only
-    // the part that is filled becomes resident.
+    // Each object takes a line at least: room for them all, so that the vector never doubles,
+    // since at the largest scenes its last doubling was the run's peak memory (measured in
+    // docs/performance.md). Only the part that is filled becomes resident.
     try {
         scene_.objects.reserve(scene_.objects.size() + lex_.LinesLeft());
     } catch (const std::bad_alloc&) {
@@ -316,24 +260,24 @@ void SffReader::ReadObjects() {
         lex_.BeginRecord();
         const int id = lex_.Integer("OBJECT ID", 1, 255);
         switch (id) {
-            case 64:
+            case sff::kTextureRecord:
                 if (options_.textures == TextureMode::Auto ||
                     options_.textures == TextureMode::Inline)
                     ReadTexture(true);
                 else
                     lex_.Advance();
                 break;
-            case 65:
+            case sff::kTransformationRecord:
                 ReadTransformation();
                 break;
-            case 66:
+            case static_cast<int>(ObjectKind::Csg):
                 ReadCsg();
                 break;
-            case 67:
+            case static_cast<int>(ObjectKind::List):
                 ReadList();
                 break;
             default:
-                if (id > 7)
+                if (id > static_cast<int>(ObjectKind::Text))
                     throw InputError(loc, "invalid OBJECT ID " + std::to_string(id) +
                                               " (objects are 1 to 7, 64 to 67)");
                 ReadPrimitive(id);
@@ -367,22 +311,12 @@ void SffReader::ReadPrimitive(int id) {
     Object object;
     object.loc = lex_.Loc();
     object.kind = static_cast<ObjectKind>(id);
-    const char* kind = ObjectKindName(object.kind);
-    // Each primitive's record: its numbers, the ID included, and whether a data file name
-    // follows them (sff.md §12); by ObjectKind, 1 to 7.
-    static const struct {
-        const char* name;
-        int numbers;
-        bool dataFile;
-    } kPrimitiveRecords[] = {{"OBJECT (SPHERE)", 7, false}, {"OBJECT (BOX)", 9, false},
-                             {"OBJECT (PATCH)", 9, true},   {"OBJECT (CONE)", 11, false},
-                             {"OBJECT (POLYGON)", 9, true}, {"OBJECT (TRIANGLE)", 9, true},
-                             {"OBJECT (TEXT)", 3, true}};
-    const auto& record = kPrimitiveRecords[id - 1];
-    lex_.DescribeRecord(record.name, record.numbers, record.dataFile ? "file name" : nullptr);
+    const sff::PrimitiveRecord& record = sff::PrimitiveRecordOf(object.kind);
+    const char* kind = record.name;
+    lex_.DescribeRecord(record.record, record.numbers, record.dataFile ? "file name" : nullptr);
     object.surface =
         SurfaceIndex(lex_, ShapeWhat(kind, "SURFACE ID"), object.kind == ObjectKind::Triangle);
-    object.refraction = lex_.Number(ShapeWhat(kind, "REFRACTION factor"), 1.0, 300.0);
+    object.refraction = lex_.Number(ShapeWhat(kind, "REFRACTION factor"), 1.0, sff::kRefractionMax);
     switch (object.kind) {
         case ObjectKind::Sphere:
             object.shape = ReadSphere();
@@ -439,23 +373,23 @@ void SffReader::ReadPrimitive(int id) {
 SphereShape SffReader::ReadSphere() {
     SphereShape s;
     s.center = ReadVec3(lex_, "OBJECT (SPHERE) CENTER", -kCoordMax, kCoordMax);
-    s.radius = lex_.Number("OBJECT (SPHERE) Radius", kRoundoff, kCoordMax * 0.5);
+    s.radius = lex_.Number("OBJECT (SPHERE) Radius", kRoundoff, kSizeMax);
     return s;
 }
 
 BoxShape SffReader::ReadBox() {
     BoxShape b;
     b.center = ReadVec3(lex_, "OBJECT (BOX) CENTER", -kCoordMax, kCoordMax);
-    b.halfSize = ReadVec3(lex_, "OBJECT (BOX) SIZE", kRoundoff, kCoordMax * 0.5);
+    b.halfSize = ReadVec3(lex_, "OBJECT (BOX) SIZE", kRoundoff, kSizeMax);
     return b;
 }
 
 ConeShape SffReader::ReadCone() {
     ConeShape c;
     c.base = ReadVec3(lex_, "OBJECT (CONE) BASE", -kCoordMax, kCoordMax);
-    c.baseRadius = lex_.Number("OBJECT (CONE) BASE Radius", kRoundoff, kCoordMax * 0.5);
+    c.baseRadius = lex_.Number("OBJECT (CONE) BASE Radius", kRoundoff, kSizeMax);
     c.apex = ReadVec3(lex_, "OBJECT (CONE) APEX", -kCoordMax, kCoordMax);
-    c.apexRadius = lex_.Number("OBJECT (CONE) APEX Radius", kRoundoff, kCoordMax * 0.5);
+    c.apexRadius = lex_.Number("OBJECT (CONE) APEX Radius", kRoundoff, kSizeMax);
     if (c.apexRadius > c.baseRadius)
         lex_.Fail("bad OBJECT (CONE) APEX Radius: " + FormatNumber(c.apexRadius) +
                   " is larger than the base radius " + FormatNumber(c.baseRadius));
@@ -587,30 +521,25 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
         std::string word = data.Token("TEXT command");
         std::transform(word.begin(), word.end(), word.begin(),
                        [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+        const std::vector<sff::TextCommandRecord>& records = sff::TextCommandRecords();
+        const auto record =
+            std::find_if(records.begin(), records.end(),
+                         [&](const sff::TextCommandRecord& r) { return word == r.word; });
+        if (record == records.end()) {
+            std::string known;
+            for (const sff::TextCommandRecord& r : records)
+                known += (known.empty() ? "" : ", ") + std::string(r.word);
+            data.Fail("unknown TEXT command '" + Excerpt(word) + "' (" + known + ")");
+        }
+        cmd.kind = record->kind;
         // The command's numbers are a record that starts after its word.
-        auto numbers = [&](int n, const char* what, const char* alsoNeeds = nullptr) {
-            data.BeginRecord(what, n, alsoNeeds);
-            for (int i = 0; i < n; ++i)
-                cmd.numbers.push_back(data.Number(what, -kCoordMax, kCoordMax));
-        };
-        if (word == "SPACING") {
-            cmd.kind = TextCommand::Kind::Spacing;
-            numbers(1, "TEXT SPACING");
-        } else if (word == "ORIENTATION") {
-            cmd.kind = TextCommand::Kind::Orientation;
-            numbers(9, "TEXT ORIENTATION");
-        } else if (word == "SCALE") {
-            cmd.kind = TextCommand::Kind::Scale;
-            numbers(3, "TEXT SCALE");
-        } else if (word == "FONT" || word == "ENCODING") {
-            const bool font = word == "FONT";
-            cmd.kind = font ? TextCommand::Kind::Font : TextCommand::Kind::Encoding;
-            data.BeginRecord(font ? "TEXT FONT" : "TEXT ENCODING", 0, "file name");
-            const std::string name = data.Token("TEXT " + word + " file name");
-            cmd.text = Resolve(name, word, data);
-        } else if (word == "AT") {
-            cmd.kind = TextCommand::Kind::At;
-            numbers(3, "TEXT AT", "quoted string");
+        const FieldName what = FieldName("TEXT ") + record->word;
+        data.BeginRecord(what, record->numbers, record->alsoNeeds);
+        for (int i = 0; i < record->numbers; ++i)
+            cmd.numbers.push_back(data.Number(what, -kCoordMax, kCoordMax));
+        if (cmd.kind == TextCommand::Kind::Font || cmd.kind == TextCommand::Kind::Encoding) {
+            cmd.text = Resolve(data.Token(what + " file name"), word, data);
+        } else if (cmd.kind == TextCommand::Kind::At) {
             // The string runs from the first '"' to the last one on the line, blanks kept.
             const std::string line = data.RestOfLine();
             const size_t open = line.find('"'), close = line.rfind('"');
@@ -618,9 +547,6 @@ TextShape SffReader::ReadTextCommands(SffLexer& data) {
                 data.Fail("bad TEXT AT string: expected a quoted string");
             if (close == open) data.Fail("bad TEXT AT string: the closing quote is missing");
             cmd.text = line.substr(open + 1, close - open - 1);
-        } else {
-            data.Fail("unknown TEXT command '" + Excerpt(word) +
-                      "' (SPACING, ORIENTATION, SCALE, FONT, ENCODING, AT)");
         }
         data.Advance();
         text.commands.push_back(std::move(cmd));
@@ -672,7 +598,7 @@ void SffReader::ReadCsg() {
         object.loc = loc;
         object.kind = ObjectKind::Csg;
         object.surface = SurfaceIndex(lex_, "OBJECT (CSG) SURFACE ID", true);
-        object.refraction = lex_.Number("OBJECT (CSG) REFRACTION factor", 0.0, 300.0);
+        object.refraction = lex_.Number("OBJECT (CSG) REFRACTION factor", 0.0, sff::kRefractionMax);
         CsgShape csg;
         csg.op = static_cast<CsgOp>(lex_.Integer("OBJECT (CSG) OPERATION", 0.0, 2.0));
         object.shape = csg;
@@ -710,7 +636,8 @@ void SffReader::ReadList() {
         object.loc = loc;
         object.kind = ObjectKind::List;
         object.surface = SurfaceIndex(lex_, "OBJECT (LIST) SURFACE ID", true);
-        object.refraction = lex_.Number("OBJECT (LIST) REFRACTION factor", 0.0, 300.0);
+        object.refraction =
+            lex_.Number("OBJECT (LIST) REFRACTION factor", 0.0, sff::kRefractionMax);
         object.shape = ListShape{};
         lex_.Advance();
         BeginGroup(std::move(object));
@@ -725,98 +652,20 @@ void SffReader::ReadList() {
     lex_.Advance();
 }
 
-// A number of a texture record after its matrix, as the reference reads it.
-struct TextureParam {
-    const char* what;
-    double lo, hi;
-};
-
-// What a texture record holds after its matrix (sff.md §13): numbers, then a surface, an image
-// map's axes and file, or a colour map's file, in this order.
-struct TextureLayout {
-    std::vector<TextureParam> params;
-    const char* surface;
-    bool imageMap, colorMap;
-};
-
-const TextureLayout& LayoutOf(TextureType type) {
-    constexpr double big = kCoordMax;
-    static const TextureLayout layouts[] = {
-        {{}, nullptr, false, false},                                        // null
-        {{}, "CHECKER SURFACE ID", false, false},                           // checker
-        {{{"BLOTCH SCALE", 0.0, 1.0}}, "BLOTCH SURFACE ID", false, false},  // blotch
-        {{{"BUMP SCALE", 0.0, big}}, nullptr, false, false},                // bump
-        {{}, nullptr, false, true},                                         // marble
-        {{{"FBM OFFSET", 0.0, 1.0},
-          {"FBM SCALE", 0.0, big},
-          {"FBM OMEGA", 0.0, 1.0},
-          {"FBM LAMBDA", 0.0, big},
-          {"FBM THRESHOLD", 0.0, 1.0},
-          {"FBM OCTAVES", 0.0, big}},
-         nullptr,
-         false,
-         true},  // fbm
-        {{{"FBM BUMP OFFSET", 0.0, 1.0},
-          {"FBM BUMP SCALE", 0.0, big},
-          {"FBM BUMP OMEGA", 0.0, 1.0},
-          {"FBM BUMP LAMBDA", 0.0, big},
-          {"FBM BUMP OCTAVES", 0.0, big}},
-         nullptr,
-         false,
-         false},  // fbmbump
-        // Green and blue only follow a red of 0 or more (a negative one is a grey level).
-        {{{"WOOD COLOR Red", -1.0, 1.0},
-          {"WOOD COLOR Green", 0.0, 1.0},
-          {"WOOD COLOR Blue", 0.0, 1.0}},
-         nullptr,
-         false,
-         false},                                                  // wood
-        {{{"ROUND SCALE", 0.0, 1.0}}, nullptr, false, false},     // round
-        {{{"BOZO TURBULENCE", 0.0, big}}, nullptr, false, true},  // bozo
-        {{{"RIPPLES FREQUENCY", 0.0, big},
-          {"RIPPLES PHASE", 0.0, big},
-          {"RIPPLES SCALE", 0.0, big}},
-         nullptr,
-         false,
-         false},  // ripples
-        {{{"WAVES FREQUENCY", 0.0, big}, {"WAVES PHASE", 0.0, big}, {"WAVES SCALE", 0.0, big}},
-         nullptr,
-         false,
-         false},                                                  // waves
-        {{}, nullptr, false, true},                               // spotted
-        {{{"DENTS SCALE", 0.0, big}}, nullptr, false, false},     // dents
-        {{}, nullptr, false, true},                               // agate
-        {{{"WRINKLES SCALE", 0.0, big}}, nullptr, false, false},  // wrinkles
-        {{}, nullptr, false, true},                               // granite
-        {{{"GRADIENT TURBULENCE", 0.0, big},
-          {"GRADIENT DIRECTION X", -big, big},
-          {"GRADIENT DIRECTION Y", -big, big},
-          {"GRADIENT DIRECTION Z", -big, big}},
-         nullptr,
-         false,
-         true},  // gradient
-        {{{"IMAGE MAP TURBULENCE", 0.0, big}, {"IMAGE MAP Mode", 0.0, big}}, nullptr, true, false},
-        {{{"GLOSS SCALE", 0.0, big}}, nullptr, false, false},                            // gloss
-        {{{"BUMP3 SCALE", 0.0, big}, {"BUMP3 SIZE", 0.0, big}}, nullptr, false, false},  // bump3
-    };
-    static_assert(std::size(layouts) == static_cast<size_t>(TextureType::Bump3) + 1);
-    return layouts[static_cast<int>(type)];
-}
-
 void SffReader::ReadTexture(bool inlineRecord) {
     Texture t;
     t.loc = lex_.Loc();
     t.inlineRecord = inlineRecord;
     if (!inlineRecord) lex_.BeginRecord();
-    const int type = lex_.Integer("TEXTURE ID", 0.0, 20.0);
+    const int type = lex_.Integer("TEXTURE ID", 0.0, static_cast<double>(TextureType::Bump3));
     t.type = static_cast<TextureType>(type);
-    const TextureLayout& layout = LayoutOf(t.type);
+    const sff::TextureRecord& record = sff::TextureRecordOf(t.type);
     // The ID (and the 64 of an inline record), the object, the matrix and what follows it.
     const long long numbers = (inlineRecord ? 3 : 2) + 16 +
-                              static_cast<long long>(layout.params.size()) +
-                              (layout.surface ? 1 : 0) + (layout.imageMap ? 2 : 0);
-    lex_.DescribeRecord(FieldName("TEXTURE (") + TextureTypeName(t.type) + ")", numbers,
-                        layout.imageMap || layout.colorMap ? "file name" : nullptr);
+                              static_cast<long long>(record.numbers.size()) +
+                              (record.surface ? 1 : 0);
+    lex_.DescribeRecord(FieldName("TEXTURE (") + record.name + ")", numbers,
+                        record.file == sff::TextureFile::None ? nullptr : "file name");
 
     t.object = ObjectRef("TEXTURE", inlineRecord);
     bool allZero = false;
@@ -828,28 +677,30 @@ void SffReader::ReadTexture(bool inlineRecord) {
                 "too many or too few before or inside its 16 matrix numbers");
         t.matrix = m;
     }
-    for (const TextureParam& p : layout.params) {
-        t.params.push_back(lex_.Number(p.what, p.lo, p.hi));
-        if (t.type == TextureType::Wood && t.params[0] < 0.0) break;  // a grey level
+    for (const sff::Field& field : record.numbers) {
+        if (!field.axis) {
+            t.params.push_back(lex_.Number(field.name, field.lo, field.hi));
+            if (record.aloneWhenNegative && t.params[0] < 0.0) break;
+            continue;
+        }
+        // An image map's U and V axes: codes of two different axes.
+        const int axis = lex_.Integer(field.name, -kCoordMax, kCoordMax);
+        if (axis < field.lo || axis > field.hi)
+            lex_.Fail(std::string("bad ") + field.name + " " + std::to_string(axis) +
+                      " (1 = X, 2 = Y, 3 = Z)");
+        if (!t.params.empty() && record.numbers[t.params.size() - 1].axis &&
+            axis == t.params.back())
+            lex_.Fail("same IMAGE MAP U and V Axis");
+        t.params.push_back(axis);
     }
-    if (layout.surface) t.surface = SurfaceIndex(lex_, layout.surface, false);
-    if (t.type == TextureType::Gradient &&
-        glm::length(Vec3(t.params[1], t.params[2], t.params[3])) < kRoundoff)
+    if (record.surface) t.surface = SurfaceIndex(lex_, record.surface, false);
+    if (record.direction >= 0 &&
+        glm::length(Vec3(t.params[record.direction], t.params[record.direction + 1],
+                         t.params[record.direction + 2])) < kRoundoff)
         lex_.Fail("no GRADIENT DIRECTION: the direction is zero");
-    if (layout.imageMap) {
-        const int u = lex_.Integer("IMAGE MAP U Axis", -kCoordMax, kCoordMax);
-        if (u < 1 || u > 3)
-            lex_.Fail("bad IMAGE MAP U Axis " + std::to_string(u) + " (1 = X, 2 = Y, 3 = Z)");
-        const int v = lex_.Integer("IMAGE MAP V Axis", -kCoordMax, kCoordMax);
-        if (v < 1 || v > 3)
-            lex_.Fail("bad IMAGE MAP V Axis " + std::to_string(v) + " (1 = X, 2 = Y, 3 = Z)");
-        if (u == v) lex_.Fail("same IMAGE MAP U and V Axis");
-        t.params.push_back(u);
-        t.params.push_back(v);
-        const std::string name = lex_.Token("IMAGE MAP file name");
-        t.imageFile = Resolve(name, "IMAGE", lex_);
-    }
-    if (layout.colorMap) {
+    if (record.file == sff::TextureFile::Image)
+        t.imageFile = Resolve(lex_.Token("IMAGE MAP file name"), "IMAGE", lex_);
+    if (record.file == sff::TextureFile::ColorMap) {
         const std::string name = lex_.Token("COLOR MAP file name (or -)");
         if (name != "-") t.colorMap = ReadColorMap(name);
     }
@@ -908,38 +759,6 @@ std::unique_ptr<SffLexer> SffReader::OpenData(const std::string& name, const std
 
 }  // namespace
 
-const char* ObjectKindName(ObjectKind kind) {
-    switch (kind) {
-        case ObjectKind::Sphere:
-            return "SPHERE";
-        case ObjectKind::Box:
-            return "BOX";
-        case ObjectKind::Patch:
-            return "PATCH";
-        case ObjectKind::Cone:
-            return "CONE";
-        case ObjectKind::Polygon:
-            return "POLYGON";
-        case ObjectKind::Triangle:
-            return "TRIANGLE";
-        case ObjectKind::Text:
-            return "TEXT";
-        case ObjectKind::Csg:
-            return "CSG";
-        case ObjectKind::List:
-            return "LIST";
-    }
-    return "?";
-}
-
-const char* TextureTypeName(TextureType type) {
-    static const char* names[] = {
-        "null",  "checker",  "blotch",  "bump",     "marble",   "fbm",     "fbmbump",
-        "wood",  "round",    "bozo",    "ripples",  "waves",    "spotted", "dents",
-        "agate", "wrinkles", "granite", "gradient", "imagemap", "gloss",   "bump3"};
-    return names[static_cast<int>(type)];
-}
-
 Scene ReadSffText(const std::string& name, std::string text, const std::string& baseDir,
                   const ReaderOptions& options, Warnings* warnings) {
     SffLexer lexer(name, std::move(text), warnings);
@@ -949,12 +768,11 @@ Scene ReadSffText(const std::string& name, std::string text, const std::string& 
 }
 
 Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warnings* warnings) {
-    if (path == "-")
-        return ReadSffText(kStdinName, ReadTextFile(path, FileLoc{}, "scene"), "", options,
-                           warnings);
-    std::string text = ReadTextFile(path, FileLoc{}, "scene");
-    const std::string dir = std::filesystem::path(path).parent_path().string();
-    return ReadSffText(path, std::move(text), dir.empty() ? "." : dir, options, warnings);
+    SceneSource in = ReadSceneSource(path, "scene");
+    // A scene named without a folder looks its data files up as ./NAME, and messages name them
+    // so.
+    if (in.folder.empty() && path != "-") in.folder = ".";
+    return ReadSffText(in.name, std::move(in.text), in.folder, options, warnings);
 }
 
 }  // namespace sfft

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "scene/sff_schema.h"
 #include "sff/lexer.h"
 #include "sff/reader.h"
 #include "util/staged_files.h"
@@ -32,89 +33,16 @@ namespace {
 // words. The title line names the t1, +S and +L words a file needs; the object count depends
 // on the fonts, so +O is left to the user.
 
-constexpr double kCoordMax = 100000.0;  // the reference's X_MAX: points, vectors, matrices
-constexpr double kSizeMax = kCoordMax * 0.5;
-constexpr double kRoundoff = 1e-12;
-constexpr double kScaleMax = 2147483647.0;
-constexpr double kRefractionMax = 300.0;
+using sff::kCoordMax;
+using sff::kRefractionMax;
+using sff::kRoundoff;
+using sff::kScaleMax;
+using sff::kSizeMax;
 constexpr size_t kNameMax = 254;     // rtrace reads file names into char[255]
 constexpr size_t kTextNameMax = 98;  // and text3d font and encoding names into char[100]
 constexpr double kSurfaceTolerance = 1e-9;
 const char* const kAxes[] = {"X", "Y", "Z"};
 const char* const kChannels[] = {"Red", "Green", "Blue"};
-
-struct Range {
-    double lo, hi;
-};
-
-// The numbers of each texture type between its matrix and any file name (sff.md §13), with
-// the reference's ranges.
-std::vector<Range> TextureRanges(const Texture& t) {
-    const Range unit{0.0, 1.0}, positive{0.0, kCoordMax}, any{-kCoordMax, kCoordMax};
-    switch (t.type) {
-        case TextureType::Blotch:
-        case TextureType::Round:
-            return {unit};
-        case TextureType::Bump:
-        case TextureType::Bozo:
-        case TextureType::Dents:
-        case TextureType::Wrinkles:
-        case TextureType::Gloss:
-            return {positive};
-        case TextureType::Fbm:
-            return {unit, positive, unit, positive, unit, positive};
-        case TextureType::FbmBump:
-            return {unit, positive, unit, positive, positive};
-        case TextureType::Wood:  // a negative red stands for the default colour
-            if (!t.params.empty() && t.params[0] < 0.0) return {{-1.0, 1.0}};
-            return {unit, unit, unit};
-        case TextureType::Ripples:
-        case TextureType::Waves:
-            return {positive, positive, positive};
-        case TextureType::Gradient:
-            return {positive, any, any, any};
-        case TextureType::ImageMap:
-            return {positive, positive, {1.0, 3.0}, {1.0, 3.0}};
-        case TextureType::Bump3:
-            return {positive, positive};
-        default:
-            return {};
-    }
-}
-
-bool TakesColorMap(TextureType type) {
-    switch (type) {
-        case TextureType::Marble:
-        case TextureType::Fbm:
-        case TextureType::Bozo:
-        case TextureType::Spotted:
-        case TextureType::Agate:
-        case TextureType::Granite:
-        case TextureType::Gradient:
-            return true;
-        default:
-            return false;
-    }
-}
-
-int CommandNumbers(TextCommand::Kind kind) {
-    switch (kind) {
-        case TextCommand::Kind::Spacing:
-            return 1;
-        case TextCommand::Kind::Orientation:
-            return 9;
-        case TextCommand::Kind::Scale:
-        case TextCommand::Kind::At:
-            return 3;
-        default:
-            return 0;
-    }
-}
-
-const char* CommandWord(TextCommand::Kind kind) {
-    static const char* words[] = {"SPACING", "ORIENTATION", "SCALE", "FONT", "ENCODING", "AT"};
-    return words[static_cast<int>(kind)];
-}
 
 // Block vertices are written with origin 0 and scale 1, so that rtrace's value * scale +
 // origin gives back exactly the coordinates sfftrace holds. An axis whose coordinates exceed
@@ -273,8 +201,8 @@ void SffWriter::WriteView() {
         Vec(*points[i], -kCoordMax, kCoordMax, fields[i]);
         EndLine();
     }
-    Num(cam.halfAngleX, 0.5, 89.5, "HORIZONTAL VIEW Angle");
-    Num(cam.halfAngleY, 0.5, 89.5, "VERTICAL VIEW Angle");
+    Num(cam.halfAngleX, sff::kViewAngleMin, sff::kViewAngleMax, "HORIZONTAL VIEW Angle");
+    Num(cam.halfAngleY, sff::kViewAngleMin, sff::kViewAngleMax, "VERTICAL VIEW Angle");
     EndLine();
     out_ << "Colors\n";
     About(FileLoc{}, "the COLORS");
@@ -290,25 +218,25 @@ void SffWriter::WriteLight(int index) {
     Int(static_cast<int>(light.type));
     Vec(light.position, -kCoordMax, kCoordMax, "POSITION");
     for (int c = 0; c < 3; ++c)  // a negative channel is not attenuated
-        Num(light.attenuated[c] ? light.brightness[c] : -light.brightness[c], -300.0, 300.0,
-            std::string("BRIGHTNESS ") + kChannels[c]);
+        Num(light.attenuated[c] ? light.brightness[c] : -light.brightness[c], -sff::kBrightnessMax,
+            sff::kBrightnessMax, std::string("BRIGHTNESS ") + kChannels[c]);
     switch (light.type) {
         case LightType::Point:
             break;
         case LightType::Spot:
             Vec(light.direction, -kCoordMax, kCoordMax, "VECTOR");
-            Num(light.angle, 0.0, 180.0, "ILLUMINATION Angle");
-            Num(light.factor, 1.0, 300.0, "LIGHTING Factor");
+            Num(light.angle, 0.0, sff::kSpotAngleMax, "ILLUMINATION Angle");
+            Num(light.factor, 1.0, sff::kSpotFactorMax, "LIGHTING Factor");
             break;
         case LightType::Extended:
             Num(light.radius, 0.0, kCoordMax, "Radius");
-            Num(light.samples, 1.0, 256.0, "Samples");
+            Num(light.samples, 1.0, sff::kLightSamplesMax, "Samples");
             break;
         case LightType::Planar:
             Vec(light.vector1, -kCoordMax, kCoordMax, "VECTOR1");
             Vec(light.vector2, -kCoordMax, kCoordMax, "VECTOR2");
-            Num(light.samples1, 1.0, 256.0, "VECTOR1 Samples");
-            Num(light.samples2, 0.0, 256.0, "VECTOR2 Samples");
+            Num(light.samples1, 1.0, sff::kLightSamplesMax, "VECTOR1 Samples");
+            Num(light.samples2, 0.0, sff::kLightSamplesMax, "VECTOR2 Samples");
             break;
     }
     EndLine();
@@ -337,14 +265,13 @@ void SffWriter::WriteSurface(int index) {
     const int type = s.written.empty() ? 1 : s.type;
     if (type != 1 && type != 2) Fail("invalid SURFACE ID " + std::to_string(type));
     const std::vector<double> numbers = s.written.empty() ? DerivedType1(s) : s.written;
-    const size_t count = type == 1 ? 14 : 12;
-    if (numbers.size() != count)
-        Fail("a type-" + std::to_string(type) + " record has " + std::to_string(count) +
+    const std::vector<sff::Field>& fields = sff::SurfaceRecordOf(type).numbers;
+    if (numbers.size() != fields.size())
+        Fail("a type-" + std::to_string(type) + " record has " + std::to_string(fields.size()) +
              " numbers after its type, not " + std::to_string(numbers.size()));
     Int(type);
-    for (size_t i = 0; i < count; ++i)  // negative red or green set the emitter, noshadow flags
-        Num(numbers[i], i < 2 ? -1.0 : 0.0, type == 1 && i == 9 ? 300.0 : 1.0,
-            "number " + std::to_string(i + 1));
+    for (size_t i = 0; i < fields.size(); ++i)
+        Num(numbers[i], fields[i].lo, fields[i].hi, "number " + std::to_string(i + 1));
     EndLine();
 }
 
@@ -410,8 +337,8 @@ void SffWriter::WriteGroup(const Object& object) {
         parts = {std::get<ListShape>(object.shape).members};
         if (parts[0].size() < 2) Fail("a list needs at least 2 objects");
     }
-    const char* id = csg ? "66" : "67";
-    Word(id);
+    const int id = static_cast<int>(object.kind);
+    Int(id);
     Int(0);
     SurfaceRef(object.surface, true, "SURFACE ID");
     Num(object.refraction, 0.0, kRefractionMax, "REFRACTION factor");
@@ -526,14 +453,14 @@ void SffWriter::WriteText(const Object& object, const TextShape& text) {
     Word("-");
     EndLine();
     for (const TextCommand& cmd : text.commands) {
-        const int count = CommandNumbers(cmd.kind);
-        if (static_cast<int>(cmd.numbers.size()) != count)
-            Fail(std::string("a ") + CommandWord(cmd.kind) + " command takes " +
-                 std::to_string(count) + " numbers");
-        Word(CommandWord(cmd.kind));
-        for (double v : cmd.numbers) Num(v, -kCoordMax, kCoordMax, CommandWord(cmd.kind));
+        const sff::TextCommandRecord& record = sff::TextCommandRecordOf(cmd.kind);
+        if (static_cast<int>(cmd.numbers.size()) != record.numbers)
+            Fail(std::string("a ") + record.word + " command takes " +
+                 std::to_string(record.numbers) + " numbers");
+        Word(record.word);
+        for (double v : cmd.numbers) Num(v, -kCoordMax, kCoordMax, record.word);
         if (cmd.kind == TextCommand::Kind::Font || cmd.kind == TextCommand::Kind::Encoding)
-            FileName(cmd.text, kTextNameMax, CommandWord(cmd.kind));
+            FileName(cmd.text, kTextNameMax, record.word);
         if (cmd.kind == TextCommand::Kind::At) {
             if (cmd.text.find_first_of("\"\n") != std::string::npos)
                 Fail("its AT string holds a quote or a line end");
@@ -561,7 +488,7 @@ void SffWriter::FinishObject(const Object& object) {
         // matrix that does not, which would not read back.
         if (!object.transform->Inverse())
             Fail("its transformations compose to a singular matrix (each alone is invertible)");
-        Word("65");
+        Int(sff::kTransformationRecord);
         Int(number);
         WriteMatrix(*object.transform);
         EndLine();
@@ -575,25 +502,26 @@ void SffWriter::FinishObject(const Object& object) {
 void SffWriter::WriteTexture(int index, int objectNumber) {
     const Texture& t = scene_.textures.at(index);
     About(t.loc, "TEXTURE " + std::to_string(index + 1) + " (" + TextureTypeName(t.type) + ")");
-    Word("64");
+    const sff::TextureRecord& record = sff::TextureRecordOf(t.type);
+    Int(sff::kTextureRecord);
     Int(static_cast<int>(t.type));
     Int(objectNumber);
     WriteMatrix(t.matrix.value_or(Mat4{}));  // all zeros: no matrix
-    const std::vector<Range> ranges = TextureRanges(t);
-    if (t.params.size() != ranges.size())
+    const size_t count = sff::TextureNumbers(t);
+    if (t.params.size() != count)
         Fail("it has " + std::to_string(t.params.size()) + " numbers after its matrix, not " +
-             std::to_string(ranges.size()));
-    for (size_t i = 0; i < ranges.size(); ++i)
-        Num(t.params[i], ranges[i].lo, ranges[i].hi, "number " + std::to_string(i + 1));
-    if (t.type == TextureType::Checker || t.type == TextureType::Blotch)
-        SurfaceRef(t.surface, false, "SURFACE ID");
-    if (TakesColorMap(t.type)) {
+             std::to_string(count));
+    for (size_t i = 0; i < count; ++i)
+        Num(t.params[i], record.numbers[i].lo, record.numbers[i].hi,
+            "number " + std::to_string(i + 1));
+    if (record.surface) SurfaceRef(t.surface, false, "SURFACE ID");
+    if (record.file == sff::TextureFile::ColorMap) {
         if (t.colorMap)
             FileName(t.colorMap->file, kNameMax, "COLOR MAP");
         else
             Word("-");
     }
-    if (t.type == TextureType::ImageMap) FileName(t.imageFile, kNameMax, "IMAGE MAP");
+    if (record.file == sff::TextureFile::Image) FileName(t.imageFile, kNameMax, "IMAGE MAP");
     EndLine();
 }
 

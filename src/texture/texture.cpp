@@ -9,6 +9,7 @@
 #include <string>
 
 #include "image/image_io.h"
+#include "scene/sff_schema.h"
 #include "texture/noise.h"
 #include "texture/reference_math.h"
 
@@ -199,10 +200,6 @@ Layer MakeLayer(const Texture& t, size_t surfaceCount,
             throw InputError(t.loc,
                              std::string("texture ") + TextureTypeName(t.type) + ": " + what);
     };
-    auto p = [&](size_t i) {
-        require(i < t.params.size(), "missing parameter " + std::to_string(i + 1));
-        return t.params[i];
-    };
     Layer layer;
     layer.type = t.type;
     if (t.matrix) {
@@ -223,51 +220,54 @@ Layer MakeLayer(const Texture& t, size_t surfaceCount,
     }
     layer.surface = t.surface;
     if (t.colorMap) layer.map = t.colorMap->entries;
-    if (t.type == TextureType::Checker || t.type == TextureType::Blotch)
+    if (sff::TextureRecordOf(t.type).surface)
         require(t.surface >= 0 && static_cast<size_t>(t.surface) < surfaceCount, "no such surface");
+    require(t.params.size() >= sff::TextureNumbers(t),
+            "missing parameter " + std::to_string(t.params.size() + 1));
+    const std::vector<double>& p = t.params;
     switch (t.type) {
         case TextureType::Blotch:
         case TextureType::Bump:
         case TextureType::Dents:
         case TextureType::Wrinkles:
         case TextureType::Gloss:
-            layer.scale = p(0);
+            layer.scale = p[0];
             break;
         case TextureType::Round:
-            layer.scale = 1.0 - p(0);
+            layer.scale = 1.0 - p[0];
             break;
         case TextureType::Fbm:
         case TextureType::FbmBump: {
             const bool bump = t.type == TextureType::FbmBump;
-            layer.offset = p(0);
-            layer.scale = p(1);
-            layer.lambda = p(3);
-            layer.weight = std::pow(p(3), -0.5 - p(2));
-            layer.threshold = bump ? 0.0 : p(4);
-            layer.octaves = RoundHalfUp(p(bump ? 4 : 5));
+            layer.offset = p[0];
+            layer.scale = p[1];
+            layer.lambda = p[3];
+            layer.weight = std::pow(p[3], -0.5 - p[2]);
+            layer.threshold = bump ? 0.0 : p[4];
+            layer.octaves = RoundHalfUp(p[bump ? 4 : 5]);
             break;
         }
         case TextureType::Wood:
-            layer.woodColor = p(0) < 0.0 ? Rgb(0.5, 0.5, 0.35) : Rgb(p(0), p(1), p(2));
+            layer.woodColor = p[0] < 0.0 ? Rgb(0.5, 0.5, 0.35) : Rgb(p[0], p[1], p[2]);
             break;
         case TextureType::Bozo:
-            layer.turbulence = p(0);
+            layer.turbulence = p[0];
             break;
         case TextureType::Ripples:
         case TextureType::Waves:
-            layer.frequency = p(0);
-            layer.phase = p(1);
-            layer.scale = p(2);
+            layer.frequency = p[0];
+            layer.phase = p[1];
+            layer.scale = p[2];
             break;
         case TextureType::Gradient:
-            layer.turbulence = p(0);
-            layer.direction = Vec3(p(1), p(2), p(3));
+            layer.turbulence = p[0];
+            layer.direction = Vec3(p[1], p[2], p[3]);
             break;
         case TextureType::ImageMap: {
-            layer.turbulence = p(0);
-            layer.once = p(1) > kTextureRoundoff;
-            layer.uAxis = RoundHalfUp(p(2));
-            layer.vAxis = RoundHalfUp(p(3));
+            layer.turbulence = p[0];
+            layer.once = p[1] > kTextureRoundoff;
+            layer.uAxis = RoundHalfUp(p[2]);
+            layer.vAxis = RoundHalfUp(p[3]);
             require(layer.uAxis >= 1 && layer.uAxis <= 3 && layer.vAxis >= 1 && layer.vAxis <= 3,
                     "bad IMAGE MAP axis");
             auto& cached = (*images)[t.imageFile];
@@ -276,8 +276,8 @@ Layer MakeLayer(const Texture& t, size_t surfaceCount,
             break;
         }
         case TextureType::Bump3:
-            layer.scale = p(0);
-            layer.size = p(1);
+            layer.scale = p[0];
+            layer.size = p[1];
             break;
         default:
             break;

@@ -42,8 +42,15 @@ std::string Excerpt(std::string_view text, size_t limit) {
     return text.size() > limit ? out + "..." : out;
 }
 
-void Warnings::Add(const FileLoc& loc, const std::string& message) {
-    messages_.push_back(WithLocation(loc, "warning: " + message));
+std::string Warning::ToString() const {
+    return WithLocation(loc, "warning: " + message);
+}
+
+std::vector<std::string> Warnings::All() const {
+    std::vector<std::string> all;
+    all.reserve(entries_.size());
+    for (const Warning& w : entries_) all.push_back(w.ToString());
+    return all;
 }
 
 }  // namespace sfft

@@ -56,14 +56,26 @@ class OutputError : public std::runtime_error {
 // do not print as \xNN, and "..." where it was cut, so a megabyte token makes no megabyte message.
 std::string Excerpt(std::string_view text, size_t limit = 40);
 
+// A warning: where it applies (when known) and what it says, apart, so that a reader that reads
+// a translation (SCN reads its SFF text) can move it to the place in the original.
+struct Warning {
+    FileLoc loc;
+    std::string message;
+
+    // As the run prints it: "file:line: warning: message".
+    std::string ToString() const;
+};
+
 // Collects warnings so the caller decides where they go (stderr, a test, nowhere).
 class Warnings {
   public:
-    void Add(const FileLoc& loc, const std::string& message);
-    const std::vector<std::string>& All() const { return messages_; }
+    void Add(const FileLoc& loc, const std::string& message) { entries_.push_back({loc, message}); }
+    const std::vector<Warning>& Entries() const { return entries_; }
+    // Every warning as printed, in the order they came.
+    std::vector<std::string> All() const;
 
   private:
-    std::vector<std::string> messages_;
+    std::vector<Warning> entries_;
 };
 
 }  // namespace sfft

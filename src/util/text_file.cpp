@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 
 namespace sfft {
 
@@ -29,6 +30,16 @@ struct Descriptor {
 
 }  // namespace
 
+std::string SourceName(const std::string& path) {
+    return path == "-" ? kStdinName : path;
+}
+
+SceneSource ReadSceneSource(const std::string& path, const std::string& what) {
+    SceneSource source{SourceName(path), ReadTextFile(path, FileLoc{}, what), ""};
+    if (path != "-") source.folder = std::filesystem::path(path).parent_path().string();
+    return source;
+}
+
 int OpenForReading(const std::string& path) {
     const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
     struct stat info {};
@@ -42,7 +53,7 @@ int OpenForReading(const std::string& path) {
 
 std::string ReadTextFile(const std::string& path, const FileLoc& loc, const std::string& what) {
     const bool stdinput = path == "-";
-    const std::string name = stdinput ? kStdinName : path;
+    const std::string name = SourceName(path);
     const Descriptor in{stdinput ? 0 : OpenForReading(path)};
     if (in.fd < 0) CannotRead(name, loc, "unable to open " + what, errno);
     // Standard input may be a folder too (OpenForReading refuses one given by name).

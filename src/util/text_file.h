@@ -16,6 +16,17 @@ namespace sfft {
 // file's role in messages ("scene", "COLOR MAP").
 std::string ReadTextFile(const std::string& path, const FileLoc& loc, const std::string& what);
 
+// How messages name the file at `path`: kStdinName for "-", else the path.
+std::string SourceName(const std::string& path);
+
+// A scene file read whole, as its reader takes it, "-" reading standard input: the text, the
+// name messages give the scene, and its folder, where relative data file names are looked up
+// first ("" for standard input and for a file named without one).
+struct SceneSource {
+    std::string name, text, folder;
+};
+SceneSource ReadSceneSource(const std::string& path, const std::string& what);
+
 // Opens `path` for reading (O_CLOEXEC); -1 with errno set when it cannot, EISDIR for a folder
 // (which open() alone would accept).
 int OpenForReading(const std::string& path);

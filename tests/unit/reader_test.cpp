@@ -218,6 +218,11 @@ TEST(Reader, GluedNumbersWarnOrFail) {
     EXPECT_EQ(warnings.All()[0],
               "t.sff:19: warning: '1.2.3' is read as 1.2 and then what follows it, as rtrace "
               "reads it (a typing mistake?)");
+    // Kept as location and message, formatted only to be shown.
+    const Warning& warning = warnings.Entries()[0];
+    EXPECT_EQ(warning.loc.file(), "t.sff");
+    EXPECT_EQ(warning.loc.line, 19);
+    EXPECT_EQ(warning.message.rfind("'1.2.3' is read as 1.2 ", 0), 0u) << warning.message;
     options.strict = true;
     try {
         ReadSffText("t.sff", std::string(kHeader) + body, "", options, &warnings);

@@ -362,6 +362,56 @@ TEST(ScnTexture, RecordsAndLocal) {
     EXPECT_EQ(s.textures[2].type, TextureType::Wood);
 }
 
+// Each texture word of SCN is the SFF texture type of that name (but fbmbump, whose record
+// scn2sff writes one number short, and imagemap, which needs an image file).
+TEST(ScnTexture, EachKindIsItsSffType) {
+    const std::pair<const char*, TextureType> kinds[] = {
+        {"checker surface matte black", TextureType::Checker},
+        {"blotch 0.5 surface matte black", TextureType::Blotch},
+        {"bump 0.5", TextureType::Bump},
+        {"marble", TextureType::Marble},
+        {"fbm 0.5 1 0.5 2 0.5 4", TextureType::Fbm},
+        {"wood 0.5 0.4 0.3", TextureType::Wood},
+        {"round 0.5", TextureType::Round},
+        {"bozo 0.5", TextureType::Bozo},
+        {"ripples 1 2 0.5", TextureType::Ripples},
+        {"waves 1 2 3", TextureType::Waves},
+        {"spotted", TextureType::Spotted},
+        {"dents 0.5", TextureType::Dents},
+        {"agate", TextureType::Agate},
+        {"wrinkles 0.5", TextureType::Wrinkles},
+        {"granite", TextureType::Granite},
+        {"gradient 0.5 1 0 0", TextureType::Gradient},
+        {"gloss 0.5", TextureType::Gloss},
+        {"bump3 0.5", TextureType::Bump3},
+    };
+    for (const auto& [words, type] : kinds) {
+        const Scene s = Read(std::string("texture ") + words + "\nsphere 0 0 0 1\n");
+        ASSERT_EQ(s.textures.size(), 1u) << words;
+        EXPECT_EQ(s.textures[0].type, type) << words;
+    }
+}
+
+// A warning about a data file keeps the data file's location; only those about the SFF text
+// move to the SCN line they came from.
+TEST(ScnTexture, DataFileWarningsKeepTheirLocation) {
+    const fs::path map =
+        fs::temp_directory_path() / ("sfftrace_scn_" + std::to_string(getpid()) + ".map");
+    std::ofstream out(map);
+    for (int i = 0; i < 255; ++i) out << i << ' ' << i << ' ' << i << '\n';
+    out << "1.2.3 4 5\n";
+    out.close();
+    Warnings w;
+    Read("texture marble " + map.string() + "\nsphere 0 0 0 1\n", &w);
+    fs::remove(map);
+    ASSERT_EQ(w.Entries().size(), 1u);
+    EXPECT_EQ(w.Entries()[0].loc.file(), map.string());
+    EXPECT_EQ(w.Entries()[0].loc.line, 256);
+    EXPECT_EQ(w.All()[0], map.string() +
+                              ":256: warning: '1.2.3' is read as 1.2 and then what follows it, "
+                              "as rtrace reads it (a typing mistake?)");
+}
+
 // ---- the shared test scenes against scn2sff's output ----
 
 TEST(ScnScenes, MatchScn2sffOutput) {

@@ -50,6 +50,30 @@ TEST(TextFile, OpenErrorsNameTheFileAndTheReason) {
               "s.sff:12: unable to open scene (/nonexistent/p.dat): No such file or directory");
 }
 
+// What the readers of SFF, SCN and NFF take from a scene's path.
+TEST(TextFile, SceneSourcesKnowTheirNameAndFolder) {
+    EXPECT_EQ(SourceName("-"), kStdinName);
+    EXPECT_EQ(SourceName("a/b.sff"), "a/b.sff");
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("sfftrace-source-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    const auto path = dir / "s.scn";
+    std::ofstream(path) << "sphere 0 0 0 1\n";
+    const SceneSource source = ReadSceneSource(path.string(), "SCN scene");
+    EXPECT_EQ(source.name, path.string());
+    EXPECT_EQ(source.text, "sphere 0 0 0 1\n");
+    EXPECT_EQ(source.folder, dir.string());
+    std::filesystem::remove_all(dir);
+    try {
+        ReadSceneSource((dir / "s.scn").string(), "SCN scene");
+        ADD_FAILURE() << "read a removed file";
+    } catch (const InputError& e) {
+        EXPECT_EQ(
+            std::string(e.what()),
+            (dir / "s.scn").string() + ": unable to open SCN scene: No such file or directory");
+    }
+}
+
 TEST(TextFile, ExcerptsStayShort) {
     EXPECT_EQ(Excerpt("abc"), "abc");
     EXPECT_EQ(Excerpt(std::string(1000000, '7')), std::string(40, '7') + "...");
