@@ -721,6 +721,10 @@ void EmbreeScene::OccludedCoherent(const TraceRay* queries, int count,
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         for (int i = 0; i < n; ++i) {
             FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i]);
+            if (!impl_->MayMeet(queries[start + i])) {  // as Occluded: an empty interval
+                rays[i].tnear = std::numeric_limits<float>::infinity();
+                rays[i].tfar = 0.0f;
+            }
             occluders[i] = -1;
         }
         rtcOccluded1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRay));
