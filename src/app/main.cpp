@@ -121,7 +121,7 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
     if (format == Format::Auto && preprocess) format = Format::Scn;
     auto checkPreprocessor = [&](Format f) {
         if (preprocess && f != Format::Scn)
-            throw InputError(FileLoc{cli.scene == "-" ? kStdinName : cli.scene, 0},
+            throw InputError(FileLoc{SourceName(cli.scene), 0},
                              std::string("the preprocessor options (C, M, P, --scn-cpp, --cpp, "
                                          "--scn-m4) apply to SCN scenes; this one is read as ") +
                                  (f == Format::Nff ? "NFF" : "SFF"));
@@ -141,13 +141,13 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
                 return ReadSffFile(cli.scene, cli.reader, warnings);
         }
     }
-    std::string text = ReadTextFile("-", FileLoc{}, "scene");
-    if (format == Format::Auto) format = LooksLikeNff(text) ? Format::Nff : Format::Sff;
+    SceneSource in = ReadSceneSource("-", "scene");
+    if (format == Format::Auto) format = LooksLikeNff(in.text) ? Format::Nff : Format::Sff;
     checkPreprocessor(format);
     if (format == Format::Scn)
-        return ReadScnText(kStdinName, std::move(text), "", warnings, cli.scn);
-    if (format == Format::Nff) return ReadNffText(kStdinName, std::move(text), warnings);
-    return ReadSffText(kStdinName, std::move(text), "", cli.reader, warnings);
+        return ReadScnText(in.name, std::move(in.text), in.folder, warnings, cli.scn);
+    if (format == Format::Nff) return ReadNffText(in.name, std::move(in.text), warnings);
+    return ReadSffText(in.name, std::move(in.text), in.folder, cli.reader, warnings);
 }
 
 // The number of frames of the movie a command line renders (0: no movie), the scene read with

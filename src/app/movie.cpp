@@ -4,6 +4,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "scene/sff_schema.h"
 #include "sff/lexer.h"
 #include "sff/reader.h"
 #include "util/text_file.h"
@@ -32,7 +33,7 @@ std::vector<Value> ReadLines(const std::string& path, int maxFrames, const char*
 Vec3 ReadPoint(SffLexer& lex, const std::string& what) {
     Vec3 v;
     const char* axis[3] = {" X", " Y", " Z"};
-    for (int i = 0; i < 3; ++i) v[i] = lex.Number(what + axis[i], -100000.0, 100000.0);
+    for (int i = 0; i < 3; ++i) v[i] = lex.Number(what + axis[i], -sff::kCoordMax, sff::kCoordMax);
     return v;
 }
 
@@ -48,8 +49,10 @@ std::vector<Camera> ReadMovieCameras(const MovieFiles& files, const Camera& scen
         ReadLines<Vec3>(files.up, n, "up", [](SffLexer& l) { return ReadPoint(l, "MOVIE UP"); });
     const auto angles =
         ReadLines<std::pair<double, double>>(files.angles, n, "angle", [](SffLexer& l) {
-            const double h = l.Number("MOVIE HORIZONTAL VIEW Angle", 0.5, 89.5);
-            return std::make_pair(h, l.Number("MOVIE VERTICAL VIEW Angle", 0.5, 89.5));
+            const double h =
+                l.Number("MOVIE HORIZONTAL VIEW Angle", sff::kViewAngleMin, sff::kViewAngleMax);
+            return std::make_pair(
+                h, l.Number("MOVIE VERTICAL VIEW Angle", sff::kViewAngleMin, sff::kViewAngleMax));
         });
     const size_t frames = std::max({eyes.size(), looks.size(), ups.size(), angles.size()});
     std::vector<Camera> cameras;
@@ -59,15 +62,18 @@ std::vector<Camera> ReadMovieCameras(const MovieFiles& files, const Camera& scen
         if (f < looks.size()) camera.look = looks[f];
         if (f < ups.size()) camera.up = ups[f];
         if (f < angles.size()) std::tie(camera.halfAngleX, camera.halfAngleY) = angles[f];
-        const Vec3 gaze = camera.look - camera.eye;
-        if (glm::length(gaze) < 1e-12)
-            throw InputError("movie frame " + std::to_string(f + 1) +
-                             ": EYE POINT equal to LOOK POINT");
-        if (glm::length(camera.up) < 1e-12 ||
-            std::abs(glm::dot(glm::normalize(gaze), glm::normalize(camera.up))) >
-                std::cos(5.0 * M_PI / 180.0))
-            throw InputError("movie frame " + std::to_string(f + 1) +
-                             ": bad UP VECTOR (zero or within 5 degrees of the view direction)");
+        switch (FindViewFault(camera.eye, camera.look, camera.up)) {
+            case ViewFault::None:
+                break;
+            case ViewFault::EyeAtLook:
+                throw InputError("movie frame " + std::to_string(f + 1) +
+                                 ": EYE POINT equal to LOOK POINT");
+            case ViewFault::NoUp:
+            case ViewFault::UpAlongGaze:
+                throw InputError(
+                    "movie frame " + std::to_string(f + 1) +
+                    ": bad UP VECTOR (zero or within 5 degrees of the view direction)");
+        }
         cameras.push_back(camera);
     }
     if (cameras.empty()) throw InputError("movie mode: the movie files hold no frames");
