@@ -273,13 +273,16 @@ const std::string kEveryEntity = std::string("b 0.1 0.2 0.3\n") + kView +
                                  "c 0 0 0 1 0 1 0 0.5\np 3 0 0 0 1 0 0 0 1 0\n"
                                  "pp 3 0 0 0 0 0 1 1 0 0 0 0 1 0 1 0 0 0 1\n";
 
-// True when the text is read; a rejection must be an InputError that names a line.
+// True when the text is read; a rejection must be an InputError that names a line of the text
+// (or the one after its end, for a text that ends too soon).
 bool ReadOrRejectedCleanly(const std::string& text) {
     try {
         Read(text);
         return true;
     } catch (const InputError& e) {
+        const auto lines = std::count(text.begin(), text.end(), '\n');
         EXPECT_GT(e.Loc().line, 0) << e.what();
+        EXPECT_LE(e.Loc().line, lines + 1) << e.what();
     }
     return false;
 }
@@ -294,11 +297,16 @@ TEST(NffReader, EveryPrefixIsReadOrRejectedCleanly) {
 TEST(NffReader, CorruptedBytesAreReadOrRejectedCleanly) {
     std::mt19937 rng(1);
     const char bytes[] = "0123456789.-+eE#\n \t\rabcfilnpsv\0\xff";
-    for (int trial = 0; trial < 3000; ++trial) {
+    int read = 0;
+    const int trials = 3000;
+    for (int trial = 0; trial < trials; ++trial) {
         std::string text = kEveryEntity;
         for (int k = 0; k < 3; ++k) text[rng() % text.size()] = bytes[rng() % (sizeof bytes - 1)];
-        ReadOrRejectedCleanly(text);
+        read += ReadOrRejectedCleanly(text);
     }
+    // Both outcomes occur: the corruption neither always breaks the file nor never does.
+    EXPECT_GT(read, 0);
+    EXPECT_LT(read, trials);
 }
 
 TEST(NffReader, ReadsAFile) {
