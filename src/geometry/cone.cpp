@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "util/roundoff.h"
+
 namespace sfft {
 
 Cone MakeCone(const Vec3& base, double baseRadius, const Vec3& apex, double apexRadius) {
@@ -12,7 +14,7 @@ Cone MakeCone(const Vec3& base, double baseRadius, const Vec3& apex, double apex
     c.w = (apex - base) / c.height;
     c.baseRadius = baseRadius;
     c.slope = (apexRadius - baseRadius) / c.height;
-    const Vec3 helper = std::abs(c.w.z) > 1.0 - 1e-12 ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
+    const Vec3 helper = std::abs(c.w.z) > 1.0 - kRoundoff ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
     c.u = glm::normalize(glm::cross(c.w, helper));
     c.v = glm::cross(c.u, c.w);
     return c;
@@ -50,7 +52,7 @@ Roots ConeRoots(const Cone& c, const Ray& ray) {
     const double k = p.x * p.x + p.y * p.y - r * r;
     double t[2];
     int n = 0;
-    if (std::abs(a) < 1e-12) {
+    if (std::abs(a) < kRoundoff) {
         if (std::abs(h) < 1e-300) return roots;
         t[n++] = -k / (2.0 * h);
     } else {
@@ -77,7 +79,7 @@ bool ConeNearestRoot(const Cone& c, const Ray& ray, double tMin, double tMax, bo
     const Vec3 f = ray.org - c.base;
     const Vec3 n = glm::cross(ray.dir, c.w);
     const double across = glm::dot(f, n), nn = glm::dot(n, n);
-    if (across * across - rim * rim * nn > 1e-12 * glm::dot(f, f) * nn) return false;
+    if (across * across - rim * rim * nn > kRoundoff * glm::dot(f, f) * nn) return false;
     return NearestRoot(ConeRoots(c, ray), tMin, tMax, fromSurface, t);
 }
 

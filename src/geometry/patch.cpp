@@ -5,6 +5,8 @@
 #include <glm/vec2.hpp>
 #include <limits>
 
+#include "util/roundoff.h"
+
 namespace sfft {
 
 namespace {
@@ -400,7 +402,7 @@ Vec3 PatchNormalFromPartials(const Patch& p, double u, double v, const Vec3& dpd
 
 Bounds3 PatchBounds(const Patch& p) {
     Bounds3 b = NetBounds(p.net);
-    const double pad = 1e-12 * std::max(MaxAbs(b.lower), MaxAbs(b.upper));
+    const double pad = kRoundoff * std::max(MaxAbs(b.lower), MaxAbs(b.upper));
     b.lower -= pad;
     b.upper += pad;
     return b;

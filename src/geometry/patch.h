@@ -29,7 +29,7 @@ Vec3 PatchNormal(const Patch& p, double u, double v);
 Vec3 PatchNormalFromPartials(const Patch& p, double u, double v, const Vec3& dpdu,
                              const Vec3& dpdv);
 
-// Box of the control net, which contains the surface (convex hull property), padded by 1e-12
+// Box of the control net, which contains the surface (convex hull property), padded by kRoundoff
 // of its largest coordinate for other evaluators' rounding.
 Bounds3 PatchBounds(const Patch& p);
 

@@ -8,6 +8,8 @@
 #include <set>
 #include <utility>
 
+#include "util/roundoff.h"
+
 namespace sfft {
 
 namespace {
@@ -495,7 +497,7 @@ Vec3 PolygonNormal(const std::vector<Vec3>& outline) {
     if (size == 0.0) return Vec3(0.0);
     const Vec3 newell = NewellNormal(outline);
     const double newellLength = glm::length(newell);
-    if (newellLength <= 1e-12 * size * size) return Vec3(0.0);
+    if (newellLength <= kRoundoff * size * size) return Vec3(0.0);
     const Vec3 first = glm::cross(outline[1] - outline[0], outline[2] - outline[0]);
     const double firstLength = glm::length(first);
     if (firstLength > 1e-9 * size * size) return first / firstLength;
@@ -505,7 +507,7 @@ Vec3 PolygonNormal(const std::vector<Vec3>& outline) {
 bool IsDegenerateTriangle(const Vec3& a, const Vec3& b, const Vec3& c) {
     const double size = std::max({glm::length(b - a), glm::length(c - a), glm::length(c - b)});
     if (size == 0.0) return true;
-    return glm::length(glm::cross(b - a, c - a)) <= 1e-12 * size * size;
+    return glm::length(glm::cross(b - a, c - a)) <= kRoundoff * size * size;
 }
 
 bool TriangulatePolygon(const std::vector<Vec3>& outline, const Vec3& normal,
@@ -519,7 +521,7 @@ bool TriangulatePolygon(const std::vector<Vec3>& outline, const Vec3& normal,
     const Vec3 newell = NewellNormal(outline);
     const bool flip = newell[axis] < 0.0;
     const double size = Extent(outline);
-    const double eps = 1e-12 * size * size;
+    const double eps = kRoundoff * size * size;
 
     auto project = [&](const Vec3& v) { return Point2{v[ua], flip ? -v[va] : v[va]}; };
     if (outline.size() == 3) {

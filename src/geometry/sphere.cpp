@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "util/roundoff.h"
+
 namespace sfft {
 
 Bounds3 SphereBounds(const Sphere& s) {
@@ -57,14 +59,15 @@ bool SphereNearestRoot(const Sphere& s, const Ray& ray, double tMin, double tMax
     if (!fromSurface && (-b > tMax || -b < tMin)) {
         const double edge = -b > tMax ? tMax : tMin;
         const Vec3 atEdge = f + edge * ray.dir;
-        const double margin = 1e-12 * (glm::dot(f, f) + edge * edge);
+        const double margin = kRoundoff * (glm::dot(f, f) + edge * edge);
         if (glm::dot(atEdge, atEdge) - s.radius * s.radius > margin) return false;
     }
     SphereQuadratic quad;
     if (!SolveSphere(s, f, b, ray, &quad)) return false;
     // With the centre ahead (b < 0) q > 0 is the far root and c / q the near one. Both lie at or
     // beyond tMax when c >= tMax q, with a margin far above the rounding of the division.
-    if (!fromSurface && quad.b < 0.0 && (quad.q <= tMin || quad.c >= tMax * quad.q * (1.0 + 1e-12)))
+    if (!fromSurface && quad.b < 0.0 &&
+        (quad.q <= tMin || quad.c >= tMax * quad.q * (1.0 + kRoundoff)))
         return false;
     return NearestRoot(RootsOf(quad), tMin, tMax, fromSurface, t);
 }
@@ -101,7 +104,7 @@ __attribute__((target_clones("avx2", "default"))) unsigned SphereBlockCandidates
         const auto beyond = mid > hi, before = mid < lo;
         const V edge = beyond ? hi : lo;
         const V ax = fx + edge * dx, ay = fy + edge * dy, az = fz + edge * dz;
-        const V margin = 1e-12 * ((fx * fx + fy * fy + fz * fz) + edge * edge);
+        const V margin = kRoundoff * ((fx * fx + fy * fy + fz * fz) + edge * edge);
         // And SolveSphere's own test: the line misses (the same arithmetic, so the same answer).
         const V gx = fx - b * dx, gy = fy - b * dy, gz = fz - b * dz;
         const auto misses = !(r2 - (gx * gx + gy * gy + gz * gz) >= 0.0);

@@ -10,6 +10,7 @@
 #include "geometry/polygon.h"
 #include "geometry/shapes.h"
 #include "render/render_scene.h"
+#include "util/roundoff.h"
 
 namespace sfft {
 
@@ -161,7 +162,7 @@ int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Conte
         const Object* list = ctx.list;
         Shading own{objectSurface, object.refraction, object.textures};
         if (list && list->surface >= 0) own.surface = list->surface;
-        if (list && list->refraction >= 1.0 - 1e-12) own.refraction = list->refraction;
+        if (list && list->refraction >= 1.0 - kRoundoff) own.refraction = list->refraction;
         if (list && !list->textures.empty()) own.textures = list->textures;
         primShading_[added] = own;
     }
@@ -205,7 +206,7 @@ std::vector<int> Builder::AddObject(const Object& object, const Context& parent)
 
 std::vector<int> Builder::AddGroupObject(const Object& object, Context ctx) {
     if (ctx.surface < 0 && object.surface >= 0) ctx.surface = object.surface;
-    if (ctx.refraction <= 0.0 && object.refraction >= 1.0 - 1e-12)
+    if (ctx.refraction <= 0.0 && object.refraction >= 1.0 - kRoundoff)
         ctx.refraction = object.refraction;
     if (ctx.textures < 0 && !object.textures.empty()) {
         ctx.textures = static_cast<int>(out_.textureChains.size());
@@ -245,7 +246,7 @@ std::vector<int> Builder::AddGroupObject(const Object& object, Context ctx) {
     if (top) g.root = index;
     if (object.kind == ObjectKind::Csg)
         nodeShading_[ctx.group][index] = {
-            object.surface, object.refraction >= 1.0 - 1e-12 ? object.refraction : -1.0,
+            object.surface, object.refraction >= 1.0 - kRoundoff ? object.refraction : -1.0,
             object.textures};
     return {index};
 }

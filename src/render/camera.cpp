@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "util/roundoff.h"
+
 namespace sfft {
 
 namespace {
@@ -23,9 +25,9 @@ CameraModel::CameraModel(const Camera& camera, int width, int height, const Lens
     Frame(eye_, camera.look, up, &gaze_, &screenX_, &screenY_, &gazeDistance_);
     if (lens.eye != StereoEye::None) {
         const double separation =
-            lens.separation < -1e-12 ? gazeDistance_ * -lens.separation : lens.separation;
+            lens.separation < -kRoundoff ? gazeDistance_ * -lens.separation : lens.separation;
         eye_ += (lens.eye == StereoEye::Left ? -0.5 : 0.5) * separation * screenX_;
-        if (glm::length(camera.look - eye_) < 1e-12)
+        if (glm::length(camera.look - eye_) < kRoundoff)
             throw InputError(camera.loc, "the stereo eye lands on the LOOK POINT");
         Frame(eye_, camera.look, up, &gaze_, &screenX_, &screenY_, &gazeDistance_);
         if (UpAlongGaze(gaze_, up))
@@ -33,7 +35,7 @@ CameraModel::CameraModel(const Camera& camera, int width, int height, const Lens
                 camera.loc,
                 "bad UP VECTOR for the stereo eye: within 5 degrees of its view direction");
     }
-    if (lens.focalDistance > 1e-12) gazeDistance_ = lens.focalDistance;
+    if (lens.focalDistance > kRoundoff) gazeDistance_ = lens.focalDistance;
     tanX_ = std::tan(camera.halfAngleX * M_PI / 180.0);
     tanY_ = std::tan(camera.halfAngleY * M_PI / 180.0);
     openingX_ = 2.0 / width * tanX_;

@@ -15,14 +15,13 @@
 #include <stdexcept>
 
 #include "render/coverage.h"
+#include "util/roundoff.h"
 #include "util/thread_sanitizer.h"
 #include "util/uninitialized_allocator.h"
 
 namespace sfft {
 
 namespace {
-
-constexpr double kRoundoff = 1e-12;
 
 struct Pixel {
     Rgb color{0.0};

@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "scene/scene.h"
+#include "util/roundoff.h"
 
 namespace sfft::sff {
 
 // The reference's limits.
 constexpr double kCoordMax = 100000.0;        // X_MAX: points, vectors, matrices
 constexpr double kSizeMax = kCoordMax * 0.5;  // radii and half sizes
-constexpr double kRoundoff = 1e-12;           // ROUNDOFF: what counts as zero
+using sfft::kRoundoff;                        // ROUNDOFF: what counts as zero
 constexpr double kScaleMax = 2147483647.0;    // MAXINT: block scales, counts, vertex indices
 constexpr double kRefractionMax = 300.0;      // refraction indices
 constexpr double kNearOne = 0.95;             // where specular and transparent factors stop

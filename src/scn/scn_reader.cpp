@@ -17,13 +17,13 @@
 #include "scn/scn_colors.h"
 #include "scn/scn_preprocess.h"
 #include "sff/reader.h"
+#include "util/roundoff.h"
 #include "util/text_file.h"
 
 namespace sfft {
 
 namespace {
 
-constexpr double kEps = 1e-12;
 constexpr int kMaxStack = 64;
 constexpr int kMaxLevels = 32;
 constexpr int kMaxDepth = 1000;
@@ -514,7 +514,7 @@ double ScnParser::Term() {
         if (op.text[0] == '*') {
             v *= r;
         } else if (op.text[0] == '/') {
-            if (std::fabs(r) < kEps) Fail(op, "division by ZERO");
+            if (std::fabs(r) < kRoundoff) Fail(op, "division by ZERO");
             v /= r;
         } else {
             // Both sides rounded to integers; beyond 2^62 (or NaN) no integer holds them.
@@ -538,7 +538,7 @@ double ScnParser::Power() {
     if (!IsChar('^')) return base;
     const Token op = Take();
     const double e = Power();
-    if (std::fabs(base) < kEps) Fail(op, "power base is ZERO");
+    if (std::fabs(base) < kRoundoff) Fail(op, "power base is ZERO");
     if (e == 0.0) return 1.0;
     if (e == 1.0) return base;
     if (e == -1.0) return 1.0 / base;
@@ -572,14 +572,14 @@ double ScnParser::Function() {
         } else if (n == "tan") {
             v = std::tan(x);
         } else if (n == "asin" || n == "acos") {
-            if (std::fabs(x) > 1.0 + kEps)
+            if (std::fabs(x) > 1.0 + kRoundoff)
                 Fail(f, n == "asin" ? "invalid ASIN ARGUMENT" : "invalid ACOS ARGUMENT");
             const double c = std::max(-1.0, std::min(1.0, x));
             v = n == "asin" ? std::asin(c) : std::acos(c);
         } else if (n == "atan") {
             v = std::atan(x);
         } else if (n == "sqrt") {
-            if (std::fabs(x) < kEps)
+            if (std::fabs(x) < kRoundoff)
                 v = 0.0;
             else if (x < 0.0)
                 Fail(f, "invalid SQRT ARGUMENT");
@@ -592,7 +592,7 @@ double ScnParser::Function() {
         } else if (n == "exp") {
             v = std::exp(x);
         } else if (n == "log") {
-            if (x < kEps) Fail(f, "invalid LOG ARGUMENT");
+            if (x < kRoundoff) Fail(f, "invalid LOG ARGUMENT");
             v = std::log(x);
         } else {
             v = std::fabs(x);
@@ -655,7 +655,7 @@ Vec3 ScnParser::Point(bool vectorForms) {
         if (cross) {
             ExpectChar(',');
             v = glm::cross(v, Vector());
-        } else if (glm::length(v) < kEps) {
+        } else if (glm::length(v) < kRoundoff) {
             Fail(at, "cannot normalize a NULL VECTOR");
         } else {
             v = glm::normalize(v);
@@ -673,7 +673,7 @@ Vec3 ScnParser::Point(bool vectorForms) {
 Vec3 ScnParser::Vector() {
     const Token at = tok_;
     const Vec3 v = Point(true);
-    if (std::fabs(v.x) < kEps && std::fabs(v.y) < kEps && std::fabs(v.z) < kEps)
+    if (std::fabs(v.x) < kRoundoff && std::fabs(v.y) < kRoundoff && std::fabs(v.z) < kRoundoff)
         Fail(at, "null VECTOR");
     return v;
 }
@@ -987,14 +987,15 @@ std::optional<Mat> ScnParser::Transformation(bool texture) {
             s.y = Real();
             s.z = Real();
         }
-        if (std::fabs(s.x) < kEps && std::fabs(s.y) < kEps && std::fabs(s.z) < kEps)
+        if (std::fabs(s.x) < kRoundoff && std::fabs(s.y) < kRoundoff && std::fabs(s.z) < kRoundoff)
             Fail(at, texture ? "null TEXTURE SCALE" : "null SCALE");
         m[0] = s.x;
         m[5] = s.y;
         m[10] = s.z;
     } else if (AcceptKey("translate")) {
         const Vec3 p = Point(false);
-        if (std::fabs(p.x) <= kEps && std::fabs(p.y) <= kEps && std::fabs(p.z) <= kEps)
+        if (std::fabs(p.x) <= kRoundoff && std::fabs(p.y) <= kRoundoff &&
+            std::fabs(p.z) <= kRoundoff)
             return std::nullopt;
         m[3] = p.x;
         m[7] = p.y;
@@ -1009,7 +1010,7 @@ std::optional<Mat> ScnParser::Transformation(bool texture) {
             axis = glm::normalize(Vector());
         }
         const double a = Real();
-        if (std::fabs(a) <= kEps) return std::nullopt;
+        if (std::fabs(a) <= kRoundoff) return std::nullopt;
         const double c = std::cos(a * M_PI / 180.0), s = std::sin(a * M_PI / 180.0);
         if (fixed == 0) {
             m = {1, 0, 0, 0, 0, c, -s, 0, 0, s, c, 0, 0, 0, 0, 1};
@@ -1349,7 +1350,7 @@ std::string ScnParser::DataFile(ObjectKind kind, int surface) {
 void ScnParser::ObjectData(const std::string& kind, const Token& at) {
     const int line = at.line;
     auto nonNull = [&](double v, const char* msg) {
-        if (std::fabs(v) < kEps) Fail(at, msg);
+        if (std::fabs(v) < kRoundoff) Fail(at, msg);
         return v;
     };
     if (kind == "sphere") {
@@ -1364,7 +1365,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
             s.y = Positive();
             s.z = Positive();
         }
-        if (s.x < kEps || s.y < kEps || s.z < kEps) Fail(at, "null BOX SIZE");
+        if (s.x < kRoundoff || s.y < kRoundoff || s.z < kRoundoff) Fail(at, "null BOX SIZE");
         Record(Head(ObjectKind::Box, line) + " " + Str(p) + " " + Str(s), line);
         EmitAttributes(line);
     } else if (kind == "cone" || kind == "cylinder") {
@@ -1392,7 +1393,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         const Vec3 a = Point(false);
         const Vec3 b = Point(false);
         const double r = nonNull(Positive(), "null CONE RADIUS");
-        if (glm::length(a - b) < kEps) Fail(at, "null CONE HEIGHT");
+        if (glm::length(a - b) < kRoundoff) Fail(at, "null CONE HEIGHT");
         const bool cylinder = kind == "cylinder";
         const bool wrapped = !open && WrapClosed(line);
         Record(Head(ObjectKind::Cone, line) + " " + Str(b) + " " + Fmt(r) + " " + Str(a) + " " +
@@ -1413,8 +1414,8 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         const Vec3 p = Point(false);
         const Vec3 n = Vector();
         const double r1 = Positive(), r2 = Positive();
-        if (r1 < kEps) Fail(at, "null outer RING RADIUS");
-        if (r2 < kEps) Fail(at, "null inner RING RADIUS");
+        if (r1 < kRoundoff) Fail(at, "null outer RING RADIUS");
+        if (r2 < kRoundoff) Fail(at, "null inner RING RADIUS");
         const double ro = std::max(r1, r2), ri = std::min(r1, r2);
         Record(Head(ObjectKind::Cone, line) + " " + Str(p) + " " + Fmt(ro) + " " +
                    Str(p + 0.001 * glm::normalize(n)) + " " + Fmt(ri),
@@ -1507,7 +1508,7 @@ void ScnParser::ObjectData(const std::string& kind, const Token& at) {
         const Vec3 p1 = Point(false), p2 = Point(false), p3 = Point(false);
         const double d = nonNull(Real(), "null WEDGE DEPTH");
         const Vec3 c = glm::cross(p3 - p2, p3 - p1);
-        if (glm::length(c) < kEps) Fail(at, "initial 3 VERTICES are colinear");
+        if (glm::length(c) < kRoundoff) Fail(at, "initial 3 VERTICES are colinear");
         const Vec3 n = glm::normalize(c);
         const bool wrapped = WrapClosed(line);
         PolygonBlock({{1, 2, 3}, {4, 6, 5}, {1, 3, 6, 4}, {1, 4, 5, 2}, {3, 2, 5, 6}},
@@ -1533,12 +1534,12 @@ void ScnParser::PrismOrPyramid(bool pyramid, const Token& at) {
     const bool open = Modifier("open");
     if (truncated && !open) ParseError();  // only the open truncated pyramid exists
     const double h = Real();
-    if (std::fabs(h) < kEps) Fail(at, pyramid ? "null PYRAMID HEIGHT" : "null PRISM HEIGHT");
+    if (std::fabs(h) < kRoundoff) Fail(at, pyramid ? "null PYRAMID HEIGHT" : "null PRISM HEIGHT");
     double s = 0.0;
     if (truncated) {
         const Token sAt = tok_;
         s = Unit();
-        if (s < kEps) Fail(sAt, "null TRUNCATED PYRAMID SCALE");
+        if (s < kRoundoff) Fail(sAt, "null TRUNCATED PYRAMID SCALE");
     }
     const Token countAt = tok_;
     const int n = Integer();
@@ -1546,13 +1547,13 @@ void ScnParser::PrismOrPyramid(bool pyramid, const Token& at) {
     std::vector<Vec3> p;
     for (int i = 0; i < n; ++i) p.push_back(Point(false));
     // scn2sff's colinearity test uses the unnormalised edges (scn.md §14.10).
-    if (std::fabs(glm::dot(p[0] - p[1], p[2] - p[1])) > 1.0 - kEps)
+    if (std::fabs(glm::dot(p[0] - p[1], p[2] - p[1])) > 1.0 - kRoundoff)
         Fail(at, "initial 3 VERTICES are colinear");
     const Vec3 t = glm::normalize(glm::cross(p[0] - p[1], p[2] - p[1]));
     Vec3 centroid(0.0);
     for (const Vec3& v : p) centroid += v / static_cast<double>(n);
     const Vec3 apex = centroid + h * t;
-    const bool prism = !pyramid || (truncated && s >= 1.0 - kEps);
+    const bool prism = !pyramid || (truncated && s >= 1.0 - kRoundoff);
     std::vector<Vec3> top(n);
     for (int i = 0; i < n; ++i) top[i] = prism ? p[i] + h * t : apex + (p[i] + h * t - apex) * s;
     std::vector<int> all;
@@ -1578,7 +1579,7 @@ void ScnParser::Torus(const Token& at) {
     const int line = at.line;
     const bool open = Modifier("open");
     const double ro = Real(), r = Real();
-    if (std::fabs(ro) < kEps || std::fabs(r) < kEps) Fail(at, "null TORUS RADIUS");
+    if (std::fabs(ro) < kRoundoff || std::fabs(r) < kRoundoff) Fail(at, "null TORUS RADIUS");
     double a0 = 0.0, a1 = 360.0;
     int no = 16, ni = 8;
     if (open || IsRealStart()) {
@@ -1597,7 +1598,7 @@ void ScnParser::Torus(const Token& at) {
                             " facets in all (this one has " + std::to_string(no) + " x " +
                             std::to_string(ni) + ")");
     if (a1 < a0) a1 += 360.0 * std::ceil((a0 - a1) / 360.0);
-    if (std::fabs(a1 - a0) <= kEps) Fail(at, "no ANGLE");
+    if (std::fabs(a1 - a0) <= kRoundoff) Fail(at, "no ANGLE");
     if (a1 - a0 > 360.0) Fail(at, "ANGLE more than 360 DEGREES");
     const bool full = std::fabs(a1 - a0) >= 360.0;
     if (!open && full && InCsgOutsideLists())

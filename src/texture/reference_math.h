@@ -4,12 +4,10 @@
 
 #include <cmath>
 
+#include "util/roundoff.h"
 #include "util/transform.h"
 
 namespace sfft {
-
-// The reference's ROUNDOFF: its threshold for "zero" lengths, weights and scales.
-constexpr double kTextureRoundoff = 1e-12;
 
 inline double Frac(double x) {
     return x - std::floor(x);
@@ -27,7 +25,7 @@ inline double Length(const Vec3& v) {
 // "cannot normalize a NULL VECTOR".
 inline bool Normalize(const Vec3& v, Vec3* out) {
     const double length = Length(v);
-    if (length < kTextureRoundoff) return false;
+    if (length < kRoundoff) return false;
     *out = v * (1.0 / length);
     return true;
 }

@@ -28,7 +28,7 @@ std::optional<Mat4> ReferenceInverse(const Mat4& matrix) {
     std::array<double, 4> rowMax{};
     for (int i = 0; i < 4; ++i) {
         for (double v : a[i]) rowMax[i] = std::max(rowMax[i], std::fabs(v));
-        if (rowMax[i] < kTextureRoundoff) return std::nullopt;
+        if (rowMax[i] < kRoundoff) return std::nullopt;
     }
     for (int i = 0; i < 3; ++i) {
         int pivot = i;
@@ -37,7 +37,7 @@ std::optional<Mat4> ReferenceInverse(const Mat4& matrix) {
             const double ratio = std::fabs(a[j][i]) / rowMax[j];
             if (ratio > best) best = ratio, pivot = j;
         }
-        if (best < kTextureRoundoff) return std::nullopt;
+        if (best < kRoundoff) return std::nullopt;
         if (pivot != i) {
             std::swap(order[pivot], order[i]);
             std::swap(rowMax[pivot], rowMax[i]);
@@ -48,7 +48,7 @@ std::optional<Mat4> ReferenceInverse(const Mat4& matrix) {
             for (int k = i + 1; k < 4; ++k) a[j][k] -= a[j][i] * a[i][k];
         }
     }
-    if (std::fabs(a[3][3]) < kTextureRoundoff) return std::nullopt;
+    if (std::fabs(a[3][3]) < kRoundoff) return std::nullopt;
     Mat4 inverse;
     for (int col = 0; col < 4; ++col) {
         double c[4];
@@ -72,11 +72,11 @@ std::optional<Mat4> ReferenceInverse(const Mat4& matrix) {
 void NormalizeProjective(Mat4* t) {
     auto& m = t->m;
     auto affine = [&] {
-        return std::fabs(m[3][0]) < kTextureRoundoff && std::fabs(m[3][1]) < kTextureRoundoff &&
-               std::fabs(m[3][2]) < kTextureRoundoff;
+        return std::fabs(m[3][0]) < kRoundoff && std::fabs(m[3][1]) < kRoundoff &&
+               std::fabs(m[3][2]) < kRoundoff;
     };
     if (m[3][3] == 0.0) return;
-    if (std::fabs(1.0 - m[3][3]) >= kTextureRoundoff) {
+    if (std::fabs(1.0 - m[3][3]) >= kRoundoff) {
         const double k = 1.0 / m[3][3];
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < (r < 3 ? 4 : 3); ++c) m[r][c] *= k;
@@ -91,7 +91,7 @@ Vec3 MapPoint(const Mat4& t, const Vec3& p) {
     const Vec3 out(row(0), row(1), row(2));
     if (m[3][3] == 0.0) return out;
     const double w = row(3);
-    if (std::fabs(w) < kTextureRoundoff) return out;
+    if (std::fabs(w) < kRoundoff) return out;
     return out * (1.0 / w);
 }
 
@@ -142,7 +142,7 @@ bool UsesNoise(const Layer& layer) {
             return false;
         case TextureType::Gradient:
         case TextureType::ImageMap:
-            return layer.turbulence > kTextureRoundoff;
+            return layer.turbulence > kRoundoff;
         default:
             return true;
     }
@@ -265,7 +265,7 @@ Layer MakeLayer(const Texture& t, size_t surfaceCount,
             break;
         case TextureType::ImageMap: {
             layer.turbulence = p[0];
-            layer.once = p[1] > kTextureRoundoff;
+            layer.once = p[1] > kRoundoff;
             layer.uAxis = RoundHalfUp(p[2]);
             layer.vAxis = RoundHalfUp(p[3]);
             require(layer.uAxis >= 1 && layer.uAxis <= 3 && layer.vAxis >= 1 && layer.vAxis <= 3,
@@ -316,14 +316,14 @@ void Tint(const Layer& layer, double t, const Rgb& plain, SurfaceShading* s) {
 
 // Bozo, gradient, image map: p += turbulence · turbulence3(p).
 void Displace(const NoiseTables* noise, double turbulence, Vec3* q) {
-    if (turbulence > kTextureRoundoff) *q += noise->Turbulence3(*q) * turbulence;
+    if (turbulence > kRoundoff) *q += noise->Turbulence3(*q) * turbulence;
 }
 
 // Unit u and v spanning the tangent plane of the unit normal n, from the world Y axis (or X
 // where n is nearly parallel to Y).
 void TangentFrame(const Vec3& n, Vec3* u, Vec3* v) {
     *v = Vec3(0.0, 1.0, 0.0);
-    if (std::fabs(Dot(n, *v)) > 1.0 - kTextureRoundoff) *v = Vec3(1.0, 0.0, 0.0);
+    if (std::fabs(Dot(n, *v)) > 1.0 - kRoundoff) *v = Vec3(1.0, 0.0, 0.0);
     *u = glm::cross(n, *v);
     Normalize(*u, u);
     *v = glm::cross(*u, n);
@@ -359,7 +359,7 @@ Rgb BozoFactor(double t) {
 
 // Round: the normal tilts in its tangent plane by two noise values; the point moves too.
 void RoundNormal(const NoiseTables& noise, double scale, Vec3* q, Vec3* n) {
-    if (scale < kTextureRoundoff) return;
+    if (scale < kRoundoff) return;
     Vec3 u, v;
     TangentFrame(*n, &u, &v);
     double k1 = noise.Noise(*q) * 2.0 - 1.0;
@@ -379,7 +379,7 @@ void WaveNormal(const NoiseTables& noise, const Layer& layer,
     for (int i = 0; i < NoiseTables::kWaves; ++i) {
         const Vec3 d = q - noise.WaveSources()[i];
         double l = Length(d);
-        if (l < kTextureRoundoff) l = 1.0;
+        if (l < kRoundoff) l = 1.0;
         const double t = l * layer.frequency * multiplier[i] + layer.phase;
         sum += d * (noise.Cycloidal(t) * k * multiplier[i] / l);
     }
@@ -429,7 +429,7 @@ void ImageColor(const Layer& layer, const Vec3& q, SurfaceShading* s) {
 // Bump3: displaces the point (texture point and shading point) by scale · noise3 and rebuilds
 // the normal from four displaced neighbours at ±size along the tangent axes.
 void Bump3(const NoiseTables& noise, const Layer& layer, Vec3* q, Vec3* n, Vec3* shading) {
-    if (layer.scale < kTextureRoundoff) return;
+    if (layer.scale < kRoundoff) return;
     Vec3 u, v;
     TangentFrame(*n, &u, &v);
     u *= layer.size;
@@ -581,7 +581,7 @@ void TextureSet::Impl::Apply(const Layer& layer, Vec3* q, Vec3* n, SurfaceShadin
             Displace(nz, layer.turbulence, q);
             double t = 0.0;
             for (int k = 0; k < 3; ++k)
-                if (std::fabs(layer.direction[k]) > kTextureRoundoff)
+                if (std::fabs(layer.direction[k]) > kRoundoff)
                     t += Frac(layer.direction[k] * (*q)[k]);
             t = Frac(t);
             Tint(layer, t, Rgb(t), s);

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "util/roundoff.h"
+
 namespace sfft {
 
 Mat4 Mat4::Identity() {
@@ -59,7 +61,7 @@ std::optional<Mat4> Mat4::Inverse() const {
         int pivot = col;
         for (int r = col + 1; r < 4; ++r)
             if (std::fabs(a[r][col]) > std::fabs(a[pivot][col])) pivot = r;
-        if (std::fabs(a[pivot][col]) <= 1e-12 * scale) return std::nullopt;
+        if (std::fabs(a[pivot][col]) <= kRoundoff * scale) return std::nullopt;
         if (pivot != col)
             for (int c = 0; c < 8; ++c) std::swap(a[pivot][c], a[col][c]);
         const double inv = 1.0 / a[col][col];
