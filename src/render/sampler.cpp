@@ -13,6 +13,7 @@
 #include <new>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "render/coverage.h"
 #include "util/roundoff.h"
@@ -163,6 +164,43 @@ class PixelSampler {
     }
     const float* BackgroundRgb() const { return backgroundPixel_; }
 
+    // Resolves pixel rows [top, bottom) into `out` (pixel row y - 1 from corner rows y - 1 and
+    // y): the corner rows top and bottom are `upperEdge` and `lowerEdge`, those between them
+    // `inner`. Rows the film does not take in place are resolved into `scratch` (width RGB
+    // floats), which `scratchIsBackground` says holds the background row already.
+    void ResolveBand(int top, int bottom, const StoredSample* upperEdge,
+                     const StoredSample* lowerEdge, const StoredSample* inner, Film::Band& out,
+                     float* scratch, bool* scratchIsBackground, ThreadContext& tc) const {
+        const int w = options_.width;
+        auto row = [&](int y) -> const StoredSample* {
+            if (y == top) return upperEdge;
+            if (y == bottom) return lowerEdge;
+            return inner + static_cast<size_t>(y - top - 1) * (w + 1);
+        };
+        for (int y = top + 1; y <= bottom; ++y) {
+            const StoredSample* above = row(y - 1);
+            const StoredSample* below = row(y);
+            const bool keep = out.Keeps(y - 1);
+            float* colours = out.Colours(y - 1, scratch);
+            const bool inScratch = colours == scratch;
+            const bool backgroundRow = !options_.wantRaw && !options_.wantMask && BackgroundRow(y);
+            if (backgroundRow && !(inScratch && *scratchIsBackground))
+                for (int x = 0; x < w; ++x)
+                    std::copy(backgroundPixel_, backgroundPixel_ + 3, &colours[x * 3]);
+            if (inScratch) *scratchIsBackground = backgroundRow;
+            for (int x = 1; x <= w && !backgroundRow; ++x) {
+                float missed;
+                Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x], &colours[(x - 1) * 3],
+                        &missed, tc);
+                if (!keep) continue;
+                // The raw image holds each pixel's bottom-right corner, as the reference's.
+                if (options_.wantRaw) out.SetRaw(x - 1, y - 1, below[x].r, below[x].g, below[x].b);
+                if (options_.wantMask) out.SetMask(x - 1, y - 1, missed);
+            }
+            if (keep) out.RowDone(y - 1, colours);
+        }
+    }
+
   private:
     [[gnu::noinline]] void Refine(int x, int y, const Sample& p0, const Sample& p2,
                                   const Sample& p6, const Sample& p8, Pixel* pixel,
@@ -293,149 +331,160 @@ class PixelSampler {
     float backgroundMissed_;
 };
 
-}  // namespace
+std::string NotEnoughMemory(int width, int height, double bytes) {
+    char message[160];
+    std::snprintf(message, sizeof message, "not enough memory for a %dx%d image: it needs %.1f GB",
+                  width, height, bytes / 1e9);
+    return message;
+}
 
-// Pixel row y (1-based) is resolved from corner rows y - 1 and y; a band (kBandRows pixel rows)
-// traces its inner corner rows into a buffer of its thread and takes the rows on its edges from
-// the band edges. Only the edges and one band per thread are ever held, not the full corner
-// grid (16 B per pixel: 16 MB at 1024x1024, 1 GB at 8192x8192).
+// One render's bands and their scheduling on TBB's threads. Pixel row y (1-based) is resolved
+// from corner rows y - 1 and y; a band (kBandRows pixel rows) traces its inner corner rows into
+// a buffer of its thread and takes the rows on its edges from the band edges, traced first. Only
+// the edges and one band per thread are ever held, not the full corner grid (16 B per pixel:
+// 16 MB at 1024x1024, 1 GB at 8192x8192).
+class BandRender {
+  public:
+    BandRender(const Tracer& tracer, const CameraModel& camera, const RenderOptions& options,
+               const std::function<void(double)>& progress, const ByteRowSink& rows)
+        : tracer_(tracer),
+          options_(options),
+          progress_(progress),
+          sampler_(tracer, camera, options),
+          bands_((options.height + kBandRows - 1) / kBandRows),
+          keepFrom_(options.rowCount > 0 ? options.firstRow : 0),
+          kept_(options.rowCount > 0 ? options.rowCount : options.height),
+          firstBand_(keepFrom_ / kBandRows),
+          endBand_((keepFrom_ + kept_ + kBandRows - 1) / kBandRows),
+          slots_(tbb::this_task_arena::max_concurrency()),
+          nextBand_(firstBand_) {
+        if (options.bytePixels && rows && options.rowCount > 0)
+            throw std::invalid_argument("RenderImage: a row sink takes whole images only");
+        const int bandRows =
+            std::min(endBand_ * kBandRows, options.height) - firstBand_ * kBandRows;
+        totalRows_ = (bandRows + 1) + bandRows;  // corner rows traced, pixel rows resolved
+        FilmLayout layout;
+        layout.width = options.width;
+        layout.firstRow = keepFrom_;
+        layout.rows = kept_;
+        layout.bytePixels = options.bytePixels;
+        layout.raw = options.wantRaw;
+        layout.mask = options.wantMask;
+        // All corner rows live in one uninitialised block, large enough for transparent huge
+        // pages and first touched by the tasks that trace them (a vector per row faults page
+        // by page): the band edges, then kBandRows inner rows per thread slot.
+        const size_t cornerCount =
+            static_cast<size_t>(bands_ + 1 + slots_ * kBandRows) * (options.width + 1);
+        try {
+            corners_.resize(cornerCount);
+            film_.emplace(layout, bands_, rows);
+        } catch (const std::bad_alloc&) {
+            throw std::runtime_error(
+                NotEnoughMemory(options.width, options.height,
+                                cornerCount * sizeof(StoredSample) + layout.Bytes()));
+        }
+    }
+
+    // The band edges. Each task is a fixed run of them (the simple partitioner splits the same
+    // way for any thread count), so what carries from sample to sample (the shadow cache)
+    // depends on the image alone.
+    void TraceEdges() {
+        tbb::parallel_for(tbb::blocked_range<int>(firstBand_, endBand_ + 1, 1),
+                          tsan::TbbBody([&](const tbb::blocked_range<int>& r) {
+                              ThreadContext& local = StartTask();
+                              for (int e = r.begin(); e < r.end(); ++e) {
+                                  const int y = EdgeRow(e);
+                                  sampler_.CornerRows(y, y + 1, Edge(e), local);
+                              }
+                              Report(r.end() - r.begin());
+                          }),
+                          tbb::simple_partitioner());
+    }
+
+    // The bands, taken in image order, each starting its run of samples afresh (StartRun), so
+    // what a band computes depends on the image alone, whichever thread takes it; rows for a
+    // sink then leave about as fast as they are resolved.
+    void ResolveBands() {
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, slots_, 1),
+            tsan::TbbBody([&](const tbb::blocked_range<int>&) { ResolveSomeBands(); }),
+            tbb::simple_partitioner());
+    }
+
+    RenderResult Result() {
+        RenderResult result;
+        static_cast<FilmPictures&>(result) = film_->TakePictures();
+        contexts_.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
+        return result;
+    }
+
+  private:
+    // One thread's share of ResolveBands: bands until none is left.
+    void ResolveSomeBands() {
+        const int slot = tbb::this_task_arena::current_thread_index();
+        StoredSample* inner =
+            &corners_[static_cast<size_t>(bands_ + 1 + slot * kBandRows) * (options_.width + 1)];
+        // Rows that the film quantises, or does not keep (what a band carries from pixel to
+        // pixel must be the whole render's, so the rows of bands outside the kept ones are
+        // resolved too), are resolved into this buffer.
+        std::vector<float> scratch(static_cast<size_t>(options_.width) * 3);
+        bool scratchIsBackground = false;
+        // A failure elsewhere (a sink that cannot write) cancels the loop: stop taking bands.
+        for (int b;
+             !tbb::is_current_task_group_canceling() && (b = nextBand_.fetch_add(1)) < endBand_;) {
+            ThreadContext& local = StartTask();
+            const int top = EdgeRow(b), bottom = EdgeRow(b + 1);
+            sampler_.CornerRows(top + 1, bottom, inner, local);
+            Film::Band out = film_->StartBand(b, top, bottom);
+            sampler_.ResolveBand(top, bottom, Edge(b), Edge(b + 1), inner, out, scratch.data(),
+                                 &scratchIsBackground, local);
+            Report(2 * (bottom - top) - 1);
+            film_->BandDone(std::move(out));
+        }
+    }
+
+    ThreadContext& StartTask() {
+        EmbreeScene::PrepareThread();
+        ThreadContext& local = contexts_.local();
+        tracer_.StartRun(local);
+        return local;
+    }
+
+    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, height).
+    int EdgeRow(int edge) const { return std::min(edge * kBandRows, options_.height); }
+    StoredSample* Edge(int edge) {
+        return &corners_[static_cast<size_t>(edge) * (options_.width + 1)];
+    }
+
+    void Report(int rows) {
+        const int done = rowsDone_.fetch_add(rows) + rows;
+        if (progress_) progress_(static_cast<double>(done) / totalRows_);
+    }
+
+    const Tracer& tracer_;
+    const RenderOptions& options_;
+    const std::function<void(double)>& progress_;
+    PixelSampler sampler_;
+    // The image's bands; the rows kept, and the bands [firstBand_, endBand_) that hold them.
+    const int bands_, keepFrom_, kept_, firstBand_, endBand_;
+    const int slots_;  // thread slots, one band's inner corner rows each
+    int totalRows_;
+    std::vector<StoredSample, UninitializedAllocator<StoredSample>> corners_;
+    std::optional<Film> film_;
+    tbb::combinable<ThreadContext> contexts_;
+    std::atomic<int> rowsDone_{0};
+    std::atomic<int> nextBand_;
+};
+
+}  // namespace
 
 RenderResult RenderImage(const Tracer& tracer, const CameraModel& camera,
                          const RenderOptions& options, const std::function<void(double)>& progress,
                          const ByteRowSink& rows) {
-    const int w = options.width, h = options.height;
-    const int pitch = w + 1;
-    const int bands = (h + kBandRows - 1) / kBandRows;
-    // The rows kept, and the bands [firstBand, endBand) that hold them.
-    const int keepFrom = options.rowCount > 0 ? options.firstRow : 0;
-    const int kept = options.rowCount > 0 ? options.rowCount : h;
-    const int firstBand = keepFrom / kBandRows;
-    const int endBand = (keepFrom + kept + kBandRows - 1) / kBandRows;
-    PixelSampler sampler(tracer, camera, options);
-    tbb::combinable<ThreadContext> contexts;
-    std::atomic<int> rowsDone{0};
-    const int bandRows = std::min(endBand * kBandRows, h) - firstBand * kBandRows;
-    const int totalRows = (bandRows + 1) + bandRows;  // corner rows traced, pixel rows resolved
-    auto report = [&](int rows) {
-        const int done = rowsDone.fetch_add(rows) + rows;
-        if (progress) progress(static_cast<double>(done) / totalRows);
-    };
-    // Band b's edges are corner rows b * kBandRows and min((b + 1) * kBandRows, h). All corner
-    // rows live in one uninitialised block, large enough for transparent huge pages and first
-    // touched by the tasks that trace them (a vector per row faults page by page): row
-    // edgeRow(e) at edges(e), then kBandRows inner rows per thread slot.
-    auto edgeRow = [&](int edge) { return std::min(edge * kBandRows, h); };
-    const int slots = tbb::this_task_arena::max_concurrency();
-    const size_t cornerCount = static_cast<size_t>(bands + 1 + slots * kBandRows) * pitch;
-    FilmLayout layout;
-    layout.width = w;
-    layout.firstRow = keepFrom;
-    layout.rows = kept;
-    layout.bytePixels = options.bytePixels;
-    layout.raw = options.wantRaw;
-    layout.mask = options.wantMask;
-    if (options.bytePixels && rows && options.rowCount > 0)
-        throw std::invalid_argument("RenderImage: a row sink takes whole images only");
-    std::vector<StoredSample, UninitializedAllocator<StoredSample>> corners;
-    std::optional<Film> film;
-    try {
-        corners.resize(cornerCount);
-        film.emplace(layout, bands, rows);
-    } catch (const std::bad_alloc&) {
-        const double bytes =
-            static_cast<double>(cornerCount * sizeof(StoredSample)) + layout.Bytes();
-        char message[160];
-        std::snprintf(message, sizeof message,
-                      "not enough memory for a %dx%d image: it needs %.1f GB", w, h, bytes / 1e9);
-        throw std::runtime_error(message);
-    }
-    auto edges = [&](int edge) { return &corners[static_cast<size_t>(edge) * pitch]; };
-    auto innerRows = [&]() {
-        const int slot = tbb::this_task_arena::current_thread_index();
-        return &corners[static_cast<size_t>(bands + 1 + slot * kBandRows) * pitch];
-    };
-    auto startTask = [&]() -> ThreadContext& {
-        EmbreeScene::PrepareThread();
-        ThreadContext& local = contexts.local();
-        tracer.StartRun(local);
-        return local;
-    };
-
-    // Each task is a fixed run of rows (the simple partitioner splits the same way for any
-    // thread count), so what carries from sample to sample (the shadow cache) depends on the
-    // image alone.
-    tbb::parallel_for(tbb::blocked_range<int>(firstBand, endBand + 1, 1),
-                      tsan::TbbBody([&](const tbb::blocked_range<int>& r) {
-                          ThreadContext& local = startTask();
-                          for (int e = r.begin(); e < r.end(); ++e) {
-                              const int y = edgeRow(e);
-                              sampler.CornerRows(y, y + 1, edges(e), local);
-                          }
-                          report(r.end() - r.begin());
-                      }),
-                      tbb::simple_partitioner());
-
-    // Bands are taken in image order, each starting its run of samples afresh (StartRun), so
-    // what a band computes depends on the image alone, whichever thread takes it; rows for a
-    // sink then leave about as fast as they are resolved.
-    std::atomic<int> nextBand{firstBand};
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, slots, 1), tsan::TbbBody([&](const tbb::blocked_range<int>&) {
-            StoredSample* inner = innerRows();
-            // Rows that the film quantises, or does not keep (what a band carries from pixel to
-            // pixel must be the whole render's, so the rows of bands outside the kept ones are
-            // resolved too), are resolved into this buffer.
-            std::vector<float> scratch(static_cast<size_t>(w) * 3);
-            bool scratchIsBackground = false;
-            // A failure elsewhere (a sink that cannot write) cancels the loop: stop taking bands.
-            for (int b; !tbb::is_current_task_group_canceling() &&
-                        (b = nextBand.fetch_add(1)) < endBand;) {
-                ThreadContext& local = startTask();
-                const int top = edgeRow(b), bottom = edgeRow(b + 1);
-                sampler.CornerRows(top + 1, bottom, inner, local);
-                auto row = [&](int y) -> const StoredSample* {
-                    if (y == top) return edges(b);
-                    if (y == bottom) return edges(b + 1);
-                    return inner + static_cast<size_t>(y - top - 1) * pitch;
-                };
-                Film::Band out = film->StartBand(b, top, bottom);
-                // Pixel row y - 1 is resolved from corner rows y - 1 and y.
-                for (int y = top + 1; y <= bottom; ++y) {
-                    const StoredSample* above = row(y - 1);
-                    const StoredSample* below = row(y);
-                    const bool keep = out.Keeps(y - 1);
-                    float* colours = out.Colours(y - 1, scratch.data());
-                    const bool inScratch = colours == scratch.data();
-                    const bool backgroundRow =
-                        !options.wantRaw && !options.wantMask && sampler.BackgroundRow(y);
-                    // The scratch row may still hold the background row just written.
-                    if (backgroundRow && !(inScratch && scratchIsBackground)) {
-                        const float* rgb = sampler.BackgroundRgb();
-                        for (int x = 0; x < w; ++x) std::copy(rgb, rgb + 3, &colours[x * 3]);
-                    }
-                    if (inScratch) scratchIsBackground = backgroundRow;
-                    for (int x = 1; x <= w && !backgroundRow; ++x) {
-                        float missed;
-                        sampler.Resolve(x, y, above[x - 1], above[x], below[x - 1], below[x],
-                                        &colours[(x - 1) * 3], &missed, local);
-                        if (!keep) continue;
-                        // The raw image holds each pixel's bottom-right corner, as the
-                        // reference's.
-                        if (options.wantRaw)
-                            out.SetRaw(x - 1, y - 1, below[x].r, below[x].g, below[x].b);
-                        if (options.wantMask) out.SetMask(x - 1, y - 1, missed);
-                    }
-                    if (keep) out.RowDone(y - 1, colours);
-                }
-                report(2 * (bottom - top) - 1);
-                film->BandDone(std::move(out));
-            }
-        }),
-        tbb::simple_partitioner());
-    RenderResult result;
-    static_cast<FilmPictures&>(result) = film->TakePictures();
-    contexts.combine_each([&](const ThreadContext& c) { result.stats.Add(c.stats); });
-    return result;
+    BandRender render(tracer, camera, options, progress, rows);
+    render.TraceEdges();
+    render.ResolveBands();
+    return render.Result();
 }
 
 }  // namespace sfft
