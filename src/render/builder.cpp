@@ -84,6 +84,12 @@ class Builder {
                           bool perVertexSurfaces = false);
     int AddLeaf(const Context& ctx, int prim);
     void AddRtraceCsgShading(int group);
+    static bool WithinReferenceDepth(const RtraceCsgShading& rt);
+    int EncloseAsReference(const Group& group, int root, RtraceCsgShading* rt) const;
+    static std::vector<Shading> InheritedShadings(const std::vector<Shading>& shading,
+                                                  RtraceCsgShading* rt);
+    void AddShadingAliases(const Group& group, const std::vector<Shading>& inherited,
+                           RtraceCsgShading* rt);
     int RtraceNode(const Group& group, int node, RtraceCsgShading* rt,
                    std::vector<Shading>* shading);
     int TextureChain(const std::vector<int>& textures);
@@ -323,21 +329,38 @@ void Builder::AddRtraceCsgShading(int index) {
     auto rt = std::make_shared<RtraceCsgShading>();
     std::vector<Shading> shading;
     rt->root = RtraceNode(group, group.root, rt.get(), &shading);
-    // The reference stops on a tree whose path reaches 224 levels ("too big CSG TREE PATH").
+    if (!WithinReferenceDepth(*rt)) return;
+    rt->root = EncloseAsReference(group, rt->root, rt.get());
+    if (rt->root < 0) return;  // nothing left (the reference stops: "no OBJECTS")
+    const std::vector<Shading> inherited = InheritedShadings(shading, rt.get());
+    size_t leaves = 0;
+    for (const GroupNode& n : group.nodes) leaves += n.kind == GroupNode::Kind::Leaf;
+    if (leaves * inherited.size() > (size_t{1} << 20)) return;  // too many to tell apart
+    AddShadingAliases(group, inherited, rt.get());
+    if (!rt->alias.empty()) group.rtrace = std::move(rt);
+}
+
+// The reference stops on a tree whose path reaches 224 levels ("too big CSG TREE PATH").
+bool Builder::WithinReferenceDepth(const RtraceCsgShading& rt) {
     constexpr int kMaxDepth = 224;
-    std::vector<std::pair<int, int>> pending{{rt->root, 0}};
+    std::vector<std::pair<int, int>> pending{{rt.root, 0}};
     while (!pending.empty()) {
         const auto [node, depth] = pending.back();
         pending.pop_back();
-        if (depth >= kMaxDepth) return;
-        if (rt->nodes[node].IsLeaf()) continue;
-        pending.push_back({rt->nodes[node].left, depth + 1});
-        pending.push_back({rt->nodes[node].right, depth + 1});
+        if (depth >= kMaxDepth) return false;
+        if (rt.nodes[node].IsLeaf()) continue;
+        pending.push_back({rt.nodes[node].left, depth + 1});
+        pending.push_back({rt.nodes[node].right, depth + 1});
     }
-    // csg_enclose, children first: a union with an empty side becomes its other side; an
-    // intersection with an empty side or of disjoint boxes is empty; a difference with an empty
-    // left side is empty, and one with an empty right side or disjoint boxes its left side. A
-    // node dropped so takes its surface, refraction and textures with it.
+    return true;
+}
+
+// csg_enclose, children first: a union with an empty side becomes its other side; an
+// intersection with an empty side or of disjoint boxes is empty; a difference with an empty
+// left side is empty, and one with an empty right side or disjoint boxes its left side. A node
+// dropped so takes its surface, refraction and textures with it. Returns the new root (-1:
+// empty) and sets every node's box as the reference makes it.
+int Builder::EncloseAsReference(const Group& group, int root, RtraceCsgShading* rt) const {
     struct Part {
         int node = -1;  // -1: empty
         Bounds3 box;
@@ -387,10 +410,14 @@ void Builder::AddRtraceCsgShading(int index) {
         rt->boxes[node] = out.box;
         return out;
     };
-    rt->root = simplify(rt->root).node;
-    if (rt->root < 0) return;  // nothing left (the reference stops: "no OBJECTS")
-    // What a walk stopping at each CSG node inherits: the first given of each, from the root. A
-    // tree reduced to one leaf inherits nothing.
+    return simplify(root).node;
+}
+
+// What a walk stopping at each CSG node inherits (rt->inherits, an id per node): the first
+// given of each, from the root. A tree reduced to one leaf inherits nothing. Returns the
+// shadings by id.
+std::vector<Shading> Builder::InheritedShadings(const std::vector<Shading>& shading,
+                                                RtraceCsgShading* rt) {
     std::map<Shading, int> ids;
     std::vector<Shading> inherited;
     rt->inherits.assign(rt->nodes.size(), -1);
@@ -401,26 +428,30 @@ void Builder::AddRtraceCsgShading(int index) {
     };
     if (rt->nodes[rt->root].IsLeaf()) {
         identify(rt->root, Shading{});
-    } else {
-        std::vector<std::pair<int, Shading>> stack{{rt->root, shading[rt->root]}};
-        while (!stack.empty()) {
-            const std::pair<int, Shading> step = std::move(stack.back());
-            stack.pop_back();
-            identify(step.first, step.second);
-            for (int child : {rt->nodes[step.first].left, rt->nodes[step.first].right}) {
-                if (rt->nodes[child].IsLeaf()) continue;
-                Shading c = step.second;
-                const Shading& own = shading[child];
-                if (c.surface < 0 && own.surface >= 0) c.surface = own.surface;
-                if (c.refraction < 0.0 && own.refraction > 0.0) c.refraction = own.refraction;
-                if (c.textures.empty()) c.textures = own.textures;
-                stack.push_back({child, std::move(c)});
-            }
+        return inherited;
+    }
+    std::vector<std::pair<int, Shading>> stack{{rt->root, shading[rt->root]}};
+    while (!stack.empty()) {
+        const std::pair<int, Shading> step = std::move(stack.back());
+        stack.pop_back();
+        identify(step.first, step.second);
+        for (int child : {rt->nodes[step.first].left, rt->nodes[step.first].right}) {
+            if (rt->nodes[child].IsLeaf()) continue;
+            Shading c = step.second;
+            const Shading& own = shading[child];
+            if (c.surface < 0 && own.surface >= 0) c.surface = own.surface;
+            if (c.refraction < 0.0 && own.refraction > 0.0) c.refraction = own.refraction;
+            if (c.textures.empty()) c.textures = own.textures;
+            stack.push_back({child, std::move(c)});
         }
     }
-    size_t leaves = 0;
-    for (const GroupNode& n : group.nodes) leaves += n.kind == GroupNode::Kind::Leaf;
-    if (leaves * inherited.size() > (size_t{1} << 20)) return;  // too many to tell apart
+    return inherited;
+}
+
+// For each leaf and inherited shading that differs from the leaf's own, a primitive that is the
+// leaf shaded so (rt->alias).
+void Builder::AddShadingAliases(const Group& group, const std::vector<Shading>& inherited,
+                                RtraceCsgShading* rt) {
     const std::vector<int> none;
     auto chain = [&](int textures) -> const std::vector<int>& {
         return textures >= 0 ? out_.textureChains[textures] : none;
@@ -444,7 +475,6 @@ void Builder::AddRtraceCsgShading(int index) {
             rt->alias[{n.prim, static_cast<int>(id)}] = static_cast<int>(out_.prims.size() - 1);
         }
     }
-    if (!rt->alias.empty()) group.rtrace = std::move(rt);
 }
 
 std::vector<int> Builder::AddQuadric(PrimKind kind, const Object& object, const Context& ctx) {
