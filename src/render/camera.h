@@ -5,6 +5,7 @@
 #include "geometry/ray.h"
 #include "render/rng.h"
 #include "scene/scene.h"
+#include "util/roundoff.h"
 
 namespace sfft {
 
@@ -31,7 +32,7 @@ class CameraModel {
     // aperture); false for a point not in front of the eye, which no eye ray reaches.
     bool Project(const Vec3& p, double* x, double* y) const;
 
-    bool HasAperture() const { return aperture_ > 1e-12; }
+    bool HasAperture() const { return aperture_ > kRoundoff; }
     // The distance the reference attenuates by: the focal distance.
     double GazeDistance() const { return gazeDistance_; }
     // World size of a pixel's diagonal at that distance.

@@ -3,63 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/shading.h"
+#include "util/roundoff.h"
+
 namespace sfft {
 
 namespace {
 
-constexpr double kRoundoff = 1e-12;
-constexpr double kSpecularPeak = 0.1;
 constexpr int kShadowCacheLevels = 12;  // the reference caches occluders for depths 0..11
-
-bool Big(const Rgb& c, double v) {
-    return c.r > v || c.g > v || c.b > v;
-}
-
-// Strauss's geometric attenuation and Fresnel curves of x = 2 theta / pi.
-double Geometric(double x) {
-    constexpr double kg = 1.01;
-    const double t0 = 1.0 / ((1.0 - kg) * (1.0 - kg));
-    const double t = (t0 - 1.0 / ((x - kg) * (x - kg))) / (t0 - 1.0 / (kg * kg));
-    return t < kRoundoff ? 0.0 : t;
-}
-
-double Fresnel(double x) {
-    constexpr double kf = 1.12;
-    const double t0 = 1.0 / (kf * kf);
-    const double t = (1.0 / ((x - kf) * (x - kf)) - t0) / (1.0 / ((1.0 - kf) * (1.0 - kf)) - t0);
-    return t < kRoundoff ? 0.0 : t;
-}
-
-// Strauss's two curves at a direction's cosine to the normal: the Fresnel value and the
-// geometric attenuation (the reference's "calculate_factor" takes both from one acos).
-struct StraussCurves {
-    double fresnel;
-    double geometric;
-};
-
-StraussCurves CurvesAt(double cosine) {
-    if (cosine < kRoundoff) return {1.0, 0.0};
-    if (cosine > 1.0 - kRoundoff) return {0.0, 1.0};
-    const double x = std::acos(std::min(1.0, cosine)) / M_PI * 2.0;
-    return {Fresnel(x), Geometric(x)};
-}
-
-// The Strauss specular boost for a direction with these curves, seen at geometricIncidence.
-double StraussFactor(const StraussCurves& curves, double geometricIncidence) {
-    return geometricIncidence < kRoundoff ? 0.0
-                                          : curves.fresnel * geometricIncidence * curves.geometric;
-}
-
-// Strauss specular weight for a direction with these curves.
-Rgb StraussSpecular(const Rgb& ks, const SurfaceShading& s, const StraussCurves& curves,
-                    double geometricIncidence) {
-    const double k = StraussFactor(curves, geometricIncidence);
-    Rgb w;
-    for (int c = 0; c < 3; ++c)
-        w[c] = std::min(1.0, ks[c] + (ks[c] + kSpecularPeak) * k) *
-               (1.0 + s.metalness[c] * (1.0 - curves.fresnel) * (s.color[c] - 1.0));
-    return w;
-}
 
 // Textures are looked up in world coordinates, where the rounding error of a hit point (a few
 // ulps of its distance from the eye) survives near the origin and vanishes far from it: a hit
@@ -75,13 +26,81 @@ Vec3 OnWorldGrid(const Vec3& p) {
             std::rint(p.z * kSteps) / kSteps};
 }
 
-bool Refract(const Vec3& d, const Vec3& n, bool inside, double eta, Vec3* t) {
-    const double k0 = -glm::dot(d, n);
-    if (std::abs(k0) < kRoundoff) return false;
-    const double ratio = inside ? eta : 1.0 / eta;
-    const double k1 = 1.0 - ratio * ratio * (1.0 - k0 * k0);
-    if (k1 < kRoundoff) return false;
-    *t = ratio * d + (ratio * k0 - std::sqrt(k1)) * n;
+// A spot light's ("directional", type 2) intensity towards the point, 1 for other lights.
+double SpotFactor(const Light& light, const Vec3& toLight) {
+    if (light.type != LightType::Spot) return 1.0;
+    const double cosAngle = std::min(1.0 - kRoundoff, std::cos(light.angle * M_PI / 180.0));
+    const double kk = glm::dot(-light.direction, toLight);
+    return kk > cosAngle ? std::pow((kk - cosAngle) / (1.0 - cosAngle), 1.0 / light.factor) : 0.0;
+}
+
+// One light's terms at a point, before its brightness: diffuse N.L I and specular (R.L)^n I, I
+// the spot factor; where a term does not light the point it is not above kRoundoff.
+struct LightCosines {
+    double diffuse;
+    double specular;
+};
+
+// `behind`: with l2 at a refractive surface, the refracted direction, about which a light
+// behind the surface makes its highlight; null otherwise.
+LightCosines LightCosinesAt(const Light& light, const Vec3& toLight, const ShadingFrame& f,
+                            double phong, bool hasDiffuse, bool hasSpecular, const Vec3* behind) {
+    double diffuse = glm::dot(f.normal, toLight);
+    // z1: a perturbed normal may not turn the light to the other side.
+    if (f.guarded && (glm::dot(f.facingNormal, toLight) < 0.0) == (diffuse > 0.0))
+        diffuse = -diffuse;
+    const bool opposite = diffuse < 0.0;
+    if (opposite && behind) diffuse = -diffuse;
+    double intensity = -1.0;  // the spot factor, computed for the first term that needs it
+    if (diffuse > kRoundoff && hasDiffuse) {
+        intensity = SpotFactor(light, toLight);
+        diffuse *= intensity;
+    } else {
+        diffuse = 0.0;
+    }
+    double specular = 0.0;
+    if (hasSpecular) {
+        specular =
+            opposite ? (behind ? glm::dot(*behind, toLight) : 0.0) : glm::dot(f.reflected, toLight);
+        if (specular > kRoundoff) {
+            if (intensity < 0.0) intensity = SpotFactor(light, toLight);
+            specular = intensity > kRoundoff ? std::pow(specular, phong) * intensity : 0.0;
+        }
+    }
+    return {diffuse, specular};
+}
+
+// A direction about `axis` in the reference's construction: a frame from the x axis (the y
+// axis when `axis` is too close to x), azimuth uniform, polar cosine `cosine`.
+Vec3 AboutAxis(const Vec3& axis, double cosine, double azimuth) {
+    Vec3 helper(1.0, 0.0, 0.0);
+    if (std::abs(glm::dot(axis, helper)) > 1.0 - kRoundoff) helper = Vec3(0.0, 1.0, 0.0);
+    const Vec3 u = glm::normalize(glm::cross(axis, helper));
+    const Vec3 v = glm::cross(u, axis);
+    const double sine = std::sqrt(1.0 - cosine * cosine);
+    return glm::normalize(u * (std::cos(azimuth) * sine) + v * (std::sin(azimuth) * sine) +
+                          axis * cosine);
+}
+
+// How many of the n rays go into the Phong lobe, as the reference splits them.
+int SpecularRays(int n, double s, double phong) {
+    constexpr double half = 0.5;
+    if (s < half) return static_cast<int>(std::lround(n * s));
+    return static_cast<int>(
+        std::lround(n / (1.0 + phong) * (s + phong / (1.0 - half) * (half - half * s))));
+}
+
+// The shares of the distributed ambient rays (sff.md §11): mean Kd and mean Ks, made to sum to
+// 1; false where both are 0.
+bool AmbientShares(const Rgb& kd, const Rgb& ks, double* diffuse, double* specular) {
+    *diffuse = (kd.r + kd.g + kd.b) / 3.0;
+    *specular = (ks.r + ks.g + ks.b) / 3.0;
+    if (*diffuse + *specular <= kRoundoff) return false;
+    if (std::abs(*diffuse + *specular - 1.0) > kRoundoff) {
+        const double sum = *diffuse + *specular;
+        *diffuse /= sum;
+        *specular /= sum;
+    }
     return true;
 }
 
@@ -114,7 +133,7 @@ Tracer::Tracer(const RenderScene& scene, const EmbreeScene& embree, const Textur
 
 bool Tracer::IsOpaque(int prim) const {
     const int s = scene_.prims[prim].surface;
-    return s >= 0 && !Big(scene_.surfaces[s].transparent, kRoundoff);
+    return s >= 0 && !AnyAbove(scene_.surfaces[s].transparent, kRoundoff);
 }
 
 // The reference never lets a ray that leaves a flat primitive hit it again, nor one that
@@ -260,189 +279,300 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
     return {ShadeHit(q, best, rng, tc) * Attenuation(best.t), best.top};
 }
 
+// Where a transparent surface sends the ray on, refraction coming first as in the reference:
+// `refracts`, with the direction and the child's weight (parent x raw Kt), or `totalInternal`
+// where Snell's law has none; neither where the surface is opaque, the tree has its depth or
+// the child would be too faint.
+struct Tracer::Refraction {
+    bool refracts = false, totalInternal = false;
+    Vec3 direction{0.0};
+    Rgb level{0.0};
+};
+
+// The light a ray brings back from a hit (sff.md §11): an emitter's own, or what the surface
+// refracts, reflects, takes from the ambient light and from each light, added in that order.
+// The pieces it calls once per hit are inline, so that the compiler folds them back into it:
+// this is the hot path, and as calls they would pay for their arguments.
 Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const {
     SurfacePoint sp = Evaluate(q, hit);
+    const ShadingFrame f = PrepareShading(q, &sp);
     const SurfaceShading& s = sp.surface;
-    const Vec3& d = q.trace.ray.dir;
-    double k = -2.0 * glm::dot(d, sp.normal);
-    Vec3 reflected = glm::normalize(k * sp.normal + d);
-    Vec3 n = sp.normal;
-    const bool turned = k < 0.0 && (!options_.flipNormalsOnlyInside || q.inside);
-    if (turned) n = -n;
-    const Vec3 facingNormal = n;  // before textures perturb it
-    const int chain = scene_.prims[sp.prim].textures;
-    const bool guardNormal = chain >= 0 && options_.guardPerturbedNormals &&
-                             textures_->ModifiesNormal(scene_.textureChains[chain]);
-    if (chain >= 0) {
-        const Vec3 lookup = OnWorldGrid(sp.p + scene_.worldOrigin);
+    if (s.emitter) return s.color * -glm::dot(f.incoming, f.normal);
+
+    const Refraction refraction = RefractionAt(q, sp, f);
+    // Total internal reflection reflects what the surface would have transmitted.
+    const SurfaceTerms terms(s, refraction.totalInternal ? s.specular + s.transparent : s.specular);
+    const SurfaceModel model(options_.model, terms, f.viewCosine);
+    Rgb color(0.0);
+    if (refraction.refracts)
+        color += TraceChild(q, sp, refraction.direction, refraction.level, !q.inside,
+                            &RayStats::refracted, rng, tc) *
+                 model.TransmissionWeight(f, refraction.direction);
+    AddReflection(q, sp, f, terms, model, rng, tc, &color);
+    const bool distributed = q.depth < options_.ambientLevels && options_.ambientRays > 0;
+    color += distributed ? DistributedAmbient(q, sp, f, terms, rng, tc) : scene_.ambient * terms.kd;
+    AddDirectLight(q, sp, f, terms, model, refraction, rng, tc, &color);
+    return color;
+}
+
+// Faces the normal to the ray, runs the primitive's textures (which may change the surface,
+// move the point and perturb the normal) and, under z1, keeps a perturbation only where the
+// mirror direction stays above the surface. Leaves the shading normal in sp->normal.
+inline ShadingFrame Tracer::PrepareShading(const Query& q, SurfacePoint* sp) const {
+    ShadingFrame f;
+    f.incoming = q.trace.ray.dir;
+    const Vec3& d = f.incoming;
+    double k = -2.0 * glm::dot(d, sp->normal);
+    f.reflected = glm::normalize(k * sp->normal + d);
+    Vec3 n = sp->normal;
+    f.turned = k < 0.0 && (!options_.flipNormalsOnlyInside || q.inside);
+    if (f.turned) n = -n;
+    f.facingNormal = n;
+    const int chain = scene_.prims[sp->prim].textures;
+    f.textured = chain >= 0;
+    f.guarded = f.textured && options_.guardPerturbedNormals &&
+                textures_->ModifiesNormal(scene_.textureChains[chain]);
+    if (f.textured) {
+        const Vec3 lookup = OnWorldGrid(sp->p + scene_.worldOrigin);
         Vec3 world = lookup;
-        textures_->Apply(scene_.textureChains[chain], &world, &n, &sp.surface);
-        sp.p += world - lookup;  // bump3 moves the shading point
-        if (guardNormal) {
-            // z1: keep the perturbation only if the mirror direction stays above the surface.
+        textures_->Apply(scene_.textureChains[chain], &world, &n, &sp->surface);
+        sp->p += world - lookup;  // bump3 moves the shading point
+        if (f.guarded) {
             k = -2.0 * glm::dot(d, n);
             const Vec3 perturbed = glm::normalize(k * n + d);
-            if (glm::dot(perturbed, facingNormal) < kRoundoff)
-                n = facingNormal;
+            if (glm::dot(perturbed, f.facingNormal) < kRoundoff)
+                n = f.facingNormal;
             else
-                reflected = perturbed;
+                f.reflected = perturbed;
         }
     }
-    sp.normal = n;
+    sp->normal = n;
+    f.normal = n;
+    f.viewCosine = 0.5 * k;
+    return f;
+}
 
-    if (s.emitter) return s.color * -glm::dot(d, n);
+inline Tracer::Refraction Tracer::RefractionAt(const Query& q, const SurfacePoint& sp,
+                                               const ShadingFrame& f) const {
+    Refraction r;
+    const Rgb& kt = sp.surface.transparent;
+    if (!AnyAbove(kt, kRoundoff) || q.depth >= lastShadeLevel_) return r;
+    r.level = q.level * kt;
+    if (!AnyAbove(r.level, options_.shadingThreshold)) return r;
+    const double eta = scene_.prims[sp.prim].refraction;
+    r.refracts = Refract(f.incoming, f.normal, q.inside, eta, &r.direction);
+    r.totalInternal = !r.refracts;
+    return r;
+}
 
-    const bool strauss = options_.model == ShadingModel::Strauss;
-    Rgb ks = s.specular;  // raw specular; total internal reflection adds Kt
-    const Rgb kd = s.diffuse * s.color;
-    Rgb phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
-    // Strauss's geometric term at the view angle, from the normal before it faced the ray.
-    // The curves at |c| are also the mirror direction's unless a texture moved the normal.
-    double geometricIncidence = 0.0;
-    StraussCurves viewCurves{1.0, 0.0};
-    const double viewCosine = 0.5 * k;
-    if (strauss && (Big(ks, kRoundoff) || Big(s.transparent, kRoundoff))) {  // else unused
-        viewCurves = CurvesAt(std::abs(viewCosine));
-        geometricIncidence = viewCosine < kRoundoff ? 0.0 : viewCurves.geometric;
+// Every ray that leaves a surface point, child or shadow ray: it may not meet the primitive it
+// leaves where SkipsSource says so (`inside`: the ray travels inside that primitive), and one
+// leaving a mesh triangle starts off the side it leaves towards.
+inline TraceRay Tracer::SpawnRay(const SurfacePoint& sp, const Vec3& dir, bool inside) const {
+    TraceRay ray;
+    ray.ray = {sp.p, dir};
+    ray.tMin = threshold_;
+    ray.source = sp.prim;
+    ray.sourceSkipped = SkipsSource(sp.prim, inside);
+    if (sp.geometricNormal != Vec3(0.0))
+        ray.offsetNormal =
+            glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
+    return ray;
+}
+
+// The colour a child ray of weight `level` brings back (the background where it meets
+// nothing), counted as a ray of `kind`. Not inline: each level of the ray tree stacks a frame
+// of ShadeHit, which a copy of this and Trace in it would make larger.
+Rgb Tracer::TraceChild(const Query& q, const SurfacePoint& sp, const Vec3& dir, const Rgb& level,
+                       bool inside, std::uint64_t RayStats::*kind, Rng& rng,
+                       ThreadContext& tc) const {
+    (tc.stats.*kind)++;
+    const Query c{SpawnRay(sp, dir, inside), q.depth + 1, level, inside};
+    Rgb result;
+    int prim;
+    if (!Trace(c, rng, tc, &result, &prim)) result = scene_.background;
+    return result;
+}
+
+// The mirror child, of weight parent x Ks (raw, with Kt after total internal reflection).
+inline void Tracer::AddReflection(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                                  const SurfaceTerms& terms, const SurfaceModel& model, Rng& rng,
+                                  ThreadContext& tc, Rgb* color) const {
+    if (!AnyAbove(terms.ks, kRoundoff) || q.depth >= lastShadeLevel_) return;
+    const Rgb level = q.level * terms.ks;
+    if (!AnyAbove(level, options_.shadingThreshold)) return;
+    *color += TraceChild(q, sp, f.reflected, level, q.inside, &RayStats::reflected, rng, tc) *
+              model.ReflectionWeight(f);
+}
+
+// Distributed ambient light (d, D, T; sff.md §11): instead of the ambient term, rays into the
+// hemisphere (cosine-distributed) and into the Phong lobe about the mirror direction, split in
+// proportion to the mean diffuse and specular coefficients. Both models weight the specular
+// share by the Phong specular colour.
+Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                               const SurfaceTerms& terms, Rng& rng, ThreadContext& tc) const {
+    const SurfaceShading& s = sp.surface;
+    const Rgb& ks = terms.ks;
+    double diffuse, specular;
+    if (!AmbientShares(s.diffuse, ks, &diffuse, &specular)) return Rgb(0.0);
+    AmbientCache& cache = tc.ambientCache;
+    const bool cached = q.depth == 0 && options_.ambientCacheThreshold > kRoundoff;
+    if (cached && ReusesAmbient(cache, f)) {
+        ++cache.repetitions;
+        return cache.diffuse * diffuse * terms.kd + cache.specular * specular * terms.phongSpecular;
     }
-    Rgb color(0.0);
-    const bool canRecurse = q.depth < lastShadeLevel_;
-
-    auto child = [&](const Vec3& dir, const Rgb& level, bool inside,
-                     std::uint64_t RayStats::*kind) {
-        (tc.stats.*kind)++;
-        Query c;
-        c.trace.ray = {sp.p, dir};
-        c.trace.tMin = threshold_;
-        c.trace.source = sp.prim;
-        c.trace.sourceSkipped = SkipsSource(sp.prim, inside);
-        if (sp.geometricNormal != Vec3(0.0))
-            c.trace.offsetNormal =
-                glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
-        c.depth = q.depth + 1;
-        c.level = level;
-        c.inside = inside;
-        Rgb result;
-        int prim;
-        if (!Trace(c, rng, tc, &result, &prim)) result = scene_.background;
-        return result;
+    auto gather = [&](int count, const Rgb& level, auto direction) {
+        Rgb sum(0.0);
+        for (int i = 0; i < count; ++i)
+            sum += TraceChild(q, sp, direction(), level, q.inside, &RayStats::ambient, rng, tc);
+        return sum / static_cast<double>(count);
     };
-
-    // Refraction first, as the reference does.
-    bool refractive = false;
-    Vec3 refracted(0.0);
-    if (Big(s.transparent, kRoundoff) && canRecurse) {
-        const Rgb level = q.level * s.transparent;
-        if (Big(level, options_.shadingThreshold)) {
-            const double eta = scene_.prims[sp.prim].refraction;
-            if (Refract(d, n, q.inside, eta, &refracted)) {
-                refractive = true;
-                Rgb weight;
-                if (strauss) {
-                    const StraussCurves curves = CurvesAt(-glm::dot(n, refracted));
-                    const double kf = StraussFactor(curves, geometricIncidence);
-                    const double fresnel = curves.fresnel;
-                    double sp2 = glm::dot(d, refracted);
-                    sp2 = sp2 > kRoundoff ? std::pow(sp2, s.phong) : 0.0;
-                    for (int c = 0; c < 3; ++c) {
-                        const double peak = std::min(1.0, ks[c] + (ks[c] + kSpecularPeak) * kf);
-                        weight[c] = std::min(1.0, s.transparent[c] * (1.0 - sp2 * peak) /
-                                                      (1.0 + kRoundoff - ks[c])) *
-                                    (1.0 + s.metalness[c] * (1.0 - fresnel) * (s.color[c] - 1.0));
-                    }
-                } else {
-                    weight = s.transparent * s.color;
-                }
-                color += child(refracted, level, !q.inside, &RayStats::refracted) * weight;
-            } else {
-                ks += s.transparent;  // total internal reflection
-                phongSpecular = ks * (s.color * (Rgb(1.0) - s.metalness) + s.metalness);
-            }
-        }
+    Rgb color(0.0);
+    const int diffuseRays = static_cast<int>(std::lround(options_.ambientRays * diffuse));
+    const int specularRays = SpecularRays(options_.ambientRays, specular, s.phong);
+    Rgb diffuseLight(0.0), specularLight(0.0);
+    if (AnyAbove(s.diffuse, kRoundoff) && AnyAbove(q.level * s.diffuse, kRoundoff) &&
+        diffuseRays > 0) {
+        diffuseLight = gather(diffuseRays, q.level * s.diffuse, [&]() {
+            const double cosine = std::sqrt(rng.Uniform());
+            return AboutAxis(f.facingNormal, cosine, 2.0 * M_PI * rng.Uniform());
+        });
+        color += diffuseLight * diffuse * terms.kd;
     }
-    if (Big(ks, kRoundoff) && canRecurse) {
-        const Rgb level = q.level * ks;
-        if (Big(level, options_.shadingThreshold)) {
-            Rgb weight = phongSpecular;
-            if (strauss) {
-                // Untextured, dot(n, reflected) is |c| with the normal turned to the ray, c
-                // without.
-                const StraussCurves curves = chain >= 0 ? CurvesAt(glm::dot(n, reflected))
-                                             : turned || viewCosine >= 0.0 ? viewCurves
-                                                                           : CurvesAt(viewCosine);
-                weight = StraussSpecular(ks, s, curves, geometricIncidence);
-            }
-            color += child(reflected, level, q.inside, &RayStats::reflected) * weight;
-        }
+    if (AnyAbove(ks, kRoundoff) && AnyAbove(q.level * ks, kRoundoff) && specularRays > 0 &&
+        s.phong > kRoundoff) {
+        specularLight = gather(specularRays, q.level * ks, [&]() {
+            Vec3 dir;
+            do {
+                const double cosine = std::pow(std::sqrt(rng.Uniform()), s.phong + 1.0);
+                dir = AboutAxis(f.reflected, cosine, 2.0 * M_PI * rng.Uniform());
+            } while (glm::dot(dir, f.facingNormal) < kRoundoff);
+            return dir;
+        });
+        color += specularLight * specular * terms.phongSpecular;
     }
-    const bool distributed = q.depth < options_.ambientLevels && options_.ambientRays > 0;
-    // Both models weight distributed specular light by the Phong specular colour.
-    color += distributed
-                 ? DistributedAmbient(q, sp, reflected, facingNormal, ks, phongSpecular, rng, tc)
-                 : scene_.ambient * kd;
+    if (cached) {
+        cache.repetitions = 0;
+        cache.normal = f.facingNormal;
+        cache.reflected = f.reflected;
+        cache.diffuse = diffuseLight;
+        cache.specular = specularLight;
+    }
+    return color;
+}
 
-    const Rgb kdLit = kd * s.diffuseFactor;
-    const bool hasDiffuse = Big(s.diffuse, kRoundoff);
-    const bool hasSpecular = Big(ks, kRoundoff);
-    const bool throughRefraction = refractive && options_.shadows == ShadowMode::Refractive;
+// T: an eye-ray hit reuses the last computed distributed ambient light where its normal and
+// mirror direction are within 1 - T of that one's, for up to max(8, T W) hits in a row.
+bool Tracer::ReusesAmbient(const AmbientCache& cache, const ShadingFrame& f) const {
+    const double similar = 1.0 - options_.ambientCacheThreshold;
+    const int repetitions =
+        std::max(8, static_cast<int>(options_.ambientCacheThreshold * options_.width));
+    return cache.repetitions <= repetitions && glm::dot(f.facingNormal, cache.normal) > similar &&
+           glm::dot(f.reflected, cache.reflected) > similar;
+}
+
+// Direct light: per light its diffuse and specular terms, then, where either lights the
+// point, its brightness after shadows, weighted by the model.
+inline void Tracer::AddDirectLight(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                                   const SurfaceTerms& terms, const SurfaceModel& model,
+                                   const Refraction& refraction, Rng& rng, ThreadContext& tc,
+                                   Rgb* color) const {
+    const bool hasDiffuse = AnyAbove(sp.surface.diffuse, kRoundoff);
+    const bool hasSpecular = AnyAbove(terms.ks, kRoundoff);
+    // l2 lights a refractive surface from behind, with a highlight about the refracted ray.
+    const Vec3* behind = refraction.refracts && options_.shadows == ShadowMode::Refractive
+                             ? &refraction.direction
+                             : nullptr;
     for (size_t l = 0; l < scene_.lights.size(); ++l) {
         const Light& light = scene_.lights[l];
         Vec3 toLight = light.position - sp.p;
         const double distance = glm::length(toLight);
         toLight /= distance;
-        double diffuse = glm::dot(n, toLight);
-        // z1: a perturbed normal may not turn the light to the other side.
-        if (guardNormal && (glm::dot(facingNormal, toLight) < 0.0) == (diffuse > 0.0))
-            diffuse = -diffuse;
-        const bool opposite = diffuse < 0.0;
-        if (opposite && throughRefraction) diffuse = -diffuse;
-        double intensity = -1.0;
-        auto spot = [&]() {
-            if (light.type != LightType::Spot) return 1.0;
-            const double cosAngle = std::min(1.0 - kRoundoff, std::cos(light.angle * M_PI / 180.0));
-            const double kk = glm::dot(-light.direction, toLight);
-            return kk > cosAngle ? std::pow((kk - cosAngle) / (1.0 - cosAngle), 1.0 / light.factor)
-                                 : 0.0;
-        };
-        if (diffuse > kRoundoff && hasDiffuse) {
-            intensity = spot();
-            diffuse *= intensity;
-        } else {
-            diffuse = 0.0;
-        }
-        double specular = 0.0;
-        if (hasSpecular) {
-            specular = opposite ? (throughRefraction ? glm::dot(refracted, toLight) : 0.0)
-                                : glm::dot(reflected, toLight);
-            if (specular > kRoundoff) {
-                if (intensity < 0.0) intensity = spot();
-                specular = intensity > kRoundoff ? std::pow(specular, s.phong) * intensity : 0.0;
-            }
-        }
-        if (diffuse < kRoundoff && specular < kRoundoff) {
+        const LightCosines cosines =
+            LightCosinesAt(light, toLight, f, sp.surface.phong, hasDiffuse, hasSpecular, behind);
+        if (cosines.diffuse < kRoundoff && cosines.specular < kRoundoff) {
             if (!tc.shadowCache.empty() && q.depth < kShadowCacheLevels)
                 tc.shadowCache[l * kShadowCacheLevels + q.depth] = -1;  // as the reference
             continue;
         }
         const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, tc);
-        if (!Big(b, kRoundoff)) continue;
-        const Rgb straussSpecular =
-            strauss && specular > kRoundoff
-                ? StraussSpecular(ks, s, CurvesAt(diffuse), geometricIncidence)
-                : Rgb(0.0);
-        for (int c = 0; c < 3; ++c) {
-            if (b[c] <= kRoundoff) continue;
-            if (strauss) {
-                if (diffuse > kRoundoff) color[c] += diffuse * b[c] * kdLit[c];
-                if (specular > kRoundoff) color[c] += specular * b[c] * straussSpecular[c];
-            } else {
-                const double lit = diffuse * s.diffuseFactor[c];
-                if (lit > kRoundoff) color[c] += lit * b[c] * kdLit[c];
-                if (specular > kRoundoff) color[c] += specular * b[c] * phongSpecular[c];
-            }
+        if (!AnyAbove(b, kRoundoff)) continue;
+        model.ForLight(cosines.diffuse, cosines.specular).AddTo(b, color);
+    }
+}
+
+// A light's brightness at the point after shadows: a point light's one shadow ray, or the mean
+// over an extended or planar light's jittered samples where it is big enough on screen.
+Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
+                            Rng& rng, ThreadContext& tc) const {
+    const Light& light = scene_.lights[l];
+    if (light.type != LightType::Extended && light.type != LightType::Planar)
+        return PointBrightness(l, sp, toLight, distance, tc);
+    const std::optional<double> samples =
+        light.type == LightType::Extended
+            ? ExtendedLightDirections(light, sp.p, toLight, rng, &tc.lightDirections)
+            : PlanarLightDirections(light, sp.p, rng, &tc.lightDirections);
+    if (!samples) return PointBrightness(l, sp, toLight, distance, tc);
+    const Rgb sum = SampledBrightness(l, sp, distance, tc) / *samples;
+    return AnyAbove(sum, kRoundoff) ? sum : Rgb(0.0);
+}
+
+// An extended light's sample directions from p (sff.md §9): an (n+1)^2 jittered grid without
+// its corners on a square of side 2r across the direction to the light, and the count their
+// sum is divided by; none where n <= 1 or the light allows no sample.
+std::optional<double> Tracer::ExtendedLightDirections(const Light& light, const Vec3& p,
+                                                      const Vec3& toLight, Rng& rng,
+                                                      std::vector<Vec3>* dirs) const {
+    const double diameter = 2.0 * light.radius;
+    int samples = static_cast<int>(Attenuation(diameter) * diameter / pixelDistance_);
+    if (samples <= 1) return std::nullopt;
+    samples = std::min(samples, light.samples - 1);
+    if (samples < 1) return std::nullopt;
+    const Vec3 lightVector = light.position - p;
+    const Vec3 helper = std::abs(toLight.y) > 1.0 - kRoundoff ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
+    const Vec3 lu = glm::normalize(glm::cross(toLight, helper));
+    const Vec3 lv = glm::cross(toLight, lu);
+    const double step = 1.0 / samples;
+    dirs->clear();
+    for (int i = 0; i <= samples; ++i) {
+        const double u = ((i + rng.Uniform() - 0.5) * step - 0.5) * diameter;
+        for (int j = 0; j <= samples; ++j) {
+            if ((i == 0 || i == samples) && (j == 0 || j == samples)) continue;
+            const double v = ((j + rng.Uniform() - 0.5) * step - 0.5) * diameter;
+            dirs->push_back(glm::normalize(lightVector + u * lu + v * lv));
         }
     }
-    return color;
+    return (samples + 1.0) * (samples + 1.0) - 4.0;
+}
+
+// A planar (or, without a second edge, linear) light's sample directions from p (sff.md §9):
+// a jittered (s1+1)(s2+1) grid over position + u V1 + v V2, and their count; none where it
+// would have at most one sample per edge.
+std::optional<double> Tracer::PlanarLightDirections(const Light& light, const Vec3& p, Rng& rng,
+                                                    std::vector<Vec3>* dirs) const {
+    const double size = std::max(glm::length(light.vector1), glm::length(light.vector2));
+    const int samples = static_cast<int>(Attenuation(size) * size / pixelDistance_);
+    if (samples <= 1) return std::nullopt;
+    const Vec3 lightVector = light.position - p;
+    // The reference divides by zero for a single sample along the first edge.
+    const int s1 = std::max(1, std::min(samples, light.samples1 - 1));
+    const int s2 = std::min(samples, light.samples2 - 1);
+    const double k1 = 1.0 / s1;
+    dirs->clear();
+    for (int i = 0; i <= s1; ++i) {
+        const double u = i * k1 + (rng.Uniform() - 0.5) * k1 - 0.5;
+        const Vec3 along = lightVector + u * light.vector1;
+        if (s2 <= 0) {
+            dirs->push_back(glm::normalize(along));
+            continue;
+        }
+        const double k2 = 1.0 / s2;
+        for (int j = 0; j <= s2; ++j) {
+            const double v = j * k2 + (rng.Uniform() - 0.5) * k2 - 0.5;
+            dirs->push_back(glm::normalize(along + v * light.vector2));
+        }
+    }
+    return s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0);
 }
 
 Rgb Tracer::Unshadowed(int l, double distance) const {
@@ -454,16 +584,10 @@ Rgb Tracer::Unshadowed(int l, double distance) const {
     return attenuated;
 }
 
+// A shadow ray towards a light `distance` away; it leaves the point from outside.
 TraceRay Tracer::ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const {
-    TraceRay shadow;
-    shadow.ray = {sp.p, dir};
-    shadow.tMin = threshold_;
+    TraceRay shadow = SpawnRay(sp, dir, false);
     shadow.tMax = distance;
-    shadow.source = sp.prim;
-    shadow.sourceSkipped = SkipsSource(sp.prim, false);
-    if (sp.geometricNormal != Vec3(0.0))
-        shadow.offsetNormal =
-            glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
     return shadow;
 }
 
@@ -571,7 +695,7 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
         if (!(occluder == sp.prim && shadow.sourceSkipped) &&
             IntersectPrim(occluder, shadow.ray, shadow.tMax, &hit)) {
             b *= transparency(hit);
-            if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
+            if (!AnyAbove(b, options_.shadingThreshold)) return Rgb(0.0);
         } else {
             *cache = -1;
         }
@@ -590,7 +714,7 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
             if (seenCount < 16) seen[seenCount++] = hit.top;
             b *= transparency(hit);
             if (cache) *cache = hit.top;
-            if (!Big(b, options_.shadingThreshold)) return Rgb(0.0);
+            if (!AnyAbove(b, options_.shadingThreshold)) return Rgb(0.0);
         }
         shadow.tMin = hit.t + threshold_;
         if (shadow.tMin >= shadow.tMax) break;
@@ -598,174 +722,11 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
     return b;
 }
 
-namespace {
-
-// A direction about `axis` in the reference's construction: a frame from the x axis (the y
-// axis when `axis` is too close to x), azimuth uniform, polar cosine `cosine`.
-Vec3 AboutAxis(const Vec3& axis, double cosine, double azimuth) {
-    Vec3 helper(1.0, 0.0, 0.0);
-    if (std::abs(glm::dot(axis, helper)) > 1.0 - kRoundoff) helper = Vec3(0.0, 1.0, 0.0);
-    const Vec3 u = glm::normalize(glm::cross(axis, helper));
-    const Vec3 v = glm::cross(u, axis);
-    const double sine = std::sqrt(1.0 - cosine * cosine);
-    return glm::normalize(u * (std::cos(azimuth) * sine) + v * (std::sin(azimuth) * sine) +
-                          axis * cosine);
-}
-
-// How many of the n rays go into the Phong lobe, as the reference splits them.
-int SpecularRays(int n, double s, double phong) {
-    constexpr double half = 0.5;
-    if (s < half) return static_cast<int>(std::lround(n * s));
-    return static_cast<int>(
-        std::lround(n / (1.0 + phong) * (s + phong / (1.0 - half) * (half - half * s))));
-}
-
-}  // namespace
-
-// Distributed ambient light (d, D, T; sff.md §11): instead of the ambient term, rays into the
-// hemisphere (cosine-distributed) and into the Phong lobe about the mirror direction, split in
-// proportion to the mean diffuse and specular coefficients.
-Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec3& reflected,
-                               const Vec3& facingNormal, const Rgb& ks, const Rgb& specularWeight,
-                               Rng& rng, ThreadContext& tc) const {
-    const SurfaceShading& s = sp.surface;
-    const Rgb kd = s.diffuse * s.color;
-    double diffuse = (s.diffuse.r + s.diffuse.g + s.diffuse.b) / 3.0;
-    double specular = (ks.r + ks.g + ks.b) / 3.0;
-    if (diffuse + specular <= kRoundoff) return Rgb(0.0);
-    if (std::abs(diffuse + specular - 1.0) > kRoundoff) {
-        const double sum = diffuse + specular;
-        diffuse /= sum;
-        specular /= sum;
-    }
-    AmbientCache& cache = tc.ambientCache;
-    const bool cached = q.depth == 0 && options_.ambientCacheThreshold > kRoundoff;
-    const double similar = 1.0 - options_.ambientCacheThreshold;
-    const int repetitions =
-        std::max(8, static_cast<int>(options_.ambientCacheThreshold * options_.width));
-    if (cached && cache.repetitions <= repetitions &&
-        glm::dot(facingNormal, cache.normal) > similar &&
-        glm::dot(reflected, cache.reflected) > similar) {
-        ++cache.repetitions;
-        return cache.diffuse * diffuse * kd + cache.specular * specular * specularWeight;
-    }
-    auto gather = [&](int count, const Rgb& level, auto direction) {
-        Rgb sum(0.0);
-        for (int i = 0; i < count; ++i) {
-            ++tc.stats.ambient;
-            Query c;
-            c.trace.ray = {sp.p, direction()};
-            c.trace.tMin = threshold_;
-            c.trace.source = sp.prim;
-            c.trace.sourceSkipped = SkipsSource(sp.prim, q.inside);
-            if (sp.geometricNormal != Vec3(0.0))
-                c.trace.offsetNormal = glm::dot(c.trace.ray.dir, sp.geometricNormal) >= 0.0
-                                           ? sp.geometricNormal
-                                           : -sp.geometricNormal;
-            c.depth = q.depth + 1;
-            c.level = level;
-            c.inside = q.inside;
-            Rgb result;
-            int prim;
-            if (!Trace(c, rng, tc, &result, &prim)) result = scene_.background;
-            sum += result;
-        }
-        return sum / static_cast<double>(count);
-    };
-    Rgb color(0.0);
-    const int diffuseRays = static_cast<int>(std::lround(options_.ambientRays * diffuse));
-    const int specularRays = SpecularRays(options_.ambientRays, specular, s.phong);
-    Rgb diffuseLight(0.0), specularLight(0.0);
-    if (Big(s.diffuse, kRoundoff) && Big(q.level * s.diffuse, kRoundoff) && diffuseRays > 0) {
-        diffuseLight = gather(diffuseRays, q.level * s.diffuse, [&]() {
-            const double cosine = std::sqrt(rng.Uniform());
-            return AboutAxis(facingNormal, cosine, 2.0 * M_PI * rng.Uniform());
-        });
-        color += diffuseLight * diffuse * kd;
-    }
-    if (Big(ks, kRoundoff) && Big(q.level * ks, kRoundoff) && specularRays > 0 &&
-        s.phong > kRoundoff) {
-        specularLight = gather(specularRays, q.level * ks, [&]() {
-            Vec3 dir;
-            do {
-                const double cosine = std::pow(std::sqrt(rng.Uniform()), s.phong + 1.0);
-                dir = AboutAxis(reflected, cosine, 2.0 * M_PI * rng.Uniform());
-            } while (glm::dot(dir, facingNormal) < kRoundoff);
-            return dir;
-        });
-        color += specularLight * specular * specularWeight;
-    }
-    if (cached) {
-        cache.repetitions = 0;
-        cache.normal = facingNormal;
-        cache.reflected = reflected;
-        cache.diffuse = diffuseLight;
-        cache.specular = specularLight;
-    }
-    return color;
-}
-
 void Tracer::StartRun(ThreadContext& tc) const {
     tc.ambientCache = AmbientCache{};
     const bool emulate = options_.rtraceCompatible && options_.shadows != ShadowMode::Opaque;
     tc.shadowCache.assign(emulate ? scene_.lights.size() * kShadowCacheLevels : 0, -1);
     tc.occluderCache.assign(scene_.lights.size() * kShadowCacheLevels, -1);
-}
-
-Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                            Rng& rng, ThreadContext& tc) const {
-    const Light& light = scene_.lights[l];
-    if (light.type != LightType::Extended && light.type != LightType::Planar)
-        return PointBrightness(l, sp, toLight, distance, tc);
-    const Vec3 lightVector = light.position - sp.p;
-    std::vector<Vec3>& dirs = tc.lightDirections;
-    Rgb sum(0.0);
-    if (light.type == LightType::Extended) {
-        const double diameter = 2.0 * light.radius;
-        int samples = static_cast<int>(Attenuation(diameter) * diameter / pixelDistance_);
-        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, tc);
-        samples = std::min(samples, light.samples - 1);
-        if (samples < 1) return PointBrightness(l, sp, toLight, distance, tc);
-        const Vec3 helper = std::abs(toLight.y) > 1.0 - kRoundoff ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
-        const Vec3 lu = glm::normalize(glm::cross(toLight, helper));
-        const Vec3 lv = glm::cross(toLight, lu);
-        const double step = 1.0 / samples;
-        dirs.clear();
-        for (int i = 0; i <= samples; ++i) {
-            const double u = ((i + rng.Uniform() - 0.5) * step - 0.5) * diameter;
-            for (int j = 0; j <= samples; ++j) {
-                if ((i == 0 || i == samples) && (j == 0 || j == samples)) continue;
-                const double v = ((j + rng.Uniform() - 0.5) * step - 0.5) * diameter;
-                dirs.push_back(glm::normalize(lightVector + u * lu + v * lv));
-            }
-        }
-        sum = SampledBrightness(l, sp, distance, tc) / ((samples + 1.0) * (samples + 1.0) - 4.0);
-    } else {
-        const double size = std::max(glm::length(light.vector1), glm::length(light.vector2));
-        const int samples = static_cast<int>(Attenuation(size) * size / pixelDistance_);
-        if (samples <= 1) return PointBrightness(l, sp, toLight, distance, tc);
-        // The reference divides by zero for a single sample along the first edge.
-        const int s1 = std::max(1, std::min(samples, light.samples1 - 1));
-        const int s2 = std::min(samples, light.samples2 - 1);
-        const double k1 = 1.0 / s1;
-        dirs.clear();
-        for (int i = 0; i <= s1; ++i) {
-            const double u = i * k1 + (rng.Uniform() - 0.5) * k1 - 0.5;
-            const Vec3 along = lightVector + u * light.vector1;
-            if (s2 <= 0) {
-                dirs.push_back(glm::normalize(along));
-                continue;
-            }
-            const double k2 = 1.0 / s2;
-            for (int j = 0; j <= s2; ++j) {
-                const double v = j * k2 + (rng.Uniform() - 0.5) * k2 - 0.5;
-                dirs.push_back(glm::normalize(along + v * light.vector2));
-            }
-        }
-        sum = SampledBrightness(l, sp, distance, tc) /
-              (s2 <= 0 ? (s1 + 1.0) : (s1 + 1.0) * (s2 + 1.0));
-    }
-    return Big(sum, kRoundoff) ? sum : Rgb(0.0);
 }
 
 }  // namespace sfft

@@ -1,10 +1,12 @@
 // The Whitted integrator of the reference (sff.md §9-§11): recursive reflection and
-// refraction, point, spot, extended and planar lights, opaque or translucent shadows, and the
-// Strauss and Phong shading models, with the reference's weights and thresholds.
+// refraction, point, spot, extended and planar lights, opaque or translucent shadows, and
+// ambient light, plain or distributed, with the reference's thresholds; the Strauss and Phong
+// models weight what it gathers (render/shading.h).
 #pragma once
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "embree/embree_scene.h"
@@ -15,6 +17,10 @@
 #include "texture/texture.h"
 
 namespace sfft {
+
+struct ShadingFrame;
+struct SurfaceTerms;
+class SurfaceModel;
 
 struct RayStats {
     std::uint64_t eye = 0, shadow = 0, reflected = 0, refracted = 0, ambient = 0;
@@ -87,32 +93,54 @@ class Tracer {
   private:
     struct Query;
     struct SurfacePoint;
+    struct Refraction;
 
     bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
-    Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
     bool IntersectPrim(int prim, const Ray& ray, double tMax, Hit* hit) const;
-    Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                        Rng& rng, ThreadContext& tc) const;
-    bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;
-    int& LastOccluder(int light, int depth, ThreadContext& tc, int* uncached) const;
-    bool OccluderBlocks(int prim, const TraceRay& shadow) const;
-    Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
-                        ThreadContext& tc) const;
-    Rgb Unshadowed(int light, double distance) const;
-    TraceRay ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const;
-    Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
-                          ThreadContext& tc) const;
-    Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
-                          ThreadContext& tc) const;
+    bool SkipsSource(int prim, bool childInside) const;
+    bool IsOpaque(int prim) const;
     double Attenuation(double distance) const {
         return gazeDistance_ / (gazeDistance_ + 0.25 * distance);
     }
-    bool SkipsSource(int prim, bool childInside) const;
-    Rgb DistributedAmbient(const Query& q, const SurfacePoint& sp, const Vec3& reflected,
-                           const Vec3& facingNormal, const Rgb& ks, const Rgb& specularWeight,
-                           Rng& rng, ThreadContext& tc) const;
-    bool IsOpaque(int prim) const;
+
+    // Shading a hit: ShadeHit asks the pieces below in the reference's order.
+    Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const;
+    ShadingFrame PrepareShading(const Query& q, SurfacePoint* sp) const;
+    Refraction RefractionAt(const Query& q, const SurfacePoint& sp, const ShadingFrame& f) const;
+    TraceRay SpawnRay(const SurfacePoint& sp, const Vec3& dir, bool inside) const;
+    Rgb TraceChild(const Query& q, const SurfacePoint& sp, const Vec3& dir, const Rgb& level,
+                   bool inside, std::uint64_t RayStats::*kind, Rng& rng, ThreadContext& tc) const;
+    void AddReflection(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                       const SurfaceTerms& terms, const SurfaceModel& model, Rng& rng,
+                       ThreadContext& tc, Rgb* color) const;
+    Rgb DistributedAmbient(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                           const SurfaceTerms& terms, Rng& rng, ThreadContext& tc) const;
+    bool ReusesAmbient(const AmbientCache& cache, const ShadingFrame& f) const;
+    void AddDirectLight(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                        const SurfaceTerms& terms, const SurfaceModel& model,
+                        const Refraction& refraction, Rng& rng, ThreadContext& tc,
+                        Rgb* color) const;
+
+    // Lights and shadows.
+    Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
+                        Rng& rng, ThreadContext& tc) const;
+    std::optional<double> ExtendedLightDirections(const Light& light, const Vec3& p,
+                                                  const Vec3& toLight, Rng& rng,
+                                                  std::vector<Vec3>* dirs) const;
+    std::optional<double> PlanarLightDirections(const Light& light, const Vec3& p, Rng& rng,
+                                                std::vector<Vec3>* dirs) const;
+    Rgb Unshadowed(int light, double distance) const;
+    TraceRay ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const;
+    Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
+                        ThreadContext& tc) const;
+    Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
+                          ThreadContext& tc) const;
+    bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;
+    int& LastOccluder(int light, int depth, ThreadContext& tc, int* uncached) const;
+    bool OccluderBlocks(int prim, const TraceRay& shadow) const;
+    Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
+                          ThreadContext& tc) const;
 
     const RenderScene& scene_;
     const EmbreeScene& embree_;
