@@ -631,13 +631,21 @@ void EmbreeScene::PrepareThread() {
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
+// A ray Embree takes that meets nothing: its interval is empty (and it is not blocked either,
+// since tfar stays >= 0).
+static void MeetNothing(RTCRay* r) {
+    r->org_x = r->org_y = r->org_z = r->dir_x = r->dir_y = r->time = 0.0f;
+    r->dir_z = 1.0f;
+    r->tnear = std::numeric_limits<float>::infinity();
+    r->tfar = 0.0f;
+}
+
 static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
     __m128 org = ToFloats(q.ray.org);
     if (q.offsetNormal != Vec3(0.0)) org = OffsetOrigin(org, ToFloats(q.offsetNormal));
     const __m128 dir = ToFloats(q.ray.dir);
     // Embree rejects (and its Debian build aborts on) a ray with a coordinate beyond 1.8e18 or
-    // not a number. A degenerate shading point can make one; it meets nothing instead: its
-    // interval is empty (not blocked either, since tfar stays >= 0).
+    // not a number. A degenerate shading point can make one; it meets nothing instead.
     const __m128 largest = _mm_set1_ps(1.844e18f);  // Embree's FLT_LARGE
     const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const int inRange = _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(org, absMask), largest)) &
@@ -651,10 +659,7 @@ static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
         r->tnear = tnear;
         r->tfar = tfar;
     } else {
-        r->org_x = r->org_y = r->org_z = r->dir_x = r->dir_y = r->time = 0.0f;
-        r->dir_z = 1.0f;
-        r->tnear = std::numeric_limits<float>::infinity();
-        r->tfar = 0.0f;
+        MeetNothing(r);
     }
     r->mask = 0xFFFFFFFFu;
     r->id = id;
@@ -721,10 +726,7 @@ void EmbreeScene::OccludedCoherent(const TraceRay* queries, int count,
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         for (int i = 0; i < n; ++i) {
             FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i]);
-            if (!impl_->MayMeet(queries[start + i])) {  // as Occluded: an empty interval
-                rays[i].tnear = std::numeric_limits<float>::infinity();
-                rays[i].tfar = 0.0f;
-            }
+            if (!impl_->MayMeet(queries[start + i])) MeetNothing(&rays[i]);  // as Occluded
             occluders[i] = -1;
         }
         rtcOccluded1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRay));
