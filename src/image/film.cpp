@@ -71,7 +71,6 @@ Film::Band::Band(Film& film, int index, int top, int bottom)
       index_(index),
       top_(top),
       bottom_(bottom),
-      end_(layout_.firstRow + layout_.rows),
       bytes_(film.ordered_ ? static_cast<size_t>(bottom - top) * layout_.width * 3 : 0) {}
 
 float* Film::Band::Colours(int y, float* scratch) const {

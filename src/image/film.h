@@ -51,7 +51,9 @@ class Film {
     class Band {
       public:
         // Whether image row y is one the film keeps.
-        bool Keeps(int y) const { return y >= layout_.firstRow && y < end_; }
+        bool Keeps(int y) const {
+            return y >= layout_.firstRow && y < layout_.firstRow + layout_.rows;
+        }
         // Where row y's colours (width RGB floats) are resolved: the picture's row itself, or
         // `scratch` for a row that is quantised or not kept.
         float* Colours(int y, float* scratch) const;
@@ -70,7 +72,7 @@ class Film {
 
         Film& film_;
         const FilmLayout& layout_;
-        int index_, top_, bottom_, end_;
+        int index_, top_, bottom_;
         std::vector<unsigned char> bytes_;  // the band's 8-bit rows, for the sink
         NonFinitePixels nonFinite_;
     };
