@@ -84,7 +84,7 @@ sfftrace_add_layer(geometry FOLDERS geometry LAYERS scene util)
 sfftrace_add_layer(embree FOLDERS embree LAYERS geometry util LIBRARIES embree)
 sfftrace_add_layer(image FOLDERS image LAYERS util LIBRARIES ZLIB::ZLIB)
 sfftrace_add_layer(texture FOLDERS texture LAYERS image scene util)
-sfftrace_add_layer(render FOLDERS render LAYERS embree geometry texture image scene util
+sfftrace_add_layer(render FOLDERS render LAYERS geometry texture image scene util
                    LIBRARIES TBB::tbb)
 sfftrace_add_layer(app FOLDERS app LAYERS render readers embree geometry texture image scene
                    util LIBRARIES TBB::tbb nlohmann_json::nlohmann_json)

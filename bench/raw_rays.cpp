@@ -121,7 +121,7 @@ std::uint64_t TraceImage(const Fixture& f, bool shadows) {
     const bool withShadows = shadows && !f.render.lights.empty();
     const tbb::blocked_range<int> rows(0, f.size + 1, 4);
     tbb::parallel_for(rows, [&](const tbb::blocked_range<int>& r) {
-        EmbreeScene::PrepareThread();
+        f.embree->PrepareThread();
         Rng rng(0);  // a pinhole camera draws nothing from it
         std::uint64_t rays = 0;
         for (int y = r.begin(); y < r.end(); ++y) rays += TraceRow(f, y, withShadows, rng);

@@ -207,9 +207,13 @@ struct Parser {
                 if (c == -1) Bad("option " + w + ": the cluster size may not be -1");
                 break;
             }
-            case 'b':
-                r.backfaceCulling = integer(0, 3);
+            case 'b': {
+                const int b = integer(0, 3);
+                o.build.compat.backfaces = b == 0   ? BackfaceCulling::Off
+                                           : b == 2 ? BackfaceCulling::AlsoWhenReading
+                                                    : BackfaceCulling::WhileTracing;
                 break;
+            }
             case 'd':
                 r.ambientLevels = integer(0, 1 << 20);
                 break;
@@ -522,12 +526,15 @@ struct Parser {
             return;
         }
         if (name == "--backface") {
-            r.backfaceCulling =
-                ParseChoice<int>(value(), name, {{"none", 0}, {"intersect", 1}, {"read", 2}});
+            o.build.compat.backfaces =
+                ParseChoice<BackfaceCulling>(value(), name,
+                                             {{"none", BackfaceCulling::Off},
+                                              {"intersect", BackfaceCulling::WhileTracing},
+                                              {"read", BackfaceCulling::AlsoWhenReading}});
             return;
         }
         if (name == "--compat") {
-            o.build.rtraceCompatible =
+            o.build.compat.rtraceDefects =
                 ParseChoice<bool>(value(), name, {{"rtrace", true}, {"fixed", false}});
             compatSet = true;
             return;
@@ -611,14 +618,12 @@ CliOptions ParseCommandLine(const std::vector<std::string>& args) {
     // rtrace reads no textures unless told to; sfftrace's own default finds them.
     if (!p.texturesSet) o.reader.textures = p.rtraceWords ? TextureMode::None : TextureMode::Auto;
     o.reader.strict = !p.rtraceWords;
-    if (!p.compatSet) o.build.rtraceCompatible = p.rtraceWords;
+    if (!p.compatSet) o.build.compat.rtraceDefects = p.rtraceWords;
     if (!p.scopeSet)
         o.render.supersampleScope =
             p.rtraceWords ? SupersampleScope::Corners : SupersampleScope::Scene;
-    o.render.rtraceCompatible = o.build.rtraceCompatible;
     // As in rtrace, culling is off with translucent shadows, which look through back faces.
-    if (o.render.shadows != ShadowMode::Opaque) o.render.backfaceCulling = 0;
-    o.build.cullBackfacesAtRead = o.render.backfaceCulling == 2;
+    if (o.render.shadows != ShadowMode::Opaque) o.build.compat.backfaces = BackfaceCulling::Off;
     if (o.render.ambientLevels > o.render.shadingLevels - 1)
         Bad("option d" + std::to_string(o.render.ambientLevels) +
             ": distributed ambient depths go up to the shading depth less one (s" +

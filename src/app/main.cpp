@@ -234,7 +234,7 @@ int Run(sfft::CliOptions cli) {
     const int threads =
         cli.render.threads > 0 ? cli.render.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    EmbreeScene embree(renderScene, cli.render.backfaceCulling != 0);
+    const EmbreeScene embree(renderScene);
     const auto tBuild = Clock::now();
 
     // One frame, or one per movie camera; frames share the scene and its acceleration

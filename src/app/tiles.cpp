@@ -105,16 +105,15 @@ std::string PixelSettings(const CliOptions& cli) {
       << " depth=" << r.shadingLevels << " threshold=" << r.shadingThreshold
       << " shading=" << static_cast<int>(r.model) << " shadows=" << static_cast<int>(r.shadows)
       << " n1=" << r.flipNormalsOnlyInside << " jitter=" << r.jitter
-      << " guard=" << r.guardPerturbedNormals << " compat=" << r.rtraceCompatible
-      << " backface=" << r.backfaceCulling << " focal=" << r.lens.focalDistance
-      << " aperture=" << r.lens.aperture << " eye=" << static_cast<int>(r.lens.eye)
-      << " separation=" << r.lens.separation << " ambient=" << r.ambientLevels << "/"
-      << r.ambientRays << "/" << r.ambientCacheThreshold << " seed=" << r.seed
-      << " textures=" << static_cast<int>(cli.reader.textures) << " strict=" << cli.reader.strict
-      << " format=" << static_cast<int>(cli.format)
-      << " build-compat=" << cli.build.rtraceCompatible
-      << " cull-read=" << cli.build.cullBackfacesAtRead << " patches=" << cli.build.patchRate << "/"
-      << cli.build.patchChordError << " fit-aspect=" << cli.fitAspect
+      << " guard=" << r.guardPerturbedNormals << " compat=" << cli.build.compat.rtraceDefects
+      << " backface=" << static_cast<int>(cli.build.compat.backfaces)
+      << " focal=" << r.lens.focalDistance << " aperture=" << r.lens.aperture
+      << " eye=" << static_cast<int>(r.lens.eye) << " separation=" << r.lens.separation
+      << " ambient=" << r.ambientLevels << "/" << r.ambientRays << "/" << r.ambientCacheThreshold
+      << " seed=" << r.seed << " textures=" << static_cast<int>(cli.reader.textures)
+      << " strict=" << cli.reader.strict << " format=" << static_cast<int>(cli.format)
+      << " patches=" << cli.build.patchRate << "/" << cli.build.patchChordError
+      << " fit-aspect=" << cli.fitAspect
       << " preprocessor=" << static_cast<int>(cli.scn.preprocessor);
     for (const std::string& word : cli.scn.command) s << " " << word;
     return s.str();

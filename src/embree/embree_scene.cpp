@@ -37,6 +37,11 @@ struct QueryContext {
     int* occluders;  // by ray id: where occlusion queries record the user-geometry occluder
 };
 
+// The exact query behind lane i of a callback.
+const TraceRay& QueryOf(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
+    return ctx->queries[RTCRayN_id(rays, n, i)];
+}
+
 // A user geometry over some of the shapes of one kind. Its members (`shapeIndex`, `prims`)
 // are Embree's primitives one each, or, where boxes pile up (see ClusterSize), in clusters of
 // spatial neighbours: primitive k then holds members [first[k], first[k + 1]).
@@ -89,16 +94,6 @@ struct MeshData {
     std::vector<std::uint32_t> triangle;
 };
 
-// Whether a mesh primitive faces away from a ray going along `dir`.
-bool Backfacing(const ShapeSet& scene, int index, const Vec3& dir) {
-    const Prim& prim = scene.prims[index];
-    if (prim.kind == PrimKind::Polygon)
-        return glm::dot(dir, scene.polygonNormals[prim.index]) >= 0.0;
-    for (const Vec3& n : scene.smoothTriangles[prim.index].normal)
-        if (glm::dot(dir, n) < 0.0) return false;
-    return true;
-}
-
 void CullBackfaces(const RTCFilterFunctionNArguments* args) {
     const auto* data = static_cast<const MeshData*>(args->geometryUserPtr);
     for (unsigned i = 0; i < args->N; ++i) {
@@ -107,7 +102,7 @@ void CullBackfaces(const RTCFilterFunctionNArguments* args) {
         const int prim = data->mesh->prim[data->triangle[primID]];
         const Vec3 dir(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
                        RTCRayN_dir_z(args->ray, args->N, i));
-        if (Backfacing(*data->scene, prim, dir)) args->valid[i] = 0;
+        if (MeshFacesAway(*data->scene, prim, dir)) args->valid[i] = 0;
     }
 }
 
@@ -140,11 +135,6 @@ __m128 ToFloats(const Vec3& v) {
     return _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(&v.x)), _mm_cvtpd_ps(_mm_load_sd(&v.z)));
 }
 
-// The exact query behind lane i of a callback.
-const TraceRay& QueryOf(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
-    return ctx->queries[RTCRayN_id(rays, n, i)];
-}
-
 void SetBounds(const Bounds3& b, RTCBounds* out) {
     // Pad for the rounding to float.
     const double pad =
@@ -159,15 +149,8 @@ void SetBounds(const Bounds3& b, RTCBounds* out) {
     out->upper_z = static_cast<float>(b.upper.z + pad);
 }
 
-// Where a quadric and a mesh coincide (a box standing on a floor polygon), the reference finds
-// the quadric: it tests quadrics at once and flat objects later, keeping only strictly nearer
-// hits. Quadric hits therefore win ties within this tolerance: they are accepted up to `tie`
-// beyond the current closest hit, and record a closest distance `tie` short of their own (the
-// hit itself goes to the query context's userHits).
-inline double TieTolerance(double t) {
-    return 2e-6 * std::fabs(t);
-}
-
+// A user-geometry hit: Embree keeps it as the nearest so far at TieTolerance short of its
+// distance (geometry/aggregate.h), and the hit itself goes to the query context's userHits.
 void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const TraceRay& lane,
                    const Hit& hit) {
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
@@ -483,7 +466,7 @@ struct EmbreeScene::Impl {
         complexGeometry = Attach(geom, nullptr);
     }
 
-    void AddMesh(MeshData* data, const TriangleMesh& mesh, bool cull) {
+    void AddMesh(MeshData* data, const TriangleMesh& mesh) {
         data->scene = rs;
         data->mesh = &mesh;
         for (size_t i = 0; i < mesh.indices.size(); ++i)
@@ -514,7 +497,7 @@ struct EmbreeScene::Impl {
             for (size_t i = 0; i < data->triangle.size(); ++i)
                 std::memcpy(idx + 3 * i, mesh.indices[data->triangle[i]].data(), kTriangle);
         }
-        if (cull) {
+        if (rs->oneSidedMeshes) {
             rtcSetGeometryUserData(geom, data);
             rtcSetGeometryIntersectFilterFunction(geom, &CullBackfaces);
             rtcSetGeometryOccludedFilterFunction(geom, &CullBackfaces);
@@ -596,7 +579,7 @@ unsigned ClusterSize(const ShapeSet& rs) {
 
 }  // namespace
 
-EmbreeScene::EmbreeScene(const ShapeSet& rs, bool cullBackfaces) : impl_(std::make_unique<Impl>()) {
+EmbreeScene::EmbreeScene(const ShapeSet& rs) : impl_(std::make_unique<Impl>()) {
     impl_->rs = &rs;
     {
         // Embree's own settings, strings that its BVH build compares on TBB's workers through
@@ -617,8 +600,8 @@ EmbreeScene::EmbreeScene(const ShapeSet& rs, bool cullBackfaces) : impl_(std::ma
     impl_->AddUser<Cone, ConeBounds, ConeNearestRoot>(&impl_->cones, rs.cones, rs.conePrim,
                                                       cluster);
     impl_->AddComplex();
-    impl_->AddMesh(&impl_->polygons, rs.polygonMesh, cullBackfaces);
-    impl_->AddMesh(&impl_->triangles, rs.triangleMesh, cullBackfaces);
+    impl_->AddMesh(&impl_->polygons, rs.polygonMesh);
+    impl_->AddMesh(&impl_->triangles, rs.triangleMesh);
     rtcCommitScene(impl_->scene);
     impl_->Check();
     impl_->BoundPrimitives();
@@ -626,7 +609,7 @@ EmbreeScene::EmbreeScene(const ShapeSet& rs, bool cullBackfaces) : impl_(std::ma
 
 EmbreeScene::~EmbreeScene() = default;
 
-void EmbreeScene::PrepareThread() {
+void EmbreeScene::PrepareThread() const {
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }

@@ -52,10 +52,6 @@ Vec3 QuadricNormal(const ShapeSet& shapes, const Prim& prim, const Vec3& p) {
     }
 }
 
-bool IsMesh(PrimKind kind) {
-    return kind == PrimKind::Polygon || kind == PrimKind::Triangle;
-}
-
 // The triangles of a mesh-backed primitive: (mesh, first, count).
 void MeshRange(const ShapeSet& shapes, const Prim& prim, const TriangleMesh** mesh, int* first,
                int* count) {
@@ -119,6 +115,19 @@ int RtraceShadingPrim(const ShapeSet& shapes, const Group& group, const Ray& ray
 }
 
 }  // namespace
+
+bool IsMesh(PrimKind kind) {
+    return kind == PrimKind::Polygon || kind == PrimKind::Triangle;
+}
+
+bool MeshFacesAway(const ShapeSet& shapes, int index, const Vec3& dir) {
+    const Prim& prim = shapes.prims[index];
+    if (prim.kind == PrimKind::Polygon)
+        return glm::dot(dir, shapes.polygonNormals[prim.index]) >= 0.0;
+    for (const Vec3& n : shapes.smoothTriangles[prim.index].normal)
+        if (glm::dot(dir, n) < 0.0) return false;
+    return true;
+}
 
 std::vector<Crossing> GroupCrossings(const ShapeSet& shapes, const Group& group, int node,
                                      const Ray& ray, double tMin, int source) {
@@ -274,6 +283,20 @@ bool IntersectComplex(const ShapeSet& shapes, int index, const Ray& ray, double 
         if (c.t < tMax) {
             *hit = {c.t, c.leaf, c.u, c.v, c.flip, index, c.normal};
             if (group.rtrace) hit->prim = RtraceShadingPrim(shapes, group, ray, tMin, source, c);
+            return true;
+        }
+    return false;
+}
+
+bool IntersectPrim(const ShapeSet& shapes, int index, const Ray& ray, double tMin, double tMax,
+                   int source, Hit* hit) {
+    const Prim& prim = shapes.prims[index];
+    if (prim.kind == PrimKind::Group || prim.kind == PrimKind::Glyph ||
+        prim.kind == PrimKind::Patch || prim.transform >= 0)
+        return IntersectComplex(shapes, index, ray, tMin, tMax, source, hit);
+    for (const Crossing& c : PrimCrossings(shapes, index, ray, tMin, index == source))
+        if (c.t < tMax) {
+            *hit = {c.t, index, c.u, c.v, false, index};
             return true;
         }
     return false;

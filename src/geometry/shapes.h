@@ -109,6 +109,8 @@ struct ShapeSet {
     std::vector<SmoothTriangle> smoothTriangles;
     TriangleMesh polygonMesh;   // flat-shaded polygons
     TriangleMesh triangleMesh;  // triangles with interpolated normals
+    // Rays never meet polygons and triangles outside groups from behind (MeshFacesAway).
+    bool oneSidedMeshes = false;
 };
 
 struct Hit {
@@ -121,6 +123,12 @@ struct Hit {
 };
 
 Bounds3 PrimBounds(const ShapeSet& shapes, int prim);
+
+bool IsMesh(PrimKind kind);
+
+// Whether a mesh primitive faces away from a ray going along `dir`: a polygon whose normal, a
+// triangle whose three vertex normals, point along it.
+bool MeshFacesAway(const ShapeSet& shapes, int prim, const Vec3& dir);
 
 // The crossings of a non-group primitive with the line of the ray beyond tMin, in order, each
 // classified entering or leaving by the sign of its normal against the ray (as the reference
@@ -148,5 +156,10 @@ Vec3 PrimNormal(const ShapeSet& shapes, int prim, const Vec3& p, float u, float 
 // RtraceCsgShading, the hit's prim is the alias shaded as the reference shades it.
 bool IntersectComplex(const ShapeSet& shapes, int prim, const Ray& ray, double tMin, double tMax,
                       int source, Hit* hit);
+
+// The nearest hit in (tMin, tMax) on any primitive outside groups, as an aggregate finds it
+// (`source` as for IntersectComplex; a mesh is never met again by a ray leaving it).
+bool IntersectPrim(const ShapeSet& shapes, int prim, const Ray& ray, double tMin, double tMax,
+                   int source, Hit* hit);
 
 }  // namespace sfft

@@ -20,15 +20,6 @@ namespace {
     throw InputError(loc, "not supported yet: " + feature);
 }
 
-// The reference's inside test drops the normal's largest axis, and z on ties; a polygon
-// parallel to the z axis at exactly 45 degrees to x and y (|nx| = |ny|, nz = 0) then projects
-// onto a line.
-bool InvisibleToReference(const Vec3& n) {
-    const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-    const bool dropsX = ax > ay && ax > az, dropsY = ay > ax && ay > az;
-    return !dropsX && !dropsY && n.z == 0.0;
-}
-
 Mat4 Translation(const Vec3& t) {
     Mat4 m = Mat4::Identity();
     for (int i = 0; i < 3; ++i) m.m[i][3] = t[i];
@@ -144,10 +135,12 @@ RenderScene Builder::Build() {
     out_.conePrim.reserve(cones);
     for (int root : scene_.roots) AddObject(scene_.objects[root], Context{});
     for (Group& g : out_.groups) g.bounds = NodeBounds(g, g.root);
-    if (options_.rtraceCompatible)
+    if (options_.compat.ShadesCsgAsReference())
         for (size_t g = 0; g < out_.groups.size(); ++g) AddRtraceCsgShading(static_cast<int>(g));
     for (TriangleMesh* mesh : {&out_.polygonMesh, &out_.triangleMesh})
         mesh->vertices.reserve(mesh->vertices.size() + 1);
+    out_.compat = options_.compat;
+    out_.oneSidedMeshes = options_.compat.OneSidedMeshes();
     return std::move(out_);
 }
 
@@ -164,7 +157,7 @@ int Builder::AddPrim(PrimKind kind, int index, const Object& object, const Conte
     }
     out_.prims.push_back(prim);
     const int added = static_cast<int>(out_.prims.size() - 1);
-    if (options_.rtraceCompatible && ctx.group >= 0) {
+    if (options_.compat.ShadesCsgAsReference() && ctx.group >= 0) {
         const Object* list = ctx.list;
         Shading own{objectSurface, object.refraction, object.textures};
         if (list && list->surface >= 0) own.surface = list->surface;
@@ -540,12 +533,12 @@ std::vector<int> Builder::AddPolygons(const Object& object, const PolygonBlock& 
             warnings_->Add(block.polygonLocs[i], "degenerate polygon (no area) skipped");
             continue;
         }
-        if (options_.rtraceCompatible && InvisibleToReference(normal)) {
+        if (options_.compat.HidesPolygon(normal)) {
             ++hidden;
             continue;
         }
         const Vec3 gaze = scene_.camera.look - scene_.camera.eye;
-        if (options_.cullBackfacesAtRead &&
+        if (options_.compat.CullsWhenReading() &&
             glm::dot(gaze, glm::cross(outline[1] - outline[0], outline[2] - outline[0])) >= 0.0)
             continue;
         if (!TriangulatePolygon(outline, normal, &triangles)) {
@@ -589,7 +582,7 @@ std::vector<int> Builder::AddTriangles(const Object& object, const TriangleBlock
             continue;
         }
         const Vec3 gaze = scene_.camera.look - scene_.camera.eye;
-        if (options_.cullBackfacesAtRead && glm::dot(gaze, t.normal[0]) >= 0.0 &&
+        if (options_.compat.CullsWhenReading() && glm::dot(gaze, t.normal[0]) >= 0.0 &&
             glm::dot(gaze, t.normal[1]) >= 0.0 && glm::dot(gaze, t.normal[2]) >= 0.0)
             continue;
         std::array<Vec3, 3> normal;
@@ -664,7 +657,7 @@ std::vector<int> Builder::AddText(const Object& object, const TextShape& text, c
     std::vector<int> leaves;
     for (GlyphPrism glyph : BuildText(text, &text_)) {
         std::optional<Bounds3> box;
-        if (options_.rtraceCompatible) {
+        if (options_.compat.CutsGlyphsByReferenceBoxes()) {
             // The reference's box, and for transformed text the box around its moved corners.
             Vec2 lower, upper;
             ReferenceGlyphBox(*glyph.outline, &lower, &upper);

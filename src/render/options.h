@@ -32,8 +32,6 @@ struct RenderOptions {
     bool flipNormalsOnlyInside = false;      // n1
     bool jitter = false;                     // j1
     bool guardPerturbedNormals = false;      // z1
-    bool rtraceCompatible = false;           // reproduce the reference's picture-changing defects
-    int backfaceCulling = 0;                 // b: 1 cull while intersecting, 2 also when reading
     Lens lens;                               // P F v E
     bool wantMask = false, wantRaw = false;  // B R outputs
     // Only 8-bit pixels are wanted (a PIC, PPM or PNG file): they are quantised as each row is

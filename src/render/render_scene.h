@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "geometry/shapes.h"
+#include "render/compatibility.h"
 #include "scene/scene.h"
 
 namespace sfft {
@@ -17,16 +18,11 @@ struct RenderScene : ShapeSet {
     std::vector<Light> lights;  // positions in the render frame
     std::vector<Surface> surfaces;
     std::vector<std::vector<int>> textureChains;  // indices into the Scene's textures
+    CompatibilityPolicy compat;                   // the policy it was built under
 };
 
 struct BuildOptions {
-    // Reproduce the reference's defects that change pictures (docs/format-notes.md): a
-    // polygon parallel to the z axis at exactly 45 degrees to x and y projects onto a line in
-    // its inside test, so the reference never hits it; CSG hits are shaded with what the tree
-    // path the reference records for them inherits.
-    bool rtraceCompatible = false;
-    // rtrace b2: leave out polygons and triangles that face away from the view direction.
-    bool cullBackfacesAtRead = false;
+    CompatibilityPolicy compat;
     // Bicubic patches: 0 = exact intersection; otherwise triangles, this many per patch edge
     // (or, when `patchChordError` > 0, as many as keep the chord error under it).
     int patchRate = 0;

@@ -444,7 +444,7 @@ class BandRender {
     }
 
     ThreadContext& StartTask() {
-        EmbreeScene::PrepareThread();
+        tracer_.PrepareThread();
         ThreadContext& local = contexts_.local();
         tracer_.StartRun(local);
         return local;

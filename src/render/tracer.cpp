@@ -122,9 +122,9 @@ struct Tracer::SurfacePoint {
     SurfaceShading surface;
 };
 
-Tracer::Tracer(const RenderScene& scene, const EmbreeScene& embree, const TextureSet* textures,
+Tracer::Tracer(const RenderScene& scene, const Aggregate& aggregate, const TextureSet* textures,
                const RenderOptions& options, const CameraModel& camera)
-    : scene_(scene), embree_(embree), textures_(textures), options_(options) {
+    : scene_(scene), aggregate_(aggregate), textures_(textures), options_(options) {
     gazeDistance_ = camera.GazeDistance();
     pixelDistance_ = camera.PixelDistance();
     threshold_ = pixelDistance_ * 1e-4;
@@ -194,7 +194,7 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
 
 bool Tracer::Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const {
     Hit hit;
-    if (!embree_.Intersect(q.trace, &hit)) return false;
+    if (!aggregate_.Intersect(q.trace, &hit)) return false;
     *prim = hit.top;
     *color = ShadeHit(q, hit, rng, tc) * Attenuation(hit.t);
     return true;
@@ -219,7 +219,7 @@ void Tracer::FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) con
             queries[i].ray = rays[start + i];
             queries[i].tMin = threshold_;
         }
-        embree_.IntersectCoherent(queries, n, hits + start, found + start);
+        aggregate_.IntersectCoherent(queries, n, hits + start, found + start);
     }
 }
 
@@ -236,22 +236,6 @@ Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext&
     return {ShadeHit(q, *hit, rng, tc) * Attenuation(hit->t), hit->top};
 }
 
-bool Tracer::IntersectPrim(int index, const Ray& ray, double tMax, Hit* hit) const {
-    const Prim& prim = scene_.prims[index];
-    if (prim.kind == PrimKind::Group || prim.kind == PrimKind::Glyph ||
-        prim.kind == PrimKind::Patch || prim.transform >= 0) {
-        if (!IntersectComplex(scene_, index, ray, threshold_, tMax, -1, hit)) return false;
-        hit->top = index;
-        return true;
-    }
-    for (const Crossing& c : PrimCrossings(scene_, index, ray, threshold_, false))
-        if (c.t < tMax) {
-            *hit = {c.t, index, c.u, c.v, false, index};
-            return true;
-        }
-    return false;
-}
-
 Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
                              ThreadContext& tc) const {
     ++tc.stats.eye;
@@ -260,7 +244,7 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
     double tMax = 1e300;
     for (int i = 0; i < count; ++i) {
         Hit hit;
-        if (prims[i] >= 0 && IntersectPrim(prims[i], ray, tMax, &hit)) {
+        if (prims[i] >= 0 && IntersectPrim(scene_, prims[i], ray, threshold_, tMax, -1, &hit)) {
             best = hit;
             tMax = hit.t;
             found = true;
@@ -632,8 +616,8 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
         tc.batchSlots.push_back(static_cast<int>(i));
     }
     tc.batchResults.resize(tc.shadowBatch.size());
-    embree_.OccludedCoherent(tc.shadowBatch.data(), static_cast<int>(tc.shadowBatch.size()),
-                             tc.batchResults.data());
+    aggregate_.OccludedCoherent(tc.shadowBatch.data(), static_cast<int>(tc.shadowBatch.size()),
+                                tc.batchResults.data());
     for (size_t k = 0; k < tc.batchResults.size(); ++k) {
         const OcclusionResult& r = tc.batchResults[k];
         tc.sampleBlocked[tc.batchSlots[k]] = r.blocked;
@@ -652,7 +636,7 @@ bool Tracer::Blocked(int l, int depth, const TraceRay& shadow, ThreadContext& tc
     int& last = LastOccluder(l, depth, tc, &uncached);
     if (OccluderBlocks(last, shadow)) return true;
     last = -1;
-    return embree_.Occluded(shadow, &last);
+    return aggregate_.Occluded(shadow, &last);
 }
 
 // The slot of the last opaque occluder met towards light l at this depth, or `uncached` for
@@ -693,7 +677,7 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
         const int occluder = *cache;
         Hit hit;
         if (!(occluder == sp.prim && shadow.sourceSkipped) &&
-            IntersectPrim(occluder, shadow.ray, shadow.tMax, &hit)) {
+            IntersectPrim(scene_, occluder, shadow.ray, threshold_, shadow.tMax, -1, &hit)) {
             b *= transparency(hit);
             if (!AnyAbove(b, options_.shadingThreshold)) return Rgb(0.0);
         } else {
@@ -705,7 +689,7 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
     int seenCount = 0;
     for (int guard = 0; guard < 256; ++guard) {
         Hit hit;
-        if (!embree_.Intersect(shadow, &hit)) break;
+        if (!aggregate_.Intersect(shadow, &hit)) break;
         bool already = false;
         for (int i = 0; i < seenCount; ++i) already = already || seen[i] == hit.top;
         const PrimKind kind = scene_.prims[hit.top].kind;
@@ -724,7 +708,7 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
 
 void Tracer::StartRun(ThreadContext& tc) const {
     tc.ambientCache = AmbientCache{};
-    const bool emulate = options_.rtraceCompatible && options_.shadows != ShadowMode::Opaque;
+    const bool emulate = scene_.compat.FiltersShadowsTwice(options_.shadows);
     tc.shadowCache.assign(emulate ? scene_.lights.size() * kShadowCacheLevels : 0, -1);
     tc.occluderCache.assign(scene_.lights.size() * kShadowCacheLevels, -1);
 }

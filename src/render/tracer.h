@@ -9,7 +9,7 @@
 #include <optional>
 #include <vector>
 
-#include "embree/embree_scene.h"
+#include "geometry/aggregate.h"
 #include "render/camera.h"
 #include "render/options.h"
 #include "render/render_scene.h"
@@ -68,7 +68,7 @@ struct Sample {
 class Tracer {
   public:
     // `textures` may be null for a scene without textures.
-    Tracer(const RenderScene& scene, const EmbreeScene& embree, const TextureSet* textures,
+    Tracer(const RenderScene& scene, const Aggregate& aggregate, const TextureSet* textures,
            const RenderOptions& options, const CameraModel& camera);
 
     // Traces an eye ray against the whole scene.
@@ -83,6 +83,8 @@ class Tracer {
     void CountMissedEyes(std::uint64_t count, ThreadContext& tc) const;
 
     const RenderScene& Scene() const { return scene_; }
+    // Call in every thread that traces, first (Aggregate::PrepareThread).
+    void PrepareThread() const { aggregate_.PrepareThread(); }
     // Starts a run of neighbouring samples: the reference's shadow cache begins empty.
     void StartRun(ThreadContext& tc) const;
     // Traces an eye ray against the listed primitives only (the reference's supersampling
@@ -97,7 +99,6 @@ class Tracer {
 
     bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
-    bool IntersectPrim(int prim, const Ray& ray, double tMax, Hit* hit) const;
     bool SkipsSource(int prim, bool childInside) const;
     bool IsOpaque(int prim) const;
     double Attenuation(double distance) const {
@@ -143,7 +144,7 @@ class Tracer {
                           ThreadContext& tc) const;
 
     const RenderScene& scene_;
-    const EmbreeScene& embree_;
+    const Aggregate& aggregate_;
     const TextureSet* textures_;
     RenderOptions options_;
     double gazeDistance_, pixelDistance_, threshold_;

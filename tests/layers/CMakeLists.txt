@@ -1,7 +1,7 @@
 # The layers the build enforces (CMakeLists.txt, sfftrace_add_layer): for each layer, a header
 # of its own compiles with its include directories, and a header of a layer it may not see does
 # not (the top layer, app, sees all). Each test fails if either goes the other way.
-set(layer_checks  # layer, its own header, a header it must not reach (- for none)
+set(layer_checks  # layer, its own header, headers it must not reach (comma-separated; - none)
   "util util/error.h scene/scene.h"
   "scene scene/scene.h sff/reader.h"
   "readers sff/reader.h geometry/shapes.h"
@@ -9,7 +9,7 @@ set(layer_checks  # layer, its own header, a header it must not reach (- for non
   "embree embree/embree_scene.h render/tracer.h"
   "image image/film.h texture/texture.h"
   "texture texture/texture.h render/tracer.h"
-  "render render/tracer.h sff/reader.h"
+  "render render/tracer.h embree/embree_scene.h,sff/reader.h"
   "app app/cli.h -")
 foreach(check IN LISTS layer_checks)
   separate_arguments(check)

@@ -32,7 +32,7 @@ TEST(Cli, RtraceWordsAndItsDefaults) {
     EXPECT_EQ(o.output, "out.pic");
     // rtrace's own defaults apply to rtrace command lines: no textures, its defects reproduced.
     EXPECT_EQ(o.reader.textures, TextureMode::None);
-    EXPECT_TRUE(o.build.rtraceCompatible);
+    EXPECT_TRUE(o.build.compat.rtraceDefects);
     EXPECT_EQ(o.render.supersampleScope, SupersampleScope::Corners);
     EXPECT_EQ(Parse({"p2", "i1", "scene.sff", "out.pic"}).render.supersampleScope,
               SupersampleScope::CornersThenScene);
@@ -47,7 +47,7 @@ TEST(Cli, LongOptionsAndTheirDefaults) {
     EXPECT_EQ(o.render.threads, 2);
     EXPECT_EQ(o.output, "out.png");
     EXPECT_EQ(o.reader.textures, TextureMode::Auto);
-    EXPECT_FALSE(o.build.rtraceCompatible);
+    EXPECT_FALSE(o.build.compat.rtraceDefects);
     EXPECT_EQ(o.render.supersampleScope, SupersampleScope::Scene);
     EXPECT_EQ(Parse({"scene.sff", "-o", "out.png", "--supersample-scope", "corners"})
                   .render.supersampleScope,
@@ -65,20 +65,27 @@ TEST(Cli, LongOptionsWithRtraceEquivalentsKeepTheirDefaults) {
     EXPECT_DOUBLE_EQ(o.render.aliasThreshold, 0.02);
     EXPECT_DOUBLE_EQ(o.render.shadingThreshold, 0.01);
     EXPECT_EQ(o.reader.textures, TextureMode::Auto);
-    EXPECT_FALSE(o.build.rtraceCompatible);
+    EXPECT_FALSE(o.build.compat.rtraceDefects);
 }
 
 TEST(Cli, ReferenceRules) {
     EXPECT_EQ(Parse({"A0.95", "p3", "s.sff", "o.pic"}).render.samplingLevels, 0);  // A > 0.9
-    EXPECT_EQ(Parse({"b1", "l1", "s.sff", "o.pic"}).render.backfaceCulling, 0);    // l forces b0
-    EXPECT_TRUE(Parse({"b2", "s.sff", "o.pic"}).build.cullBackfacesAtRead);
+    EXPECT_EQ(Parse({"b1", "l1", "s.sff", "o.pic"}).build.compat.backfaces,
+              BackfaceCulling::Off);  // l forces b0
+    EXPECT_TRUE(Parse({"b2", "s.sff", "o.pic"}).build.compat.CullsWhenReading());
+    EXPECT_EQ(Parse({"b1", "s.sff", "o.pic"}).build.compat.backfaces,
+              BackfaceCulling::WhileTracing);
+    EXPECT_EQ(Parse({"b3", "s.sff", "o.pic"}).build.compat.backfaces,
+              BackfaceCulling::WhileTracing);
+    EXPECT_EQ(Parse({"--backface", "read", "s.sff", "o.pic"}).build.compat.backfaces,
+              BackfaceCulling::AlsoWhenReading);
     const CliOptions movie = Parse({"Meeyes.txt", "M+7", "s.sff", "o.pic"});
     EXPECT_EQ(movie.movie.eye, "eyes.txt");
     EXPECT_EQ(movie.movie.maxFrames, 7);
     EXPECT_TRUE(Parse({"--movie-eye", "e.txt", "s.sff", "-o", "f%03d.png"}).numberedFrames);
     EXPECT_EQ(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).reader.textures,
               TextureMode::Section);
-    EXPECT_FALSE(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).build.rtraceCompatible);
+    EXPECT_FALSE(Parse({"t2", "--compat=fixed", "s.sff", "o.pic"}).build.compat.rtraceDefects);
     EXPECT_EQ(Parse({"s.sff", "-o", "o.png", "--patches", "tessellate=8"}).build.patchRate, 8);
 }
 
@@ -216,7 +223,7 @@ TEST(Cli, ScnPreprocessorAndFormat) {
     const CliOptions c = Parse({"C", "s.scn", "o.png"});
     EXPECT_EQ(c.scn.preprocessor, P::Cpp);
     EXPECT_TRUE(c.scn.command.empty());
-    EXPECT_FALSE(c.build.rtraceCompatible);
+    EXPECT_FALSE(c.build.compat.rtraceDefects);
     EXPECT_EQ(Parse({"P", "w64", "s.scn", "o.pic"}).scn.preprocessor, P::Cpp);
     EXPECT_EQ(Parse({"M", "s.scn", "o.pic"}).scn.preprocessor, P::M4);
     EXPECT_DOUBLE_EQ(Parse({"P0.5", "s.scn", "o.pic"}).render.lens.aperture, 0.5);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "embree/embree_scene.h"
+#include "geometry/aggregate.h"
 #include "geometry/shapes.h"
 #include "geometry/sphere.h"
 #include "image/quantize.h"
@@ -380,7 +381,7 @@ TEST(Render, DiagonalVerticalPolygonHiddenOnlyInRtraceCompatibility) {
         ReadSffText("test.sff", TestScene(0.0, wall.c_str()), "", ReaderOptions{}, &warnings);
     BuildOptions options;
     const size_t shown = BuildRenderScene(scene, options, &warnings).polygonNormals.size();
-    options.rtraceCompatible = true;
+    options.compat.rtraceDefects = true;
     const size_t hidden = BuildRenderScene(scene, options, &warnings).polygonNormals.size();
     EXPECT_EQ(shown, hidden + 1);
     EXPECT_NE(warnings.All().back().find("45 degrees"), std::string::npos);
@@ -402,7 +403,7 @@ TEST(Render, CsgShadingFollowsTheReferencePathOnlyInRtraceCompatibility) {
     const Scene scene = ReadSffText("test.sff", text, "", ReaderOptions{}, &warnings);
     auto surfaceSeen = [&](bool rtrace, const Vec3& from) {
         BuildOptions options;
-        options.rtraceCompatible = rtrace;
+        options.compat.rtraceDefects = rtrace;
         const RenderScene rs = BuildRenderScene(scene, options, &warnings);
         Hit hit;
         EXPECT_TRUE(IntersectComplex(rs, rs.groups.at(0).prim,
@@ -514,7 +515,7 @@ TEST(EmbreeScene, PiledUpSpheresGiveTheNearestHit) {
 // Shadow rays are answered without Embree when they miss the box of everything they could
 // meet: the floor's own rays (the largest primitive) only the box of the rest. Rays off the
 // floor, off the sphere and from nowhere, past everything or into it, against testing each
-// primitive.
+// primitive (BruteForceAggregate).
 TEST(EmbreeScene, ShadowRaysMatchTestingEachPrimitive) {
     const RenderScene rs = BuildScene(TestScene(0.0));
     const EmbreeScene embree(rs);
@@ -553,11 +554,7 @@ TEST(EmbreeScene, ShadowRaysMatchTestingEachPrimitive) {
         shadow.sourceSkipped = shadow.source >= 0;
         shadow.offsetNormal = i % 3 == 0 ? normal : Vec3(0.0);
         if (glm::dot(shadow.ray.dir, normal) <= 0.0) continue;  // into its own surface
-        bool expected = false;
-        for (size_t p = 0; p < rs.prims.size(); ++p)
-            if (static_cast<int>(p) != shadow.source && rs.prims[p].group < 0)
-                expected = expected || PrimBlocks(rs, static_cast<int>(p), shadow.ray, shadow.tMin,
-                                                  shadow.tMax, shadow.source);
+        const bool expected = BruteForceAggregate(rs).Occluded(shadow);
         EXPECT_EQ(embree.Occluded(shadow), expected) << i;
         blocked += expected;
         open += !expected;

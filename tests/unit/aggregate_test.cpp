@@ -1,0 +1,216 @@
+// The accelerator against the brute-force aggregate, which tests every primitive in double
+// precision: the definition of the hits the integrator is to get, and the stand-in through
+// which the tracer runs without Embree.
+#include "geometry/aggregate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "embree/embree_scene.h"
+#include "render/camera.h"
+#include "render/render_scene.h"
+#include "render/tracer.h"
+#include "sff/reader.h"
+#include "texture/texture.h"
+
+namespace sfft {
+namespace {
+
+// Every kind of top-level primitive: spheres, boxes, a cone, a floor polygon, a smooth
+// triangle, a transformed sphere and a CSG group (box minus sphere); a box stands on the
+// floor, so the two coincide along its bottom.
+const char* const kScene =
+    "aggregate\n0 4 12\n0 0 0\n0 1 0\n25 25\nColors\n0.2 0.3 0.4\n0.1 0.1 0.1\nLights\n"
+    "1 5 10 5 1 1 1\n\nSurfaces\n"
+    "1 0.9 0.3 0.2 0.8 0.8 0.8 0.3 0.3 0.3 40 0.2 0 0 0\n"
+    "2 0.8 0.8 0.8 0.3 0.3 0.3 0 0 0 0 0 0\n"
+    "1 0.9 0.9 0.9 0.1 0.1 0.1 0.2 0.2 0.2 100 0 0.7 0.7 0.7\n\nObjects\n"
+    "1 1 1 0 1 0 1\n"
+    "4 1 1 2.5 0 0 0.7 2.5 2 0 0.4\n"
+    "2 3 1.5 -2.5 1 1 0.8 0.8 0.8\n"
+    "2 2 1 3 0.5 3 0.5 0.5 0.5\n"
+    "5 2 1 0 0 0 1 1 1 -\n4 1 2 3 4\n\n-6 0 -6\n6 0 -6\n6 0 6\n-6 0 6\n\n"
+    "6 1 1 0 0 0 1 1 1 -\n-4 0.5 -4 0 1 0.2 -2 0.5 -4 0.2 1 0 -3 2 -5 0 1 -0.2\n\n"
+    "1 2 1 0 0 0 1\n65 0 0.5 0 0 -3 0 1 0 2 0 0 0.5 3 0 0 0 1\n"
+    "66 0 0 0 1\n2 1 1 0 1 -3 1 1 1\n66 1\n1 1 1 0.5 1.5 -3 0.8\n66 2\n";
+
+RenderScene BuildScene(bool oneSided = false) {
+    Warnings warnings;
+    const Scene scene = ReadSffText("aggregate.sff", kScene, "", ReaderOptions{}, &warnings);
+    BuildOptions options;
+    if (oneSided) options.compat.backfaces = BackfaceCulling::WhileTracing;
+    return BuildRenderScene(scene, options, &warnings);
+}
+
+int FirstOfKind(const ShapeSet& rs, PrimKind kind) {
+    for (size_t i = 0; i < rs.prims.size(); ++i)
+        if (rs.prims[i].kind == kind && rs.prims[i].group < 0) return static_cast<int>(i);
+    return -1;
+}
+
+// Rays from around the scene through random points of it: nearest hits, ray by ray.
+TEST(Aggregate, EmbreeFindsTheBruteForceHits) {
+    const RenderScene rs = BuildScene();
+    const EmbreeScene embree(rs);
+    const BruteForceAggregate brute(rs);
+    embree.PrepareThread();
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0, misses = 0, differ = 0;
+    std::vector<int> kindsHit(8, 0);
+    constexpr int kRays = 20000;
+    for (int i = 0; i < kRays; ++i) {
+        const Vec3 from = Vec3(12.0 * u(gen), 6.0 + 6.0 * u(gen), 12.0 * u(gen)) - rs.worldOrigin;
+        const Vec3 to = Vec3(6.0 * u(gen), 1.5 + 2.0 * u(gen), 6.0 * u(gen)) - rs.worldOrigin;
+        TraceRay q;
+        q.ray = {from, glm::normalize(to - from)};
+        q.tMin = 1e-6;
+        Hit a, b;
+        const bool foundA = embree.Intersect(q, &a), foundB = brute.Intersect(q, &b);
+        if (foundA != foundB || (foundA && (a.prim != b.prim || a.top != b.top ||
+                                            std::abs(a.t - b.t) > 1e-9 * (1.0 + b.t)))) {
+            ++differ;
+            continue;
+        }
+        hits += foundA;
+        misses += !foundA;
+        if (foundA) ++kindsHit[static_cast<int>(rs.prims[a.top].kind)];
+    }
+    // Float traversal against double tests: only rays that graze an edge may differ.
+    EXPECT_LE(differ, kRays / 1000);
+    EXPECT_GT(hits, kRays / 2);
+    EXPECT_GT(misses, 100);
+    for (PrimKind kind : {PrimKind::Sphere, PrimKind::Box, PrimKind::Cone, PrimKind::Polygon,
+                          PrimKind::Triangle, PrimKind::Group})
+        EXPECT_GT(kindsHit[static_cast<int>(kind)], 20) << static_cast<int>(kind);
+}
+
+// Shadow rays from the floor's points towards random points above: the same answer, and the
+// coherent queries the same as the single ones.
+TEST(Aggregate, EmbreeAnswersOcclusionAsBruteForce) {
+    const RenderScene rs = BuildScene();
+    const EmbreeScene embree(rs);
+    const BruteForceAggregate brute(rs);
+    embree.PrepareThread();
+    const int floor = FirstOfKind(rs, PrimKind::Polygon);
+    ASSERT_GE(floor, 0);
+    std::mt19937 gen(12);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::vector<TraceRay> rays;
+    for (int i = 0; i < 4000; ++i) {
+        const Vec3 from = Vec3(6.0 * u(gen), 0.0, 6.0 * u(gen)) - rs.worldOrigin;
+        const Vec3 to = Vec3(10.0 * u(gen), 4.0 + 3.0 * u(gen), 10.0 * u(gen)) - rs.worldOrigin;
+        TraceRay q;
+        q.ray = {from, glm::normalize(to - from)};
+        q.tMin = 1e-6;
+        q.tMax = glm::length(to - from);
+        q.source = floor;
+        q.sourceSkipped = true;
+        q.offsetNormal = Vec3(0, 1, 0);
+        rays.push_back(q);
+    }
+    std::vector<OcclusionResult> coherent(rays.size()), bruteCoherent(rays.size());
+    embree.OccludedCoherent(rays.data(), static_cast<int>(rays.size()), coherent.data());
+    brute.OccludedCoherent(rays.data(), static_cast<int>(rays.size()), bruteCoherent.data());
+    int blocked = 0, differ = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+        const bool expected = brute.Occluded(rays[i]);
+        differ += embree.Occluded(rays[i]) != expected;
+        EXPECT_EQ(coherent[i].blocked, embree.Occluded(rays[i])) << i;
+        EXPECT_EQ(bruteCoherent[i].blocked, expected) << i;
+        blocked += expected;
+    }
+    EXPECT_LE(differ, 4);
+    EXPECT_GT(blocked, 200);
+    EXPECT_LT(blocked, 3800);
+}
+
+// The box standing on the floor wins the tie along its bottom in both aggregates, from below.
+TEST(Aggregate, QuadricsWinTiesWithMeshes) {
+    const RenderScene rs = BuildScene();
+    const EmbreeScene embree(rs);
+    const BruteForceAggregate brute(rs);
+    embree.PrepareThread();
+    for (const Aggregate* aggregate :
+         {static_cast<const Aggregate*>(&embree), static_cast<const Aggregate*>(&brute)}) {
+        for (double dx : {-0.3, 0.0, 0.21}) {
+            TraceRay q;
+            q.ray = {Vec3(3.0 + dx, -4.0, 3.0 - dx) - rs.worldOrigin, Vec3(0, 1, 0)};
+            Hit hit;
+            ASSERT_TRUE(aggregate->Intersect(q, &hit));
+            EXPECT_EQ(rs.prims[hit.top].kind, PrimKind::Box) << dx;
+            EXPECT_NEAR(hit.t, 4.0, 1e-9);
+        }
+    }
+}
+
+// With one-sided meshes a ray that meets the floor from behind passes through it in both
+// aggregates; one from in front still stops there.
+TEST(Aggregate, OneSidedMeshesAreNotMetFromBehind) {
+    for (bool oneSided : {false, true}) {
+        const RenderScene rs = BuildScene(oneSided);
+        EXPECT_EQ(rs.oneSidedMeshes, oneSided);
+        const EmbreeScene embree(rs);
+        const BruteForceAggregate brute(rs);
+        embree.PrepareThread();
+        const int floor = FirstOfKind(rs, PrimKind::Polygon);
+        ASSERT_GE(floor, 0);
+        const Vec3 normal = rs.polygonNormals[rs.prims[floor].index];
+        const Vec3 onFloor = Vec3(-5.0, 0.0, 5.0) - rs.worldOrigin;
+        for (const Aggregate* aggregate :
+             {static_cast<const Aggregate*>(&embree), static_cast<const Aggregate*>(&brute)}) {
+            TraceRay behind;
+            behind.ray = {onFloor - normal, normal};
+            Hit hit;
+            EXPECT_EQ(aggregate->Intersect(behind, &hit), !oneSided);
+            EXPECT_EQ(aggregate->Occluded(behind), !oneSided);
+            TraceRay front;
+            front.ray = {onFloor + normal, -normal};
+            ASSERT_TRUE(aggregate->Intersect(front, &hit));
+            EXPECT_EQ(hit.top, floor);
+            EXPECT_TRUE(aggregate->Occluded(front));
+        }
+    }
+}
+
+// The tracer over either aggregate: the same pictures, but for rays that graze an edge.
+TEST(Aggregate, TracerShadesTheSameOverBothAggregates) {
+    Warnings warnings;
+    const Scene scene = ReadSffText("aggregate.sff", kScene, "", ReaderOptions{}, &warnings);
+    const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
+    const EmbreeScene embree(rs);
+    const BruteForceAggregate brute(rs);
+    RenderOptions options;
+    options.width = options.height = 48;
+    const CameraModel camera(rs.camera, options.width, options.height);
+    const TextureSet textures(scene);
+    const Tracer overEmbree(rs, embree, &textures, options, camera);
+    const Tracer overBrute(rs, brute, &textures, options, camera);
+    ThreadContext a, b;
+    overEmbree.StartRun(a);
+    overBrute.StartRun(b);
+    overEmbree.PrepareThread();
+    int differ = 0, lit = 0;
+    for (int y = 0; y < options.height; ++y)
+        for (int x = 0; x < options.width; ++x) {
+            Rng rngA(1), rngB(1), rngRay(1);
+            const Ray ray = camera.RayThrough(x + 0.5, y + 0.5, rngRay);
+            const Sample sa = overEmbree.TraceEye(ray, rngA, a);
+            const Sample sb = overBrute.TraceEye(ray, rngB, b);
+            const double d =
+                std::max({std::abs(sa.color.r - sb.color.r), std::abs(sa.color.g - sb.color.g),
+                          std::abs(sa.color.b - sb.color.b)});
+            differ += sa.prim != sb.prim || d > 1e-6;
+            lit += sa.prim >= 0;
+        }
+    EXPECT_LE(differ, options.width * options.height / 100);
+    EXPECT_GT(lit, options.width * options.height / 3);
+    EXPECT_EQ(a.stats.Total(), b.stats.Total());
+}
+
+}  // namespace
+}  // namespace sfft
