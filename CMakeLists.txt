@@ -25,7 +25,7 @@ foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
   endif()
 endforeach()
 find_package(OpenSubdiv 3.5 REQUIRED)
-find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
@@ -82,7 +82,7 @@ sfftrace_add_layer(scene FOLDERS scene LAYERS util)
 sfftrace_add_layer(readers FOLDERS sff scn nff LAYERS scene util)
 sfftrace_add_layer(geometry FOLDERS geometry LAYERS scene util)
 sfftrace_add_layer(embree FOLDERS embree LAYERS geometry util LIBRARIES embree)
-sfftrace_add_layer(image FOLDERS image LAYERS util LIBRARIES ZLIB::ZLIB)
+sfftrace_add_layer(image FOLDERS image LAYERS util LIBRARIES PNG::PNG)
 sfftrace_add_layer(texture FOLDERS texture LAYERS image scene util)
 sfftrace_add_layer(render FOLDERS render LAYERS geometry texture image scene util
                    LIBRARIES TBB::tbb)

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
 packages=(cmake ninja-build g++ cpp pkg-config python3 libembree-dev libopenimageio-dev
-          openimageio-tools libglm-dev libosd-dev libtbb-dev zlib1g-dev libgtest-dev
+          openimageio-tools libglm-dev libosd-dev libtbb-dev libpng-dev libgtest-dev
           libbenchmark-dev nlohmann-json3-dev)
 # The fuzz targets need clang and its libFuzzer runtime; the package tests dpkg-shlibdeps (for
 # cpack's DEB), groff (the man page), a real browser (the HTML report), and the farm tests a

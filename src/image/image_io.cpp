@@ -1,9 +1,10 @@
 #include "image/image_io.h"
 
-#include <zlib.h>
+#include <png.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csetjmp>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -100,52 +101,86 @@ void WriteWithOiio(const std::string& temp, const std::string& target, const Ima
     }
 }
 
-// A PNG of 8-bit gray (channels 1) or RGB (3) values quantised as the reference does, written
-// here rather than through OpenImageIO so the common output format costs no module load.
-template <class AnyImage>
-std::string PngBytes(const AnyImage& image, int channels) {
-    const size_t rowBytes = static_cast<size_t>(image.width) * channels;
-    // Every row starts with its filter type; 1 (Sub) predicts from the pixel to the left.
-    std::string filtered(static_cast<size_t>(image.height) * (rowBytes + 1), '\0');
-    std::vector<unsigned char> values(rowBytes);
-    for (int y = 0; y < image.height; ++y) {
-        char* row = &filtered[y * (rowBytes + 1)];
-        row[0] = 1;
-        BytesOf(image, y * rowBytes, rowBytes, values.data());
-        unsigned char previous[3] = {0, 0, 0};
-        for (size_t i = 0; i < rowBytes; ++i) {
-            row[i + 1] = static_cast<char>(values[i] - previous[i % channels]);
-            previous[i % channels] = values[i];
-        }
-    }
-    // Level 3 rather than zlib's default 6: much faster for slightly larger files
-    // (docs/performance.md, "Measurements behind the code").
-    uLongf packedSize = compressBound(filtered.size());
-    std::string packed(packedSize, '\0');
-    if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packedSize,
-                  reinterpret_cast<const Bytef*>(filtered.data()), filtered.size(), 3) != Z_OK)
-        throw std::runtime_error("zlib cannot compress the PNG image");
-    packed.resize(packedSize);
+// What libpng's callbacks share with EncodePng: the bytes written so far, and the reason of a
+// failure with the first warning before it (libpng warns of each bad IHDR field, then fails).
+// libpng reports errors by longjmp (png_error), so nothing it calls back may throw.
+struct PngSink {
+    std::string* bytes;
+    char error[256];
+    char warning[256];
+};
 
-    auto be32 = [](std::string* to, uint32_t v) {
-        for (int shift = 24; shift >= 0; shift -= 8) to->push_back(static_cast<char>(v >> shift));
-    };
-    std::string out("\x89PNG\r\n\x1a\n", 8);
-    auto chunk = [&](const char* type, const std::string& data) {
-        be32(&out, static_cast<uint32_t>(data.size()));
-        const size_t start = out.size();
-        out.append(type, 4).append(data);
-        be32(&out, static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(&out[start]),
-                                               static_cast<uInt>(out.size() - start))));
-    };
-    std::string header;
-    be32(&header, static_cast<uint32_t>(image.width));
-    be32(&header, static_cast<uint32_t>(image.height));
-    header += {8, static_cast<char>(channels == 1 ? 0 : 2), 0, 0, 0};  // depth, colour type
-    chunk("IHDR", header);
-    chunk("IDAT", packed);
-    chunk("IEND", "");
-    return out;
+void PngWrite(png_structp png, png_bytep data, size_t size) {
+    auto* sink = static_cast<PngSink*>(png_get_io_ptr(png));
+    bool failed = false;
+    try {
+        sink->bytes->append(reinterpret_cast<const char*>(data), size);
+    } catch (const std::exception&) {
+        failed = true;
+    }
+    if (failed) png_error(png, "out of memory");  // outside the handler, which it would skip
+}
+
+[[noreturn]] void PngError(png_structp png, png_const_charp message) {
+    auto* sink = static_cast<PngSink*>(png_get_error_ptr(png));
+    std::snprintf(sink->error, sizeof sink->error, "%s", message);
+    png_longjmp(png, 1);
+}
+
+void PngWarning(png_structp png, png_const_charp message) {
+    auto* sink = static_cast<PngSink*>(png_get_error_ptr(png));
+    if (!sink->warning[0]) std::snprintf(sink->warning, sizeof sink->warning, "%s", message);
+}
+
+// Encodes the image into `sink` as a PNG of 8-bit gray (channels 1) or RGB (3) values, each row
+// quantised into `row` (width * channels bytes) before libpng takes it. False, with the reason
+// in `sink`, when libpng fails: its longjmp lands at the setjmp here, so no object with a
+// destructor lives in this frame.
+template <class AnyImage>
+bool EncodePng(const AnyImage& image, int channels, unsigned char* row, PngSink* sink) {
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, sink, PngError, PngWarning);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    if (!info) {
+        std::snprintf(sink->error, sizeof sink->error, "out of memory");
+        png_destroy_write_struct(&png, nullptr);
+        return false;
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        return false;
+    }
+    png_set_write_fn(png, sink, PngWrite, nullptr);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+                 static_cast<png_uint_32>(image.height), 8,
+                 channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    // The Sub filter on every row and zlib level 3 rather than 6: much faster for slightly
+    // larger files (docs/performance.md, "Measurements behind the code").
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_compression_level(png, 3);
+    png_write_info(png, info);
+    const size_t rowBytes = static_cast<size_t>(image.width) * channels;
+    for (int y = 0; y < image.height; ++y) {
+        BytesOf(image, y * rowBytes, rowBytes, row);
+        png_write_row(png, row);
+    }
+    png_write_end(png, nullptr);
+    png_destroy_write_struct(&png, &info);
+    return true;
+}
+
+// The PNG bytes of the image (channels 1: gray, 3: RGB), quantised as the reference does,
+// written here through libpng rather than OpenImageIO so the common output format costs no
+// module load; errors name `target`.
+template <class AnyImage>
+std::string PngBytes(const std::string& target, const AnyImage& image, int channels) {
+    std::string bytes;
+    std::vector<unsigned char> row(static_cast<size_t>(image.width) * channels);
+    PngSink sink{&bytes, "", ""};
+    if (!EncodePng(image, channels, row.data(), &sink))
+        CannotWrite(target, std::string("libpng: ") + sink.error +
+                                (sink.warning[0] ? std::string(" (") + sink.warning + ")" : ""));
+    return bytes;
 }
 
 // Writes to `temp` what `produce` hands to the emitter it is given; errors name `target`.
@@ -209,7 +244,7 @@ void WriteAnyImage(const std::string& path, const AnyImage& image, ImageFormat f
             CannotWrite(path, "this format takes floating-point pixels, not 8-bit ones");
         }
         if (format == ImageFormat::Png)
-            WriteBytes(temp, path, PngBytes(image, 3));
+            WriteBytes(temp, path, PngBytes(path, image, 3));
         else
             WriteEmitted(temp, path, [&](const auto& emit) { EmitPicOrPpm(image, format, emit); });
     });
@@ -301,7 +336,7 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
         Image image{width, height, {}};
         image.pixels.assign(mask.begin(), mask.end());
         if (ext == ".png")
-            WriteBytes(temp, path, PngBytes(image, 1));
+            WriteBytes(temp, path, PngBytes(path, image, 1));
         else
             WriteWithOiio(temp, path, image, 1);
     });

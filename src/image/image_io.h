@@ -39,7 +39,8 @@ void WriteImage(const std::string& path, const ByteImage& image, ImageFormat for
 
 // Writes a background mask (values 0..1 per pixel, row 0 at the top): .pic, .msk and names
 // without extension get the reference's layout (the PIC header, then one byte per pixel);
-// other extensions a one-channel image through OpenImageIO. Written like WriteImage.
+// .png an 8-bit gray PNG (written here), other extensions a one-channel image through
+// OpenImageIO. Written like WriteImage.
 void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask,
                StagedFiles* staged = nullptr);
 

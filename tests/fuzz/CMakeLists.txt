@@ -18,7 +18,7 @@ list(REMOVE_ITEM fuzz_sources ${PROJECT_SOURCE_DIR}/src/app/main.cpp
      ${PROJECT_SOURCE_DIR}/src/geometry/osd_module.cpp)
 add_library(sfftrace_fuzz_core STATIC ${fuzz_sources})
 target_include_directories(sfftrace_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(sfftrace_fuzz_core PUBLIC embree TBB::tbb glm::glm ZLIB::ZLIB
+target_link_libraries(sfftrace_fuzz_core PUBLIC embree TBB::tbb glm::glm PNG::PNG
                                                 ${CMAKE_DL_LIBS})
 # OpenImageIO and OpenSubdiv stay in their (uninstrumented) modules, found in their build
 # directory.
