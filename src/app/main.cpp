@@ -2,7 +2,6 @@
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
-#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -14,7 +13,6 @@
 #include <iterator>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 #include "app/cli.h"
 #include "app/convert.h"
@@ -49,22 +47,6 @@ using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
-
-// TBB starts its worker threads on first use, at Embree's first commit, a cost a thread that
-// uses TBB while the scene is read and Embree's device made hides (docs/performance.md).
-// Joined on every way out.
-class TbbWarmUp {
-  public:
-    explicit TbbWarmUp(bool wanted) {
-        if (wanted) thread_ = std::thread([] { tbb::parallel_for(0, 2, [](int) {}); });
-    }
-    ~TbbWarmUp() {
-        if (thread_.joinable()) thread_.join();
-    }
-
-  private:
-    std::thread thread_;
-};
 
 // The process's own peak resident size (VmHWM): getrusage's ru_maxrss starts from the
 // parent's size at fork and survives exec, so a small render under a large parent would show
@@ -179,7 +161,6 @@ int Run(sfft::CliOptions cli) {
         if (!given->empty() && *given != "-")
             CheckWritable(cli.numberedFrames ? numbered->Name(1) : *given);
     if (!cli.toSff.empty() && cli.toSff != "-") CheckWritable(cli.toSff);
-    TbbWarmUp warmUp(cli.render.threads != 1);
     Warnings warnings;
     for (const std::string& w : cli.warnings) warnings.Add(FileLoc{"sfftrace", 0}, w);
     // Warnings come out before any error, which usually explains them.
