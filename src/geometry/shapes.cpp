@@ -120,6 +120,15 @@ bool IsMesh(PrimKind kind) {
     return kind == PrimKind::Polygon || kind == PrimKind::Triangle;
 }
 
+namespace {
+
+// The hit a crossing makes on `top`, the primitive the accelerator finds (a group, or the leaf).
+Hit HitAt(const Crossing& c, int top) {
+    return {c.t, c.leaf, c.u, c.v, c.flip, top, c.normal};
+}
+
+}  // namespace
+
 bool MeshFacesAway(const ShapeSet& shapes, int index, const Vec3& dir) {
     const Prim& prim = shapes.prims[index];
     if (prim.kind == PrimKind::Polygon)
@@ -272,7 +281,7 @@ bool IntersectComplex(const ShapeSet& shapes, int index, const Ray& ray, double 
     if (prim.kind != PrimKind::Group) {
         for (const Crossing& c : PrimCrossings(shapes, index, ray, tMin, index == source))
             if (c.t < tMax) {
-                *hit = {c.t, index, 0.0f, 0.0f, false, index, c.normal};
+                *hit = HitAt(c, index);
                 return true;
             }
         return false;
@@ -281,7 +290,7 @@ bool IntersectComplex(const ShapeSet& shapes, int index, const Ray& ray, double 
     if (source >= 0 && shapes.prims[source].base >= 0) source = shapes.prims[source].base;
     for (const Crossing& c : GroupCrossings(shapes, group, group.root, ray, tMin, source))
         if (c.t < tMax) {
-            *hit = {c.t, c.leaf, c.u, c.v, c.flip, index, c.normal};
+            *hit = HitAt(c, index);
             if (group.rtrace) hit->prim = RtraceShadingPrim(shapes, group, ray, tMin, source, c);
             return true;
         }
@@ -296,7 +305,7 @@ bool IntersectPrim(const ShapeSet& shapes, int index, const Ray& ray, double tMi
         return IntersectComplex(shapes, index, ray, tMin, tMax, source, hit);
     for (const Crossing& c : PrimCrossings(shapes, index, ray, tMin, index == source))
         if (c.t < tMax) {
-            *hit = {c.t, index, c.u, c.v, false, index};
+            *hit = HitAt(c, index);
             return true;
         }
     return false;
