@@ -13,7 +13,9 @@ rusage peak includes this script's own memory, see wait_sampling_peak), or for s
 VmHWM it reports itself (sampling would take a core from it, see run_timed).  sfftrace's --stats,
 rtrace's statistics and POV-Ray's render statistics give the rays by kind and the time per
 phase.  The reported value of every quantity is the median over the repeats.  sfftrace's
-picture is compared with rtrace's with OpenImageIO's idiff.
+picture is compared with rtrace's with OpenImageIO's idiff.  With --raw-rays, bench/raw_rays
+gives each scene's kernel rates: the renderer's queries and pure Embree's on the scene's own
+eye and shadow rays; the render's Mrays/s is set against the fastest pure-Embree rate.
 
 The Markdown tables go to standard output (and --markdown), everything measured to --json.
 """
@@ -257,17 +259,66 @@ def renderers(args, scene, size, out_dir, stem):
     return jobs
 
 
-def kernel_rates(raw_rays, scene, size):
-    """Mrays/s of bench/raw_rays on this scene: {"eye-1t": ..., "eye+shadow-2t": ...}."""
+# bench/raw_rays' benchmarks by name (BM_<name>/threads:<n>), as the kinds of kernel_mrays_s;
+# a trailing _Sse (the pure scene's spheres tested four lanes at a time) adds "+sse".
+KERNEL_KINDS = {
+    "EyeRays": "eye",  # the renderer's Intersect, one ray at a time
+    "EyeAndShadowRays": "eye+shadow",  # the renderer's Intersect and Occluded
+    "RendererEyeCoherent": "renderer-eye-coherent",  # IntersectCoherent over rows
+    "RendererShadowRays": "renderer-shadow",  # Occluded
+    "RendererShadowCoherent": "renderer-shadow-coherent",  # OccludedCoherent over rows
+    "Pure1": "pure-1",  # rtcIntersect1
+    "Pure1M": "pure-1M",  # rtcIntersect1M over rows, coherent
+    "Pure16": "pure-16",  # rtcIntersect16 over 4x4 tiles, coherent
+    "PureNM": "pure-NM",  # rtcIntersectNM, N = 16, coherent
+    "PureOccluded1": "pure-occluded-1",  # rtcOccluded1 on the shadow rays
+    "PureOccluded1M": "pure-occluded-1M",  # rtcOccluded1M over rows, coherent
+}
+# The columns of the per-query table: (label, kind); a kind's +sse rate goes beside it.
+KERNEL_COLUMNS = [("renderer Intersect", "eye"), ("renderer coherent", "renderer-eye-coherent"),
+                  ("renderer Occluded", "renderer-shadow"),
+                  ("renderer Occluded coherent", "renderer-shadow-coherent"),
+                  ("pure 1", "pure-1"), ("pure 1M", "pure-1M"), ("pure 16", "pure-16"),
+                  ("pure NM", "pure-NM"), ("pure occluded 1", "pure-occluded-1"),
+                  ("pure occluded 1M", "pure-occluded-1M")]
+
+
+def kernel_kind(name):
+    """The kind of one raw_rays benchmark name (BM_<name>), its own name when not known."""
+    base, sse = (name[:-4], True) if name.endswith("_Sse") else (name, False)
+    return KERNEL_KINDS.get(base, base) + ("+sse" if sse else "")
+
+
+def kernel_rates(raw_rays, scene, size, repeat=1):
+    """Mrays/s of bench/raw_rays on this scene: {"eye-1t": ..., "pure-NM-2t": ...}, and the
+    checks it reports on stderr (pure Embree against itself and against the renderer).
+
+    With repeat > 1 every benchmark runs that many times, the repetitions of all of them
+    interleaved in random order, and the median is taken."""
     env = dict(os.environ, SFFTRACE_BENCH_SCENE=str(scene), SFFTRACE_BENCH_SIZE=str(size))
-    result = subprocess.run([raw_rays, "--benchmark_format=json"], env=env,
-                            capture_output=True, text=True, check=True)
-    rates = {}
+    command = [raw_rays, "--benchmark_format=json"]
+    if repeat > 1:
+        command += [f"--benchmark_repetitions={repeat}",
+                    "--benchmark_enable_random_interleaving=true"]
+    result = subprocess.run(command, env=env, capture_output=True, text=True, check=True)
+    samples = {}
     for bench in json.loads(result.stdout)["benchmarks"]:
+        if bench.get("run_type", "iteration") != "iteration" or "rays" not in bench:
+            continue
         match = re.match(r"BM_(\w+)/threads:(\d+)", bench["name"])
-        kind = {"EyeRays": "eye", "EyeAndShadowRays": "eye+shadow"}[match.group(1)]
-        rates[f"{kind}-{match.group(2)}t"] = bench["rays"] / 1e6
-    return rates
+        key = f"{kernel_kind(match.group(1))}-{match.group(2)}t"
+        samples.setdefault(key, []).append(bench["rays"] / 1e6)
+    rates = {key: statistics.median(values) for key, values in samples.items()}
+    checks = [line for line in result.stderr.splitlines()
+              if line.startswith(("pure Embree scene", "rays:", "check ", "agreement "))]
+    return rates, checks
+
+
+def fastest_pure(kernel, threads):
+    """The fastest pure-Embree rate at this thread count and its kind, or (None, None)."""
+    rates = [(v, k[:-len(f"-{threads}t")]) for k, v in kernel.items()
+             if k.startswith("pure-") and k.endswith(f"-{threads}t")]
+    return max(rates) if rates else (None, None)
 
 
 def pic_to_ppm(pic, ppm):
@@ -372,7 +423,8 @@ def bench_scene(args, scene, size, out_dir):
     if args.raw_rays:
         if args.max_other_load is not None:
             wait_for_quiet(args.max_other_load)
-        entry["kernel_mrays_s"] = kernel_rates(args.raw_rays, scene, size)
+        entry["kernel_mrays_s"], entry["kernel_checks"] = kernel_rates(
+            args.raw_rays, scene, size, args.kernel_repeat)
     if not results["sfftrace-1t"].get("failed") and not results[many].get("failed"):
         entry["threads_identical"] = \
             images["sfftrace-1t"].read_bytes() == images[many].read_bytes()
@@ -478,14 +530,17 @@ def error_table(report):
 
 
 def kernel_table(report):
-    """The render's Mrays/s against bench/raw_rays' eye + shadow ray rate, per thread count."""
+    """The render's Mrays/s against bench/raw_rays' eye + shadow ray rate through the
+    renderer's queries, and against the fastest pure-Embree rate, per thread count."""
     counts = list(dict.fromkeys((1, report["threads"])))
     lines = ["", "## Kernel limit: bench/raw_rays (eye rays, and eye rays plus one shadow ray "
-             "per hit) against the render's Mrays/s", "",
+             "per hit, through the renderer's queries; the fastest pure-Embree query on the "
+             "same rays) against the render's Mrays/s", "",
              "| scene | size | " + " | ".join(
-                 f"eye {t}t | eye+shadow {t}t | render {t}t | render / kernel {t}t"
+                 f"eye {t}t | eye+shadow {t}t | render {t}t | render / kernel {t}t | "
+                 f"fastest pure {t}t | render / pure {t}t"
                  for t in counts) + " |",
-             "|---|---" + "|---|---|---|---" * len(counts) + "|"]
+             "|---|---" + "|---|---|---|---|---|---" * len(counts) + "|"]
     for e in report["scenes"]:
         kernel = e.get("kernel_mrays_s")
         if not kernel:
@@ -494,9 +549,39 @@ def kernel_table(report):
         for t in counts:
             render = e["results"][f"sfftrace-{t}t"].get("mrays_s")
             limit = kernel.get(f"eye+shadow-{t}t")
+            pure, kind = fastest_pure(kernel, t)
             cells += [fmt(kernel.get(f"eye-{t}t")), fmt(limit), fmt(render),
-                      fmt(ratio(render, limit))]
+                      fmt(ratio(render, limit)),
+                      f"{fmt(pure)} ({kind})" if pure else "–", fmt(ratio(render, pure))]
         lines.append(f"| {e['scene']} | {e['size']} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def kernel_query_table(report):
+    """bench/raw_rays' rate of every kind of query (Mrays/s), per scene and thread count; a
+    pure query's rate with the SSE sphere test follows it in brackets."""
+    counts = list(dict.fromkeys((1, report["threads"])))
+    lines = ["", "## Kernel rates by query (bench/raw_rays, Mrays/s; eye rays, and the shadow "
+             "rays of their hits towards the first light; [SSE spheres])", "",
+             "| scene | size | threads | " + " | ".join(label for label, _ in KERNEL_COLUMNS)
+             + " | fastest pure | render | render / fastest pure |",
+             "|---|---|---" + "|---" * len(KERNEL_COLUMNS) + "|---|---|---|"]
+    for e in report["scenes"]:
+        kernel = e.get("kernel_mrays_s")
+        if not kernel:
+            continue
+        for t in counts:
+            cells = []
+            for _, kind in KERNEL_COLUMNS:
+                cell = fmt(kernel.get(f"{kind}-{t}t"), 1)
+                if f"{kind}+sse-{t}t" in kernel:
+                    cell += f" [{fmt(kernel[f'{kind}+sse-{t}t'], 1)}]"
+                cells.append(cell)
+            render = e["results"][f"sfftrace-{t}t"].get("mrays_s")
+            pure, kind = fastest_pure(kernel, t)
+            cells += [f"{fmt(pure, 1)} ({kind})" if pure else "–", fmt(render, 1),
+                      fmt(ratio(render, pure))]
+            lines.append(f"| {e['scene']} | {e['size']} | {t} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -505,7 +590,7 @@ def markdown(report):
     if any("error_vs_rtrace" in e for e in report["scenes"]):
         lines += error_table(report)
     if any("kernel_mrays_s" in e for e in report["scenes"]):
-        lines += kernel_table(report)
+        lines += kernel_table(report) + kernel_query_table(report)
     return "\n".join(lines) + "\n"
 
 
@@ -533,6 +618,9 @@ def main():
                         help="image side(s) in pixels (default 1024)")
     parser.add_argument("--raw-rays", help="the bench/raw_rays binary: also measure the "
                         "kernel limit (not run when absent)")
+    parser.add_argument("--kernel-repeat", type=int, default=1, metavar="N",
+                        help="repetitions of each raw_rays benchmark, interleaved in random "
+                             "order; the median is reported (default 1)")
     parser.add_argument("--repeat", type=int, default=3,
                         help="runs per renderer; the median is reported (default 3)")
     parser.add_argument("--threads", type=int, default=os.cpu_count(),

@@ -23,7 +23,9 @@ class EmbreeScene final : public Aggregate {
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
     bool Intersect(const TraceRay& ray, Hit* hit) const override;
-    // As Embree streams, which traverse together: the same hits as Intersect, found faster.
+    // As Embree streams, which traverse together, found faster: the same hits as Intersect but
+    // where two primitives lie within TieTolerance, where the traversal order picks one (9 of
+    // rings' 1025^2 eye rays, bench/raw_rays).
     void IntersectCoherent(const TraceRay* rays, int count, Hit* hits, bool* found) const override;
     // The occluder stored is a quadric or complex primitive; meshes leave it unchanged.
     bool Occluded(const TraceRay& ray, int* occluder = nullptr) const override;
