@@ -36,6 +36,42 @@ inline double TieTolerance(double t) {
     return 2e-6 * std::fabs(t);
 }
 
+// Whether a ray leaving primitive `prim` may not meet it at all (TraceRay::sourceSkipped): the
+// reference never lets a ray that leaves a flat primitive meet it again, nor one that leaves an
+// opaque quadric from outside (`inside`: the ray travels inside it). Glyphs, patches and groups
+// are not convex: they may meet themselves.
+inline bool SkipsSource(const ShapeSet& shapes, int prim, bool inside) {
+    const Prim& p = shapes.prims[prim];
+    switch (p.kind) {
+        case PrimKind::Polygon:
+        case PrimKind::Triangle:
+            return p.group < 0;
+        case PrimKind::Sphere:
+        case PrimKind::Box:
+        case PrimKind::Cone:
+            return p.group < 0 && !inside && p.opaque;
+        default:
+            return false;
+    }
+}
+
+// Every ray that leaves a surface point p of `prim`, child or shadow ray, going along `dir`
+// from tMin: it may not meet `prim` where SkipsSource says so, and one leaving a mesh triangle
+// (`geometricNormal` its face normal, zero for other primitives) starts off the side it leaves
+// towards.
+inline TraceRay SpawnRay(const ShapeSet& shapes, int prim, const Vec3& p,
+                         const Vec3& geometricNormal, const Vec3& dir, bool inside, double tMin) {
+    TraceRay ray;
+    ray.ray = {p, dir};
+    ray.tMin = tMin;
+    ray.source = prim;
+    ray.sourceSkipped = SkipsSource(shapes, prim, inside);
+    if (geometricNormal != Vec3(0.0))
+        ray.offsetNormal =
+            glm::dot(dir, geometricNormal) >= 0.0 ? geometricNormal : -geometricNormal;
+    return ray;
+}
+
 class Aggregate {
   public:
     virtual ~Aggregate() = default;

@@ -32,6 +32,9 @@ struct Prim {
     int transform = -1;  // quadrics: into ShapeSet::transforms (object to render frame)
     int group = -1;      // the CSG tree or list this primitive belongs to, or -1
     int textures = -1;   // into RenderScene::textureChains, or -1 for none
+    // Its surface lets no light through (no Kt), so no ray leaving it from outside can enter it
+    // (SkipsSource).
+    bool opaque = false;
     // --compat=rtrace: this primitive is `base` shaded with the surface, refraction and
     // textures the reference gives some of its CSG hits (RtraceCsgShading); -1 otherwise.
     int base = -1;

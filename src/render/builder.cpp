@@ -10,6 +10,7 @@
 #include "geometry/polygon.h"
 #include "geometry/shapes.h"
 #include "render/render_scene.h"
+#include "render/shading.h"
 #include "util/roundoff.h"
 
 namespace sfft {
@@ -139,6 +140,9 @@ RenderScene Builder::Build() {
         for (size_t g = 0; g < out_.groups.size(); ++g) AddRtraceCsgShading(static_cast<int>(g));
     for (TriangleMesh* mesh : {&out_.polygonMesh, &out_.triangleMesh})
         mesh->vertices.reserve(mesh->vertices.size() + 1);
+    for (Prim& prim : out_.prims)
+        prim.opaque =
+            prim.surface >= 0 && !AnyAbove(out_.surfaces[prim.surface].transparent, kRoundoff);
     out_.compat = options_.compat;
     out_.oneSidedMeshes = options_.compat.OneSidedMeshes();
     return std::move(out_);

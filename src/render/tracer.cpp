@@ -131,27 +131,6 @@ Tracer::Tracer(const RenderScene& scene, const Aggregate& aggregate, const Textu
     lastShadeLevel_ = options.shadingLevels - 1;
 }
 
-bool Tracer::IsOpaque(int prim) const {
-    const int s = scene_.prims[prim].surface;
-    return s >= 0 && !AnyAbove(scene_.surfaces[s].transparent, kRoundoff);
-}
-
-// The reference never lets a ray that leaves a flat primitive hit it again, nor one that
-// leaves an opaque quadric from outside.
-bool Tracer::SkipsSource(int prim, bool childInside) const {
-    switch (scene_.prims[prim].kind) {
-        case PrimKind::Polygon:
-        case PrimKind::Triangle:
-            return scene_.prims[prim].group < 0;
-        case PrimKind::Sphere:
-        case PrimKind::Box:
-        case PrimKind::Cone:
-            return scene_.prims[prim].group < 0 && !childInside && IsOpaque(prim);
-        default:
-            return false;  // text, CSG trees and lists are not convex: they may meet themselves
-    }
-}
-
 Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     SurfacePoint sp;
     sp.prim = hit.prim;
@@ -349,19 +328,9 @@ inline Tracer::Refraction Tracer::RefractionAt(const Query& q, const SurfacePoin
     return r;
 }
 
-// Every ray that leaves a surface point, child or shadow ray: it may not meet the primitive it
-// leaves where SkipsSource says so (`inside`: the ray travels inside that primitive), and one
-// leaving a mesh triangle starts off the side it leaves towards.
+// A ray leaving a surface point (geometry/aggregate.h).
 inline TraceRay Tracer::SpawnRay(const SurfacePoint& sp, const Vec3& dir, bool inside) const {
-    TraceRay ray;
-    ray.ray = {sp.p, dir};
-    ray.tMin = threshold_;
-    ray.source = sp.prim;
-    ray.sourceSkipped = SkipsSource(sp.prim, inside);
-    if (sp.geometricNormal != Vec3(0.0))
-        ray.offsetNormal =
-            glm::dot(dir, sp.geometricNormal) >= 0.0 ? sp.geometricNormal : -sp.geometricNormal;
-    return ray;
+    return sfft::SpawnRay(scene_, sp.prim, sp.p, sp.geometricNormal, dir, inside, threshold_);
 }
 
 // The colour a child ray of weight `level` brings back (the background where it meets

@@ -99,8 +99,6 @@ class Tracer {
 
     bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
-    bool SkipsSource(int prim, bool childInside) const;
-    bool IsOpaque(int prim) const;
     double Attenuation(double distance) const {
         return gazeDistance_ / (gazeDistance_ + 0.25 * distance);
     }

@@ -177,6 +177,42 @@ TEST(Aggregate, OneSidedMeshesAreNotMetFromBehind) {
     }
 }
 
+// Which rays may meet the primitive they leave: never a flat one, an opaque quadric only from
+// inside, a transparent one (the box of surface 3: Kt 0.7) always, a CSG group's leaves always; a
+// ray leaving a polygon starts off the side it leaves towards.
+TEST(Aggregate, SpawnedRaysSkipFlatAndOpaqueSources) {
+    const RenderScene rs = BuildScene();
+    const int floor = FirstOfKind(rs, PrimKind::Polygon);
+    int opaque = -1, clear = -1, leaf = -1;
+    for (size_t i = 0; i < rs.prims.size(); ++i) {
+        const Prim& p = rs.prims[i];
+        if (p.kind == PrimKind::Sphere && p.group < 0 && p.transform < 0)
+            opaque = static_cast<int>(i);
+        if (p.kind == PrimKind::Box && p.group < 0 && rs.surfaces[p.surface].transparent.r > 0.0)
+            clear = static_cast<int>(i);
+        if (p.kind == PrimKind::Sphere && p.group >= 0) leaf = static_cast<int>(i);
+    }
+    ASSERT_GE(floor, 0);
+    ASSERT_GE(opaque, 0);
+    ASSERT_GE(leaf, 0);
+    ASSERT_GE(clear, 0);
+    EXPECT_TRUE(SkipsSource(rs, floor, false));
+    EXPECT_TRUE(SkipsSource(rs, opaque, false));
+    EXPECT_FALSE(SkipsSource(rs, opaque, true));
+    EXPECT_FALSE(SkipsSource(rs, leaf, false));
+    EXPECT_FALSE(SkipsSource(rs, clear, false));
+    const Vec3 n = rs.polygonNormals[rs.prims[floor].index];
+    const TraceRay away = SpawnRay(rs, floor, Vec3(0.0), n, Vec3(0, 1, 0), false, 1e-6);
+    EXPECT_TRUE(away.sourceSkipped);
+    EXPECT_EQ(away.source, floor);
+    EXPECT_GE(glm::dot(away.offsetNormal, Vec3(0, 1, 0)), 0.0);
+    EXPECT_EQ(glm::length(away.offsetNormal), 1.0);
+    const TraceRay fromSphere =
+        SpawnRay(rs, opaque, Vec3(0.0), Vec3(0.0), Vec3(1, 0, 0), true, 1e-6);
+    EXPECT_FALSE(fromSphere.sourceSkipped);
+    EXPECT_EQ(fromSphere.offsetNormal, Vec3(0.0));
+}
+
 // The tracer over either aggregate: the same pictures, but for rays that graze an edge.
 TEST(Aggregate, TracerShadesTheSameOverBothAggregates) {
     Warnings warnings;
