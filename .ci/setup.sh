@@ -48,7 +48,11 @@ case "$mode" in
       -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -Wno-maybe-uninitialized" \
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
     cmake --build build-asan --parallel "$(nproc)"
-    (cd build-asan && SFFTRACE_TEST_QUICK=1 ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
+    # GCC 12's LeakSanitizer misreads glibc 2.36's dynamic TLS once dlopen resizes the DTV (the
+    # OpenImageIO module's libraries): its tracer then dies at exit ("Tracer caught signal 11",
+    # exit 1). Without intercepting __tls_get_addr it skips those blocks and still finds leaks.
+    (cd build-asan && ASAN_OPTIONS=intercept_tls_get_addr=0 SFFTRACE_TEST_QUICK=1 \
+       ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
     # The tests whose renders use more than one thread, under ThreadSanitizer (clang): a report
     # fails its test, and the canaries (tsan.*) pass only when their race is reported
     # (docs/robustness.md, "ThreadSanitizer").
