@@ -6,7 +6,7 @@ reference fails the test (with CDash's image lines, result.json and the images l
 sfftrace-images/<test>/), `sfftrace report` shows it first, with its images, and headless
 Chromium decodes every image of the page; SFFTRACE_TEST_UPDATE=1 rewrites that reference and
 no other; a missing reference fails with a message naming SFFTRACE_TEST_UPDATE, which creates
-it. A project of failure cases (an unreadable reference, a reference of another size, a missing
+it. A diff exiting otherwise than it reports fails the test with both. A project of failure cases (an unreadable reference, a reference of another size, a missing
 scene, a scene with an error) fails each test with its message, never passes one; bad
 arguments to sfftrace_add_image_test and a wrong major version stop the configuration."""
 import argparse, filecmp, glob, json, os, re, shutil, subprocess, sys, tempfile
@@ -78,6 +78,21 @@ either = result(installed, 'spheres_either_model')
 if either['matched'] != os.path.join(suite, 'references', 'spheres.png') or \
         'matches the alternate' not in either['message']:
     failures.append('spheres_either_model does not say that the alternate matched')
+# A diff that exits otherwise than its report says (as when a sanitizer dies at exit) gives no
+# verdict: the test fails and says why, where it once took exit 1 for a warning, so a match.
+sfftrace = os.path.join(prefix, 'bin', 'sfftrace')
+wrapper = os.path.join(tmp, 'exits-otherwise')
+with open(wrapper, 'w') as f:
+    f.write(f'#!/bin/sh\nif [ "$1" = diff ]; then "{sfftrace}" "$@"; echo "died at exit" >&2; '
+            f'exit 1; fi\nexec "{sfftrace}" "$@"\n')
+os.chmod(wrapper, 0o755)
+settings = os.path.join(installed, 'sfftrace-images', 'spheres_either_model.cmake')
+rc, out = run(['cmake', f'-DSFFTRACE={wrapper}', f'-DSETTINGS={settings}', '-P',
+               os.path.join(package_dir, 'sfftraceRunImageTest.cmake')])
+r = result(installed, 'spheres_either_model')
+if rc == 0 or r['verdict'] != 'failure' or r['matched'] is not None or \
+        'exited 1 after reporting exit 2' not in r['message'] or 'died at exit' not in r['message']:
+    failures.append(f'a diff exiting otherwise than it reports was taken for a verdict: {r}\n{out}')
 tree = os.path.join(tmp, 'suite-tree')
 rc, out = configure(suite, tree, f'-Dsfftrace_DIR={os.path.abspath(a.build)}')
 rc2, out2 = ctest(tree) if rc == 0 else (rc, out)
