@@ -269,8 +269,8 @@ void ComplexIntersect(const RTCIntersectFunctionNArguments* args) {
         if (lane.source == prim && lane.sourceSkipped) continue;
         const double tfar = RTCRayN_tfar(rays, args->N, i);
         Hit hit;
-        if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
-                             lane.source, &hit)) {
+        if (IntersectPrim(*data->scene, prim, lane.ray, lane.tMin, tfar + TieTolerance(tfar),
+                          lane.source, &hit)) {
             RecordUserHit(args, i, lane, hit);
         }
     }
@@ -286,7 +286,7 @@ void ComplexOccluded(const RTCOccludedFunctionNArguments* args) {
         if (lane.source == prim && lane.sourceSkipped) continue;
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
         Hit hit;
-        if (IntersectComplex(*data->scene, prim, lane.ray, lane.tMin, tfar, lane.source, &hit)) {
+        if (IntersectPrim(*data->scene, prim, lane.ray, lane.tMin, tfar, lane.source, &hit)) {
             tfar = -std::numeric_limits<float>::infinity();
             if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
         }
@@ -550,8 +550,7 @@ double UserBoxDepth(const ShapeSet& rs) {
     double volume = 0.0;
     for (size_t i = 0; i < rs.prims.size(); ++i) {
         const Prim& prim = rs.prims[i];
-        if (prim.group >= 0 || prim.kind == PrimKind::Polygon || prim.kind == PrimKind::Triangle)
-            continue;
+        if (prim.group >= 0 || IsMesh(prim.kind)) continue;
         const Bounds3 b = PrimBounds(rs, static_cast<int>(i));
         const Vec3 extent = b.upper - b.lower;
         if (!(extent.x >= 0.0 && extent.y >= 0.0 && extent.z >= 0.0)) continue;

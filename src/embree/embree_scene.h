@@ -1,7 +1,7 @@
 // The one place that talks to Embree (3.x API): the accelerator over a ShapeSet. Quadrics are
 // user geometry that call the double-precision intersectors of src/geometry; polygons and
 // triangles are native meshes; the complex primitives (transformed quadrics, glyphs, patches,
-// groups: CSG trees and lists) are user geometry over IntersectComplex (geometry/shapes.h).
+// groups: CSG trees and lists) are user geometry over IntersectPrim (geometry/shapes.h).
 #pragma once
 
 #include <memory>

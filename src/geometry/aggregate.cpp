@@ -38,15 +38,13 @@ bool BruteForceAggregate::Occluded(const TraceRay& q, int* occluder) const {
     for (int i = 0; i < static_cast<int>(shapes_.prims.size()); ++i) {
         const Prim& prim = shapes_.prims[i];
         if (prim.group >= 0 || (i == q.source && q.sourceSkipped)) continue;
+        if (!PrimBlocks(shapes_, i, q.ray, q.tMin, q.tMax, q.source)) continue;
         if (!IsMesh(prim.kind)) {
-            if (!PrimBlocks(shapes_, i, q.ray, q.tMin, q.tMax, q.source)) continue;
             if (occluder) *occluder = i;
-            return true;
+        } else if (shapes_.oneSidedMeshes && MeshFacesAway(shapes_, i, q.ray.dir)) {
+            continue;
         }
-        Hit hit;
-        if (IntersectPrim(shapes_, i, q.ray, q.tMin, q.tMax, q.source, &hit) &&
-            !(shapes_.oneSidedMeshes && MeshFacesAway(shapes_, i, q.ray.dir)))
-            return true;
+        return true;
     }
     return false;
 }

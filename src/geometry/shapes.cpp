@@ -52,6 +52,11 @@ Vec3 QuadricNormal(const ShapeSet& shapes, const Prim& prim, const Vec3& p) {
     }
 }
 
+// The hit a crossing makes on `top`, the primitive the accelerator finds (a group, or the leaf).
+Hit HitAt(const Crossing& c, int top) {
+    return {c.t, c.leaf, c.u, c.v, c.flip, top, c.normal};
+}
+
 // The triangles of a mesh-backed primitive: (mesh, first, count).
 void MeshRange(const ShapeSet& shapes, const Prim& prim, const TriangleMesh** mesh, int* first,
                int* count) {
@@ -119,15 +124,6 @@ int RtraceShadingPrim(const ShapeSet& shapes, const Group& group, const Ray& ray
 bool IsMesh(PrimKind kind) {
     return kind == PrimKind::Polygon || kind == PrimKind::Triangle;
 }
-
-namespace {
-
-// The hit a crossing makes on `top`, the primitive the accelerator finds (a group, or the leaf).
-Hit HitAt(const Crossing& c, int top) {
-    return {c.t, c.leaf, c.u, c.v, c.flip, top, c.normal};
-}
-
-}  // namespace
 
 bool MeshFacesAway(const ShapeSet& shapes, int index, const Vec3& dir) {
     const Prim& prim = shapes.prims[index];
@@ -247,7 +243,7 @@ bool PrimBlocks(const ShapeSet& shapes, int index, const Ray& ray, double tMin, 
         return NearestRoot(QuadricRoots(shapes, prim, ray), tMin, tMax, index == source, &t);
     }
     Hit hit;
-    return IntersectComplex(shapes, index, ray, tMin, tMax, source, &hit);
+    return IntersectPrim(shapes, index, ray, tMin, tMax, source, &hit);
 }
 
 Vec3 PrimNormal(const ShapeSet& shapes, int index, const Vec3& p, float u, float v) {
@@ -275,8 +271,8 @@ Vec3 PrimNormal(const ShapeSet& shapes, int index, const Vec3& p, float u, float
     return glm::normalize(x.toRender.TransformNormal(n) * x.orientation);
 }
 
-bool IntersectComplex(const ShapeSet& shapes, int index, const Ray& ray, double tMin, double tMax,
-                      int source, Hit* hit) {
+bool IntersectPrim(const ShapeSet& shapes, int index, const Ray& ray, double tMin, double tMax,
+                   int source, Hit* hit) {
     const Prim& prim = shapes.prims[index];
     if (prim.kind != PrimKind::Group) {
         for (const Crossing& c : PrimCrossings(shapes, index, ray, tMin, index == source))
@@ -292,20 +288,6 @@ bool IntersectComplex(const ShapeSet& shapes, int index, const Ray& ray, double 
         if (c.t < tMax) {
             *hit = HitAt(c, index);
             if (group.rtrace) hit->prim = RtraceShadingPrim(shapes, group, ray, tMin, source, c);
-            return true;
-        }
-    return false;
-}
-
-bool IntersectPrim(const ShapeSet& shapes, int index, const Ray& ray, double tMin, double tMax,
-                   int source, Hit* hit) {
-    const Prim& prim = shapes.prims[index];
-    if (prim.kind == PrimKind::Group || prim.kind == PrimKind::Glyph ||
-        prim.kind == PrimKind::Patch || prim.transform >= 0)
-        return IntersectComplex(shapes, index, ray, tMin, tMax, source, hit);
-    for (const Crossing& c : PrimCrossings(shapes, index, ray, tMin, index == source))
-        if (c.t < tMax) {
-            *hit = HitAt(c, index);
             return true;
         }
     return false;

@@ -1,7 +1,7 @@
 // The shape layer: every render primitive in the render frame (plain and transformed quadrics,
 // mesh-backed polygons and triangles, glyphs, patches, and groups: CSG trees and lists), and
 // their intersection, crossings, bounds and normals in double precision. Embree finds plain
-// primitives itself; the rest goes through IntersectComplex.
+// primitives itself; the rest goes through IntersectPrim.
 #pragma once
 
 #include <array>
@@ -154,14 +154,11 @@ std::vector<Crossing> GroupCrossings(const ShapeSet& shapes, const Group& group,
 // The primitive's own unit normal at p (before any CSG flip or facing the ray).
 Vec3 PrimNormal(const ShapeSet& shapes, int prim, const Vec3& p, float u, float v);
 
-// The nearest hit in (tMin, tMax) on a complex primitive (a transformed quadric or a group).
-// `source` is the primitive the ray leaves from (-1 for none). On a group with an
-// RtraceCsgShading, the hit's prim is the alias shaded as the reference shades it.
-bool IntersectComplex(const ShapeSet& shapes, int prim, const Ray& ray, double tMin, double tMax,
-                      int source, Hit* hit);
-
-// The nearest hit in (tMin, tMax) on any primitive outside groups, as an aggregate finds it
-// (`source` as for IntersectComplex; a mesh is never met again by a ray leaving it).
+// The nearest hit in (tMin, tMax) on any primitive outside groups, as an aggregate finds it: the
+// user geometry of the complex ones (transformed quadrics, glyphs, patches, groups) and the
+// brute-force aggregate. `source` is the primitive the ray leaves from (-1 for none); a mesh is
+// never met again by a ray leaving it. On a group the hit's prim is the leaf (with an
+// RtraceCsgShading, the alias shaded as the reference shades it) and `top` the group.
 bool IntersectPrim(const ShapeSet& shapes, int prim, const Ray& ray, double tMin, double tMax,
                    int source, Hit* hit);
 

@@ -661,8 +661,7 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
         if (!aggregate_.Intersect(shadow, &hit)) break;
         bool already = false;
         for (int i = 0; i < seenCount; ++i) already = already || seen[i] == hit.top;
-        const PrimKind kind = scene_.prims[hit.top].kind;
-        const bool flat = kind == PrimKind::Polygon || kind == PrimKind::Triangle;
+        const bool flat = IsMesh(scene_.prims[hit.top].kind);
         if (!already && !(hit.top == cachedOccluder && flat)) {
             if (seenCount < 16) seen[seenCount++] = hit.top;
             b *= transparency(hit);

@@ -406,8 +406,8 @@ TEST(Render, CsgShadingFollowsTheReferencePathOnlyInRtraceCompatibility) {
         options.compat.rtraceDefects = rtrace;
         const RenderScene rs = BuildRenderScene(scene, options, &warnings);
         Hit hit;
-        EXPECT_TRUE(IntersectComplex(rs, rs.groups.at(0).prim,
-                                     {from - rs.worldOrigin, Vec3(0, 0, 1)}, 1e-6, 1e30, -1, &hit));
+        EXPECT_TRUE(IntersectPrim(rs, rs.groups.at(0).prim, {from - rs.worldOrigin, Vec3(0, 0, 1)},
+                                  1e-6, 1e30, -1, &hit));
         return rs.prims[hit.prim].surface;
     };
     // Through the dent: the sphere's far side.
