@@ -62,7 +62,6 @@
 #include "render/camera.h"
 #include "render/render_scene.h"
 #include "sff/reader.h"
-#include "util/roundoff.h"
 
 namespace {
 
@@ -410,30 +409,6 @@ struct FloatShadowRay {
     float ox, oy, oz, dx, dy, dz, tfar;
 };
 
-// As the tracer decides it: a ray leaving a flat primitive, or an opaque quadric from
-// outside, never hits it again.
-bool SkipsSource(const RenderScene& render, int prim) {
-    const Prim& p = render.prims[prim];
-    if (p.group >= 0) return false;
-    if (p.kind == PrimKind::Polygon || p.kind == PrimKind::Triangle) return true;
-    if (p.kind != PrimKind::Sphere && p.kind != PrimKind::Box && p.kind != PrimKind::Cone)
-        return false;  // text, CSG trees and lists may meet themselves
-    if (p.surface < 0) return false;
-    const Rgb& kt = render.surfaces[p.surface].transparent;
-    return std::max({kt.r, kt.g, kt.b}) <= kRoundoff;
-}
-
-// Mesh primitives' geometric normal, which moves a shadow ray's float origin off the plane.
-Vec3 GeometricNormal(const RenderScene& render, int prim) {
-    const Prim& p = render.prims[prim];
-    if (p.kind == PrimKind::Polygon) return render.polygonNormals[p.index];
-    if (p.kind != PrimKind::Triangle) return Vec3(0.0);
-    const auto& idx = render.triangleMesh.indices[p.index];
-    const auto& vx = render.triangleMesh.vertices;
-    return glm::normalize(
-        glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]), Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
-}
-
 // The renderer's shadow ray from an eye hit towards `light`.
 TraceRay ShadowQuery(const RenderScene& render, const TraceRay& eye, const Hit& hit,
                      const Vec3& light, double tMin) {
@@ -441,14 +416,9 @@ TraceRay ShadowQuery(const RenderScene& render, const TraceRay& eye, const Hit& 
     Vec3 toLight = light - p;
     const double distance = glm::length(toLight);
     toLight /= distance;
-    TraceRay shadow;
-    shadow.ray = {p, toLight};
-    shadow.tMin = tMin;
+    TraceRay shadow =
+        SpawnRay(render, hit.prim, p, MeshFaceNormal(render, hit.prim), toLight, false, tMin);
     shadow.tMax = distance;
-    shadow.source = hit.prim;
-    shadow.sourceSkipped = SkipsSource(render, hit.prim);
-    const Vec3 n = GeometricNormal(render, hit.prim);
-    shadow.offsetNormal = glm::dot(toLight, n) >= 0.0 ? n : -n;
     return shadow;
 }
 
@@ -470,7 +440,7 @@ void OffsetOrigin(const float p[3], const float n[3], float out[3]) {
 // The pure scene's float shadow ray for the renderer's: the origin moved off the surface along
 // the hit primitive's normal on the light's side (the pure scene knows no source primitive).
 FloatShadowRay PureShadowRay(const RenderScene& render, const TraceRay& shadow, const Hit& hit) {
-    Vec3 n = GeometricNormal(render, hit.prim);
+    Vec3 n = MeshFaceNormal(render, hit.prim);
     if (n == Vec3(0.0))
         n = hit.normal != Vec3(0.0) ? hit.normal
                                     : PrimNormal(render, hit.prim, shadow.ray.org, hit.u, hit.v);

@@ -133,6 +133,18 @@ bool IsMesh(PrimKind kind);
 // triangle whose three vertex normals, point along it.
 bool MeshFacesAway(const ShapeSet& shapes, int prim, const Vec3& dir);
 
+// The unit face normal of a mesh primitive, zero for other primitives: what a ray leaving it is
+// offset along (SpawnRay). A smooth triangle's, from its vertices as the mesh holds them.
+inline Vec3 MeshFaceNormal(const ShapeSet& shapes, int prim) {
+    const Prim& p = shapes.prims[prim];
+    if (p.kind == PrimKind::Polygon) return shapes.polygonNormals[p.index];
+    if (p.kind != PrimKind::Triangle) return Vec3(0.0);
+    const auto& idx = shapes.triangleMesh.indices[p.index];
+    const auto& vx = shapes.triangleMesh.vertices;
+    return glm::normalize(
+        glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]), Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
+}
+
 // The crossings of a non-group primitive with the line of the ray beyond tMin, in order, each
 // classified entering or leaving by the sign of its normal against the ray (as the reference
 // classifies CSG hits, open surfaces included). When the ray starts on this primitive

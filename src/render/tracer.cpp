@@ -140,32 +140,24 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     sp.normal =
         hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
     if (hit.flip) sp.normal = -sp.normal;
-    sp.geometricNormal = Vec3(0.0);
-    if (prim.kind == PrimKind::Polygon) {
-        sp.geometricNormal = scene_.polygonNormals[prim.index];
-    } else if (prim.kind == PrimKind::Triangle) {
-        const auto& idx = scene_.triangleMesh.indices[prim.index];
-        const auto& vx = scene_.triangleMesh.vertices;
-        sp.geometricNormal = glm::normalize(
-            glm::cross(Vec3(vx[idx[1]]) - Vec3(vx[idx[0]]), Vec3(vx[idx[2]]) - Vec3(vx[idx[0]])));
-        if (prim.surface < 0) {
-            // Every surface parameter interpolated from the three vertices' surfaces.
-            const SmoothTriangle& tri = scene_.smoothTriangles[prim.index];
-            const double u = hit.u, v = hit.v, w = 1.0 - u - v;
-            const Surface& a = scene_.surfaces[tri.surface[0]];
-            const Surface& b = scene_.surfaces[tri.surface[1]];
-            const Surface& c = scene_.surfaces[tri.surface[2]];
-            SurfaceShading s = a;
-            s.color = w * a.color + u * b.color + v * c.color;
-            s.diffuse = w * a.diffuse + u * b.diffuse + v * c.diffuse;
-            s.specular = w * a.specular + u * b.specular + v * c.specular;
-            s.transparent = w * a.transparent + u * b.transparent + v * c.transparent;
-            s.metalness = w * a.metalness + u * b.metalness + v * c.metalness;
-            s.diffuseFactor = w * a.diffuseFactor + u * b.diffuseFactor + v * c.diffuseFactor;
-            s.phong = w * a.phong + u * b.phong + v * c.phong;
-            sp.surface = s;
-            return sp;
-        }
+    sp.geometricNormal = MeshFaceNormal(scene_, hit.prim);
+    if (prim.kind == PrimKind::Triangle && prim.surface < 0) {
+        // Every surface parameter interpolated from the three vertices' surfaces.
+        const SmoothTriangle& tri = scene_.smoothTriangles[prim.index];
+        const double u = hit.u, v = hit.v, w = 1.0 - u - v;
+        const Surface& a = scene_.surfaces[tri.surface[0]];
+        const Surface& b = scene_.surfaces[tri.surface[1]];
+        const Surface& c = scene_.surfaces[tri.surface[2]];
+        SurfaceShading s = a;
+        s.color = w * a.color + u * b.color + v * c.color;
+        s.diffuse = w * a.diffuse + u * b.diffuse + v * c.diffuse;
+        s.specular = w * a.specular + u * b.specular + v * c.specular;
+        s.transparent = w * a.transparent + u * b.transparent + v * c.transparent;
+        s.metalness = w * a.metalness + u * b.metalness + v * c.metalness;
+        s.diffuseFactor = w * a.diffuseFactor + u * b.diffuseFactor + v * c.diffuseFactor;
+        s.phong = w * a.phong + u * b.phong + v * c.phong;
+        sp.surface = s;
+        return sp;
     }
     sp.surface = scene_.surfaces[prim.surface];
     return sp;
