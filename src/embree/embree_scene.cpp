@@ -65,6 +65,150 @@ struct ClusterFilter<Sphere> {
     }
 };
 
+// The valid lanes of a packet (bit i for lane i) that a lone shape's exact test must see.
+// Packets reach a leaf with all their rays (16 on AVX-512), most of which pass a small sphere
+// or a thin cylinder by far: those are ruled out first, four at a time in float on Embree's own
+// copy of the rays, and only the rest get the exact test in double, which alone decides a hit.
+unsigned ValidLanes(unsigned n, const int* valid) {
+    unsigned lanes = 0;
+    for (unsigned i = 0; i < n; ++i) lanes |= static_cast<unsigned>(valid[i] == -1) << i;
+    return lanes;
+}
+template <class Shape>
+struct PacketFilter {
+    void Add(const Shape&) {}
+    unsigned Candidates(unsigned, RTCRayN*, unsigned n, const int* valid) const {
+        return ValidLanes(n, valid);
+    }
+};
+
+// Four lanes of Embree's float copy of a packet's rays, and the largest magnitude of each
+// origin's coordinates.
+struct FloatLanes {
+    __m128 ox, oy, oz, dx, dy, dz, originExtent;
+};
+
+// The lanes of a packet of n >= 4 rays that `mayMeet(lanes)` (a mask of four) does not rule
+// out, among the valid ones.
+template <class MayMeet>
+unsigned FloatCandidates(RTCRayN* rays, unsigned n, const int* valid, MayMeet mayMeet) {
+    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    unsigned lanes = 0;
+    for (unsigned i = 0; i < n; i += 4) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(valid + i));
+        const int active =
+            _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(v, _mm_set1_epi32(-1))));
+        if (active == 0) continue;
+        FloatLanes l;
+        l.ox = _mm_loadu_ps(&RTCRayN_org_x(rays, n, i));
+        l.oy = _mm_loadu_ps(&RTCRayN_org_y(rays, n, i));
+        l.oz = _mm_loadu_ps(&RTCRayN_org_z(rays, n, i));
+        l.dx = _mm_loadu_ps(&RTCRayN_dir_x(rays, n, i));
+        l.dy = _mm_loadu_ps(&RTCRayN_dir_y(rays, n, i));
+        l.dz = _mm_loadu_ps(&RTCRayN_dir_z(rays, n, i));
+        l.originExtent =
+            _mm_max_ps(_mm_and_ps(l.ox, absMask),
+                       _mm_max_ps(_mm_and_ps(l.oy, absMask), _mm_and_ps(l.oz, absMask)));
+        lanes |= static_cast<unsigned>(active & _mm_movemask_ps(mayMeet(l))) << i;
+    }
+    return lanes;
+}
+
+__m128 Dot(__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
+}
+
+// How far the float tests below let a line pass a shape before ruling it out: the float ray is
+// the exact one rounded (2^-24 relative per coordinate) and, leaving a mesh, its origin moved by
+// up to 256 float ulps (OffsetOrigin), so its line lies within 5.3e-5 |o| + 2e-7 (|o| + |c|) of
+// the exact line near a shape at c, and the float arithmetic adds about 1e-6 (|o| + |c|). The
+// margin, kFloatMargin (|o| + |c| + the shape's size) in the coordinates' largest magnitudes, is
+// several times that (Aggregate.PacketsKeepGrazingRays loses grazing rays with a hundredth of
+// it).
+constexpr float kFloatMargin = 4e-4f;
+
+// A lane may meet a sphere unless its float line passes the centre farther than r + margin.
+template <>
+struct PacketFilter<Sphere> {
+    struct FloatSphere {
+        float x, y, z;
+        float reach;  // r + the margin for the sphere's own size and place
+    };
+    std::vector<FloatSphere> spheres;  // by primitive; empty when clustered
+
+    void Add(const Sphere& s) {
+        const double extent =
+            std::max({std::fabs(s.center.x), std::fabs(s.center.y), std::fabs(s.center.z)}) +
+            s.radius;
+        spheres.push_back({static_cast<float>(s.center.x), static_cast<float>(s.center.y),
+                           static_cast<float>(s.center.z),
+                           static_cast<float>(s.radius + kFloatMargin * extent)});
+    }
+
+    unsigned Candidates(unsigned primID, RTCRayN* rays, unsigned n, const int* valid) const {
+        if (n < 4 || spheres.empty()) return ValidLanes(n, valid);
+        const FloatSphere& s = spheres[primID];
+        return FloatCandidates(rays, n, valid, [&s](const FloatLanes& l) {
+            const __m128 fx = _mm_sub_ps(l.ox, _mm_set1_ps(s.x));
+            const __m128 fy = _mm_sub_ps(l.oy, _mm_set1_ps(s.y));
+            const __m128 fz = _mm_sub_ps(l.oz, _mm_set1_ps(s.z));
+            const __m128 b = _mm_div_ps(Dot(fx, fy, fz, l.dx, l.dy, l.dz),
+                                        Dot(l.dx, l.dy, l.dz, l.dx, l.dy, l.dz));
+            const __m128 gx = _mm_sub_ps(fx, _mm_mul_ps(b, l.dx));
+            const __m128 gy = _mm_sub_ps(fy, _mm_mul_ps(b, l.dy));
+            const __m128 gz = _mm_sub_ps(fz, _mm_mul_ps(b, l.dz));
+            const __m128 reach = _mm_add_ps(_mm_set1_ps(s.reach),
+                                            _mm_mul_ps(_mm_set1_ps(kFloatMargin), l.originExtent));
+            // Kept where the comparison is false, a NaN included.
+            return _mm_cmpnlt_ps(_mm_mul_ps(reach, reach), Dot(gx, gy, gz, gx, gy, gz));
+        });
+    }
+};
+
+// A lane may meet a cone unless its float line passes the axis farther than the wider rim +
+// margin, as ConeNearestRoot's first test in double. Lines within 0.01 of the axis's direction
+// are kept: there the float cross product d x w, of length sin(angle), loses too much.
+template <>
+struct PacketFilter<Cone> {
+    struct FloatCone {
+        float x, y, z, wx, wy, wz;
+        float reach;  // the wider rim + the margin for the cone's own size and place
+    };
+    std::vector<FloatCone> cones;  // by primitive; empty when clustered
+
+    void Add(const Cone& c) {
+        const double rim = std::max(c.baseRadius, c.baseRadius + c.slope * c.height);
+        const double extent =
+            std::max({std::fabs(c.base.x), std::fabs(c.base.y), std::fabs(c.base.z)}) + c.height +
+            rim;
+        cones.push_back({static_cast<float>(c.base.x), static_cast<float>(c.base.y),
+                         static_cast<float>(c.base.z), static_cast<float>(c.w.x),
+                         static_cast<float>(c.w.y), static_cast<float>(c.w.z),
+                         static_cast<float>(rim + kFloatMargin * extent)});
+    }
+
+    unsigned Candidates(unsigned primID, RTCRayN* rays, unsigned n, const int* valid) const {
+        if (n < 4 || cones.empty()) return ValidLanes(n, valid);
+        const FloatCone& c = cones[primID];
+        return FloatCandidates(rays, n, valid, [&c](const FloatLanes& l) {
+            const __m128 wx = _mm_set1_ps(c.wx), wy = _mm_set1_ps(c.wy), wz = _mm_set1_ps(c.wz);
+            const __m128 fx = _mm_sub_ps(l.ox, _mm_set1_ps(c.x));
+            const __m128 fy = _mm_sub_ps(l.oy, _mm_set1_ps(c.y));
+            const __m128 fz = _mm_sub_ps(l.oz, _mm_set1_ps(c.z));
+            const __m128 nx = _mm_sub_ps(_mm_mul_ps(l.dy, wz), _mm_mul_ps(wy, l.dz));
+            const __m128 ny = _mm_sub_ps(_mm_mul_ps(l.dz, wx), _mm_mul_ps(wz, l.dx));
+            const __m128 nz = _mm_sub_ps(_mm_mul_ps(l.dx, wy), _mm_mul_ps(wx, l.dy));
+            const __m128 across = Dot(fx, fy, fz, nx, ny, nz), nn = Dot(nx, ny, nz, nx, ny, nz);
+            const __m128 reach = _mm_add_ps(_mm_set1_ps(c.reach),
+                                            _mm_mul_ps(_mm_set1_ps(kFloatMargin), l.originExtent));
+            const __m128 far = _mm_and_ps(
+                _mm_cmpgt_ps(nn, _mm_set1_ps(1e-4f)),
+                _mm_cmpgt_ps(_mm_mul_ps(across, across), _mm_mul_ps(_mm_mul_ps(reach, reach), nn)));
+            return _mm_andnot_ps(far, _mm_castsi128_ps(_mm_set1_epi32(-1)));
+        });
+    }
+};
+
 template <class Shape>
 struct UserGeometryData {
     const std::vector<Shape>* shapes = nullptr;
@@ -72,6 +216,7 @@ struct UserGeometryData {
     std::vector<int> prims;
     std::vector<unsigned> first;  // empty: one member per primitive
     ClusterFilter<Shape> filter;
+    PacketFilter<Shape> packetFilter;  // for primitives of one member
 
     unsigned Begin(unsigned primID) const { return first.empty() ? primID : first[primID]; }
     unsigned End(unsigned primID) const { return first.empty() ? primID + 1 : first[primID + 1]; }
@@ -183,8 +328,9 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     const unsigned begin = kClustered ? data->first[args->primID] : args->primID;
     const unsigned end = kClustered ? data->first[args->primID + 1] : args->primID + 1;
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
+    const unsigned lanes = data->packetFilter.Candidates(args->primID, rays, args->N, args->valid);
     for (unsigned i = 0; i < args->N; ++i) {
-        if (args->valid[i] != -1) continue;
+        if (!((lanes >> i) & 1u)) continue;
         const TraceRay& lane = QueryOf(ctx, rays, args->N, i);
         unsigned candidates = ~0u;
         if constexpr (kClustered) {
@@ -212,8 +358,10 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
     const unsigned begin = kClustered ? data->first[args->primID] : args->primID;
     const unsigned end = kClustered ? data->first[args->primID + 1] : args->primID + 1;
+    const unsigned lanes =
+        data->packetFilter.Candidates(args->primID, args->ray, args->N, args->valid);
     for (unsigned i = 0; i < args->N; ++i) {
-        if (args->valid[i] != -1) continue;
+        if (!((lanes >> i) & 1u)) continue;
         const TraceRay& lane = QueryOf(ctx, args->ray, args->N, i);
         float& tfar = RTCRayN_tfar(args->ray, args->N, i);
         unsigned candidates = ~0u;
@@ -421,6 +569,8 @@ struct EmbreeScene::Impl {
             data->first.push_back(static_cast<unsigned>(order.size()));
         }
         for (int i : data->shapeIndex) data->prims.push_back(prims[i]);
+        if (data->first.empty())
+            for (int i : data->shapeIndex) data->packetFilter.Add(shapes[i]);
         RTCGeometry geom = Made(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER));
         rtcSetGeometryUserPrimitiveCount(geom, data->Primitives());
         rtcSetGeometryUserData(geom, data);

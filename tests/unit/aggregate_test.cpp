@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -127,6 +128,85 @@ TEST(Aggregate, EmbreeAnswersOcclusionAsBruteForce) {
     EXPECT_LE(differ, 4);
     EXPECT_GT(blocked, 200);
     EXPECT_LT(blocked, 3800);
+}
+
+// Rays whose lines pass a sphere's centre or a cone's axis within a hair of the radius, inside
+// and outside, from up to 10^5 away and, as shadow rays leaving the floor, with their float
+// origins moved off it: packets (whose lanes Embree's float copy of the rays rules out first)
+// find what single rays find, and that is what the brute-force tests find.
+TEST(Aggregate, PacketsKeepGrazingRays) {
+    const RenderScene rs = BuildScene();
+    const EmbreeScene embree(rs);
+    const BruteForceAggregate brute(rs);
+    embree.PrepareThread();
+    int sphere = -1, cone = -1;
+    for (size_t i = 0; i < rs.prims.size(); ++i) {
+        const Prim& p = rs.prims[i];
+        if (p.group >= 0 || p.transform >= 0) continue;
+        if (p.kind == PrimKind::Sphere && sphere < 0) sphere = static_cast<int>(i);
+        if (p.kind == PrimKind::Cone && cone < 0) cone = static_cast<int>(i);
+    }
+    ASSERT_GE(sphere, 0);
+    ASSERT_GE(cone, 0);
+    const Sphere& s = rs.spheres[rs.prims[sphere].index];
+    const Cone& c = rs.cones[rs.prims[cone].index];
+    std::mt19937 gen(13);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const double kPasses[] = {0.5, 1.0 - 1e-6, 1.0 - 1e-9, 1.0 + 1e-9, 1.0 + 1e-6, 1.5};
+    std::vector<TraceRay> rays;
+    for (int i = 0; i < 4096; ++i) {
+        const double pass = kPasses[i % 6];
+        const double distance = std::pow(10.0, 1.0 + 2.0 * (0.5 + 0.5 * u(gen)));
+        Vec3 centre, dir, across;
+        double radius;
+        if (i % 2 == 0) {
+            centre = s.center;
+            radius = s.radius;
+            dir = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
+            across = glm::normalize(glm::cross(dir, Vec3(u(gen), u(gen), u(gen))));
+        } else {  // across the cone's axis, between its ends
+            const double height = (0.1 + 0.8 * (0.5 + 0.5 * u(gen))) * c.height;
+            centre = c.base + height * c.w;
+            radius = c.baseRadius + c.slope * height;
+            across = glm::normalize(glm::cross(c.w, Vec3(u(gen), u(gen), u(gen))));
+            dir = glm::normalize(glm::cross(across, c.w) + 0.3 * u(gen) * c.w);
+            across = glm::normalize(across - glm::dot(across, dir) * dir);
+        }
+        TraceRay q;
+        q.ray = {centre + pass * radius * across - distance * dir, dir};
+        q.tMin = 1e-6;
+        if (i % 4 >= 2) {  // leaving the floor's plane, its float origin moved off it
+            q.tMax = 2.0 * distance;
+            q.source = FirstOfKind(rs, PrimKind::Polygon);
+            q.sourceSkipped = true;
+            q.offsetNormal = Vec3(0, 1, 0);
+        }
+        rays.push_back(q);
+    }
+    const int n = static_cast<int>(rays.size());
+    std::vector<Hit> hits(rays.size());
+    std::unique_ptr<bool[]> found(new bool[rays.size()]);
+    embree.IntersectCoherent(rays.data(), n, hits.data(), found.get());
+    std::vector<OcclusionResult> blocked(rays.size());
+    embree.OccludedCoherent(rays.data(), n, blocked.data());
+    // Embree's float traversal may pass a box a distant grazing ray meets in double, single
+    // rays and packets at different rays (1 in 4096 here, from 7e4 away): only that many may
+    // differ. A filter that ruled out lanes the double test meets would lose hundreds.
+    int met = 0, packetsDiffer = 0, bruteDiffers = 0, occlusionDiffers = 0;
+    for (int i = 0; i < n; ++i) {
+        Hit single, exact;
+        const bool foundSingle = embree.Intersect(rays[i], &single);
+        packetsDiffer += found[i] != foundSingle ||
+                         (foundSingle && (hits[i].prim != single.prim || hits[i].t != single.t));
+        occlusionDiffers += blocked[i].blocked != embree.Occluded(rays[i]);
+        const bool foundExact = brute.Intersect(rays[i], &exact);
+        bruteDiffers += found[i] != foundExact || (foundExact && exact.prim != hits[i].prim);
+        met += foundExact && (exact.prim == sphere || exact.prim == cone);
+    }
+    EXPECT_LE(packetsDiffer, n / 1000);
+    EXPECT_LE(occlusionDiffers, n / 1000);
+    EXPECT_LE(bruteDiffers, n / 1000);
+    EXPECT_GT(met, n / 4);
 }
 
 // The box standing on the floor wins the tie along its bottom in both aggregates, from below.
