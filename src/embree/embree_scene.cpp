@@ -88,7 +88,7 @@ struct FloatLanes {
     __m128 ox, oy, oz, dx, dy, dz, originExtent;
 };
 
-// The lanes of a packet of n >= 4 rays that `mayMeet(lanes)` (a mask of four) does not rule
+// The lanes of a packet of 4, 8 or 16 rays that `mayMeet(lanes)` (a mask of four) does not rule
 // out, among the valid ones.
 template <class MayMeet>
 unsigned FloatCandidates(RTCRayN* rays, unsigned n, const int* valid, MayMeet mayMeet) {
@@ -146,7 +146,7 @@ struct PacketFilter<Sphere> {
     }
 
     unsigned Candidates(unsigned primID, RTCRayN* rays, unsigned n, const int* valid) const {
-        if (n < 4 || spheres.empty()) return ValidLanes(n, valid);
+        if (n % 4 != 0 || spheres.empty()) return ValidLanes(n, valid);
         const FloatSphere& s = spheres[primID];
         return FloatCandidates(rays, n, valid, [&s](const FloatLanes& l) {
             const __m128 fx = _mm_sub_ps(l.ox, _mm_set1_ps(s.x));
@@ -188,7 +188,7 @@ struct PacketFilter<Cone> {
     }
 
     unsigned Candidates(unsigned primID, RTCRayN* rays, unsigned n, const int* valid) const {
-        if (n < 4 || cones.empty()) return ValidLanes(n, valid);
+        if (n % 4 != 0 || cones.empty()) return ValidLanes(n, valid);
         const FloatCone& c = cones[primID];
         return FloatCandidates(rays, n, valid, [&c](const FloatLanes& l) {
             const __m128 wx = _mm_set1_ps(c.wx), wy = _mm_set1_ps(c.wy), wz = _mm_set1_ps(c.wz);
