@@ -9,12 +9,13 @@
 //   (the eye-ray path renders take), `Occluded` and `OccludedCoherent` on the shadow rays;
 // - pure Embree on the same rays and the same geometry (BM_Pure*): a scene of its own with
 //   native triangle meshes for the ShapeSet's polygon and triangle meshes and user geometry
-//   for the plain spheres, with a float ray-sphere test written here (scalar; `_Sse` variants
-//   test four lanes at a time with SSE in the same arithmetic); traced with `rtcIntersect1`
-//   one ray at a time, `rtcIntersect1M` over whole rows, `rtcIntersect16` over 4x4 tiles of
-//   corners and `rtcIntersectNM` (N = 16) over a row of such tiles, and the shadow rays with
+//   for the plain spheres and cones (open truncated cones and cylinders), with float
+//   ray-sphere and ray-cone tests written here (scalar; `_Sse` variants test four lanes at a
+//   time with SSE in the same arithmetic); traced with `rtcIntersect1` one ray at a time,
+//   `rtcIntersect1M` over whole rows, `rtcIntersect16` over 4x4 tiles of corners and
+//   `rtcIntersectNM` (N = 16) over a row of such tiles, and the shadow rays with
 //   `rtcOccluded1` and `rtcOccluded1M` over each row's; every stream and packet query with
-//   RTC_INTERSECT_CONTEXT_FLAG_COHERENT. Boxes, cones and the complex primitives (transformed
+//   RTC_INTERSECT_CONTEXT_FLAG_COHERENT. Boxes and the complex primitives (transformed
 //   quadrics, glyphs, patches, CSG trees and lists) are left out of the pure scene: the bench
 //   says how many on stderr, and the agreement with the renderer shows what that changes.
 //
@@ -76,15 +77,26 @@ std::string EnvOr(const char* name, const char* fallback) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The pure scene's spheres: user geometry over float spheres.
+// The pure scene's spheres and cones: user geometry over float quadrics.
 
 struct FloatSphere {
     float x, y, z, r;
 };
 
-struct SphereData {
-    std::vector<FloatSphere> spheres;
-    std::vector<int> prims;  // by Embree primID
+// An open truncated cone or cylinder, as the renderer's Cone (geometry/cone.h) in float: the
+// base point, the unit axis w from the base to the apex, the height along it, the base radius
+// and the radius change per unit of height.
+struct FloatCone {
+    float x, y, z;
+    float wx, wy, wz;
+    float height, r, slope;
+};
+
+// The float primitives of one user geometry, by Embree primID.
+template <class Shape>
+struct UserData {
+    std::vector<Shape> shapes;
+    std::vector<int> prims;  // the ShapeSet primitive of each
     // Whether the callbacks test packets four lanes at a time with SSE; switched between
     // benchmarks, never during one.
     std::atomic<bool> simd{false};
@@ -142,6 +154,140 @@ inline __m128 Sphere4(const FloatSphere& s, __m128 ox, __m128 oy, __m128 oz, __m
     return _mm_or_ps(in0, in1);
 }
 
+// The sphere's outward normal at the hit point p, unnormalised.
+inline void SphereNormal(const FloatSphere& s, float px, float py, float pz, float n[3]) {
+    n[0] = px - s.x;
+    n[1] = py - s.y;
+    n[2] = pz - s.z;
+}
+inline void SphereNormal4(const FloatSphere& s, __m128 px, __m128 py, __m128 pz, __m128 n[3]) {
+    n[0] = _mm_sub_ps(px, _mm_set1_ps(s.x));
+    n[1] = _mm_sub_ps(py, _mm_set1_ps(s.y));
+    n[2] = _mm_sub_ps(pz, _mm_set1_ps(s.z));
+}
+
+// The nearest root of the cone in (tnear, tfar), in float: a crossing of the quadric
+// x^2 + y^2 = (r0 + s z)^2 of the cone's frame between the base and apex planes, solved as the
+// renderer's ConeRoots solves it in double. Relative to the base, from the ray's point nearest
+// the middle of the axis: from the eye, many radii away, the quadratic's coefficients would
+// cancel to a few bits in float. The frame's x and y are never formed: the parts of the start
+// and direction across w give their dot products. The stable roots q / a and k / q: where a is
+// 0 (a ray along a generator) k / q is the one root and q / a is infinite or NaN, out of range.
+// Evaluated left to right; Cone4 does the same operations.
+inline bool ConeHit(const FloatCone& c, float ox, float oy, float oz, float dx, float dy, float dz,
+                    float tnear, float tfar, float* t) {
+    const float half = 0.5f * c.height;
+    const float mx = c.x + half * c.wx - ox, my = c.y + half * c.wy - oy,
+                mz = c.z + half * c.wz - oz;
+    const float shift = (mx * dx + my * dy + mz * dz) / (dx * dx + dy * dy + dz * dz);
+    const float fx = ox + shift * dx - c.x, fy = oy + shift * dy - c.y, fz = oz + shift * dz - c.z;
+    const float fw = fx * c.wx + fy * c.wy + fz * c.wz;  // the start's z
+    const float dw = dx * c.wx + dy * c.wy + dz * c.wz;  // the direction's
+    const float px = fx - fw * c.wx, py = fy - fw * c.wy, pz = fz - fw * c.wz;
+    const float qx = dx - dw * c.wx, qy = dy - dw * c.wy, qz = dz - dw * c.wz;
+    const float r = c.r + c.slope * fw;
+    // a t^2 + 2 h t + k = 0.
+    const float a = (qx * qx + qy * qy + qz * qz) - c.slope * c.slope * dw * dw;
+    const float h = (px * qx + py * qy + pz * qz) - c.slope * dw * r;
+    const float k = (px * px + py * py + pz * pz) - r * r;
+    const float disc = h * h - a * k;
+    if (!(disc >= 0.0f)) return false;
+    const float q = -(h + std::copysign(std::sqrt(disc), h));
+    const float t0 = q / a, t1 = k / q;
+    // Ordered as _mm_min_ps and _mm_max_ps order them, a NaN included.
+    const float roots[2] = {t0 < t1 ? t0 : t1, t0 > t1 ? t0 : t1};
+    for (const float root : roots) {
+        const float z = fw + root * dw, along = root + shift;
+        if (z >= 0.0f && z <= c.height && along > tnear && along < tfar) {
+            *t = along;
+            return true;
+        }
+    }
+    return false;
+}
+
+// ConeHit on four lanes: the mask of lanes hit, and their t.
+inline __m128 Cone4(const FloatCone& c, __m128 ox, __m128 oy, __m128 oz, __m128 dx, __m128 dy,
+                    __m128 dz, __m128 tnear, __m128 tfar, __m128* t) {
+    const float half = 0.5f * c.height;
+    const __m128 wx = _mm_set1_ps(c.wx), wy = _mm_set1_ps(c.wy), wz = _mm_set1_ps(c.wz);
+    const __m128 mx = _mm_sub_ps(_mm_set1_ps(c.x + half * c.wx), ox);
+    const __m128 my = _mm_sub_ps(_mm_set1_ps(c.y + half * c.wy), oy);
+    const __m128 mz = _mm_sub_ps(_mm_set1_ps(c.z + half * c.wz), oz);
+    const __m128 shift = _mm_div_ps(
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(mx, dx), _mm_mul_ps(my, dy)), _mm_mul_ps(mz, dz)),
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
+    const __m128 fx = _mm_sub_ps(_mm_add_ps(ox, _mm_mul_ps(shift, dx)), _mm_set1_ps(c.x));
+    const __m128 fy = _mm_sub_ps(_mm_add_ps(oy, _mm_mul_ps(shift, dy)), _mm_set1_ps(c.y));
+    const __m128 fz = _mm_sub_ps(_mm_add_ps(oz, _mm_mul_ps(shift, dz)), _mm_set1_ps(c.z));
+    const __m128 fw =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(fx, wx), _mm_mul_ps(fy, wy)), _mm_mul_ps(fz, wz));
+    const __m128 dw =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, wx), _mm_mul_ps(dy, wy)), _mm_mul_ps(dz, wz));
+    const __m128 px = _mm_sub_ps(fx, _mm_mul_ps(fw, wx));
+    const __m128 py = _mm_sub_ps(fy, _mm_mul_ps(fw, wy));
+    const __m128 pz = _mm_sub_ps(fz, _mm_mul_ps(fw, wz));
+    const __m128 qx = _mm_sub_ps(dx, _mm_mul_ps(dw, wx));
+    const __m128 qy = _mm_sub_ps(dy, _mm_mul_ps(dw, wy));
+    const __m128 qz = _mm_sub_ps(dz, _mm_mul_ps(dw, wz));
+    const __m128 slope = _mm_set1_ps(c.slope);
+    const __m128 r = _mm_add_ps(_mm_set1_ps(c.r), _mm_mul_ps(slope, fw));
+    const __m128 a = _mm_sub_ps(
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(qx, qx), _mm_mul_ps(qy, qy)), _mm_mul_ps(qz, qz)),
+        _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(c.slope * c.slope), dw), dw));
+    const __m128 h = _mm_sub_ps(
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(px, qx), _mm_mul_ps(py, qy)), _mm_mul_ps(pz, qz)),
+        _mm_mul_ps(_mm_mul_ps(slope, dw), r));
+    const __m128 k = _mm_sub_ps(
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(px, px), _mm_mul_ps(py, py)), _mm_mul_ps(pz, pz)),
+        _mm_mul_ps(r, r));
+    const __m128 disc = _mm_sub_ps(_mm_mul_ps(h, h), _mm_mul_ps(a, k));
+    const __m128 line = _mm_cmpge_ps(disc, _mm_setzero_ps());
+    const __m128 sign = _mm_set1_ps(-0.0f);
+    // std::copysign(std::sqrt(disc), h): the root's sign bit cleared, then set from h.
+    const __m128 signedRoot =
+        _mm_or_ps(_mm_andnot_ps(sign, _mm_sqrt_ps(disc)), _mm_and_ps(sign, h));
+    const __m128 q = _mm_xor_ps(_mm_add_ps(h, signedRoot), sign);
+    const __m128 t0 = _mm_div_ps(q, a), t1 = _mm_div_ps(k, q);
+    const __m128 near = _mm_min_ps(t0, t1), far = _mm_max_ps(t0, t1);
+    const __m128 height = _mm_set1_ps(c.height);
+    const auto inside = [&](__m128 candidate) {
+        const __m128 z = _mm_add_ps(fw, _mm_mul_ps(candidate, dw));
+        const __m128 along = _mm_add_ps(candidate, shift);
+        return _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(z, _mm_setzero_ps()), _mm_cmple_ps(z, height)),
+                          _mm_and_ps(_mm_cmpgt_ps(along, tnear), _mm_cmplt_ps(along, tfar)));
+    };
+    const __m128 inNear = _mm_and_ps(line, inside(near));
+    const __m128 inFar = _mm_andnot_ps(inNear, _mm_and_ps(line, inside(far)));
+    *t = _mm_add_ps(_mm_or_ps(_mm_and_ps(inNear, near), _mm_and_ps(inFar, far)), shift);
+    return _mm_or_ps(inNear, inFar);
+}
+
+// The cone's outward normal at the hit point p, unnormalised: the gradient of
+// x^2 + y^2 - r(z)^2, halved, as the renderer's ConeNormal.
+inline void ConeNormal(const FloatCone& c, float px, float py, float pz, float n[3]) {
+    const float fx = px - c.x, fy = py - c.y, fz = pz - c.z;
+    const float z = fx * c.wx + fy * c.wy + fz * c.wz;
+    const float along = z + (c.r + c.slope * z) * c.slope;
+    n[0] = fx - along * c.wx;
+    n[1] = fy - along * c.wy;
+    n[2] = fz - along * c.wz;
+}
+inline void ConeNormal4(const FloatCone& c, __m128 px, __m128 py, __m128 pz, __m128 n[3]) {
+    const __m128 wx = _mm_set1_ps(c.wx), wy = _mm_set1_ps(c.wy), wz = _mm_set1_ps(c.wz);
+    const __m128 slope = _mm_set1_ps(c.slope);
+    const __m128 fx = _mm_sub_ps(px, _mm_set1_ps(c.x));
+    const __m128 fy = _mm_sub_ps(py, _mm_set1_ps(c.y));
+    const __m128 fz = _mm_sub_ps(pz, _mm_set1_ps(c.z));
+    const __m128 z =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(fx, wx), _mm_mul_ps(fy, wy)), _mm_mul_ps(fz, wz));
+    const __m128 along =
+        _mm_add_ps(z, _mm_mul_ps(_mm_add_ps(_mm_set1_ps(c.r), _mm_mul_ps(slope, z)), slope));
+    n[0] = _mm_sub_ps(fx, _mm_mul_ps(along, wx));
+    n[1] = _mm_sub_ps(fy, _mm_mul_ps(along, wy));
+    n[2] = _mm_sub_ps(fz, _mm_mul_ps(along, wz));
+}
+
 inline __m128 Select(__m128 mask, __m128 a, __m128 b) {
     return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
 }
@@ -157,9 +303,12 @@ inline __m128 Active4(const int* valid) {
     return _mm_castsi128_ps(_mm_cmpeq_epi32(v, _mm_set1_epi32(-1)));
 }
 
-void SphereIntersect(const RTCIntersectFunctionNArguments* args) {
-    const auto* data = static_cast<const SphereData*>(args->geometryUserPtr);
-    const FloatSphere& s = data->spheres[args->primID];
+// The intersect callback of the user geometry of Shape: Hit and Normal on one lane at a time,
+// or with the SSE switch on Hit4 and Normal4 on four.
+template <class Shape, auto Hit, auto Hit4, auto Normal, auto Normal4>
+void UserIntersect(const RTCIntersectFunctionNArguments* args) {
+    const auto* data = static_cast<const UserData<Shape>*>(args->geometryUserPtr);
+    const Shape& s = data->shapes[args->primID];
     const unsigned n = args->N;
     RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, n);
     RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, n);
@@ -178,16 +327,16 @@ void SphereIntersect(const RTCIntersectFunctionNArguments* args) {
             float* tfar = &RTCRayN_tfar(ray, n, i);
             __m128 t;
             const __m128 found = _mm_and_ps(
-                active, Sphere4(s, ox, oy, oz, dx, dy, dz, _mm_loadu_ps(&RTCRayN_tnear(ray, n, i)),
-                                _mm_loadu_ps(tfar), &t));
+                active, Hit4(s, ox, oy, oz, dx, dy, dz, _mm_loadu_ps(&RTCRayN_tnear(ray, n, i)),
+                             _mm_loadu_ps(tfar), &t));
             if (_mm_movemask_ps(found) == 0) continue;
+            __m128 ng[3];
+            Normal4(s, _mm_add_ps(ox, _mm_mul_ps(t, dx)), _mm_add_ps(oy, _mm_mul_ps(t, dy)),
+                    _mm_add_ps(oz, _mm_mul_ps(t, dz)), ng);
             StoreMasked(tfar, found, t);
-            StoreMasked(&RTCHitN_Ng_x(hit, n, i), found,
-                        _mm_sub_ps(_mm_add_ps(ox, _mm_mul_ps(t, dx)), _mm_set1_ps(s.x)));
-            StoreMasked(&RTCHitN_Ng_y(hit, n, i), found,
-                        _mm_sub_ps(_mm_add_ps(oy, _mm_mul_ps(t, dy)), _mm_set1_ps(s.y)));
-            StoreMasked(&RTCHitN_Ng_z(hit, n, i), found,
-                        _mm_sub_ps(_mm_add_ps(oz, _mm_mul_ps(t, dz)), _mm_set1_ps(s.z)));
+            StoreMasked(&RTCHitN_Ng_x(hit, n, i), found, ng[0]);
+            StoreMasked(&RTCHitN_Ng_y(hit, n, i), found, ng[1]);
+            StoreMasked(&RTCHitN_Ng_z(hit, n, i), found, ng[2]);
             StoreMasked(&RTCHitN_u(hit, n, i), found, _mm_setzero_ps());
             StoreMasked(&RTCHitN_v(hit, n, i), found, _mm_setzero_ps());
             StoreMasked(&RTCHitN_primID(hit, n, i), found, args->primID);
@@ -203,13 +352,14 @@ void SphereIntersect(const RTCIntersectFunctionNArguments* args) {
         const float dx = RTCRayN_dir_x(ray, n, i), dy = RTCRayN_dir_y(ray, n, i),
                     dz = RTCRayN_dir_z(ray, n, i);
         float t;
-        if (!SphereHit(s, ox, oy, oz, dx, dy, dz, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i),
-                       &t))
+        if (!Hit(s, ox, oy, oz, dx, dy, dz, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), &t))
             continue;
+        float ng[3];
+        Normal(s, ox + t * dx, oy + t * dy, oz + t * dz, ng);
         RTCRayN_tfar(ray, n, i) = t;
-        RTCHitN_Ng_x(hit, n, i) = ox + t * dx - s.x;
-        RTCHitN_Ng_y(hit, n, i) = oy + t * dy - s.y;
-        RTCHitN_Ng_z(hit, n, i) = oz + t * dz - s.z;
+        RTCHitN_Ng_x(hit, n, i) = ng[0];
+        RTCHitN_Ng_y(hit, n, i) = ng[1];
+        RTCHitN_Ng_z(hit, n, i) = ng[2];
         RTCHitN_u(hit, n, i) = 0.0f;
         RTCHitN_v(hit, n, i) = 0.0f;
         RTCHitN_primID(hit, n, i) = args->primID;
@@ -218,9 +368,11 @@ void SphereIntersect(const RTCIntersectFunctionNArguments* args) {
     }
 }
 
-void SphereOccluded(const RTCOccludedFunctionNArguments* args) {
-    const auto* data = static_cast<const SphereData*>(args->geometryUserPtr);
-    const FloatSphere& s = data->spheres[args->primID];
+// The occluded callback of the user geometry of Shape, as UserIntersect.
+template <class Shape, auto Hit, auto Hit4>
+void UserOccluded(const RTCOccludedFunctionNArguments* args) {
+    const auto* data = static_cast<const UserData<Shape>*>(args->geometryUserPtr);
+    const Shape& s = data->shapes[args->primID];
     const unsigned n = args->N;
     RTCRayN* ray = args->ray;
     unsigned i = 0;
@@ -231,13 +383,13 @@ void SphereOccluded(const RTCOccludedFunctionNArguments* args) {
             float* tfar = &RTCRayN_tfar(ray, n, i);
             __m128 t;
             const __m128 found = _mm_and_ps(
-                active, Sphere4(s, _mm_loadu_ps(&RTCRayN_org_x(ray, n, i)),
-                                _mm_loadu_ps(&RTCRayN_org_y(ray, n, i)),
-                                _mm_loadu_ps(&RTCRayN_org_z(ray, n, i)),
-                                _mm_loadu_ps(&RTCRayN_dir_x(ray, n, i)),
-                                _mm_loadu_ps(&RTCRayN_dir_y(ray, n, i)),
-                                _mm_loadu_ps(&RTCRayN_dir_z(ray, n, i)),
-                                _mm_loadu_ps(&RTCRayN_tnear(ray, n, i)), _mm_loadu_ps(tfar), &t));
+                active, Hit4(s, _mm_loadu_ps(&RTCRayN_org_x(ray, n, i)),
+                             _mm_loadu_ps(&RTCRayN_org_y(ray, n, i)),
+                             _mm_loadu_ps(&RTCRayN_org_z(ray, n, i)),
+                             _mm_loadu_ps(&RTCRayN_dir_x(ray, n, i)),
+                             _mm_loadu_ps(&RTCRayN_dir_y(ray, n, i)),
+                             _mm_loadu_ps(&RTCRayN_dir_z(ray, n, i)),
+                             _mm_loadu_ps(&RTCRayN_tnear(ray, n, i)), _mm_loadu_ps(tfar), &t));
             StoreMasked(tfar, found, _mm_set1_ps(-kInf));
         }
         return;
@@ -245,12 +397,60 @@ void SphereOccluded(const RTCOccludedFunctionNArguments* args) {
     for (; i < n; ++i) {
         if (args->valid[i] != -1) continue;
         float t;
-        if (SphereHit(s, RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i),
-                      RTCRayN_org_z(ray, n, i), RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i),
-                      RTCRayN_dir_z(ray, n, i), RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i),
-                      &t))
+        if (Hit(s, RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i),
+                RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i),
+                RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), &t))
             RTCRayN_tfar(ray, n, i) = -kInf;
     }
+}
+
+constexpr RTCIntersectFunctionN SphereIntersect =
+    UserIntersect<FloatSphere, SphereHit, Sphere4, SphereNormal, SphereNormal4>;
+constexpr RTCOccludedFunctionN SphereOccluded = UserOccluded<FloatSphere, SphereHit, Sphere4>;
+constexpr RTCIntersectFunctionN ConeIntersect =
+    UserIntersect<FloatCone, ConeHit, Cone4, ConeNormal, ConeNormal4>;
+constexpr RTCOccludedFunctionN ConeOccluded = UserOccluded<FloatCone, ConeHit, Cone4>;
+
+void SphereBounds(const RTCBoundsFunctionArguments* args) {
+    const auto* d = static_cast<const UserData<FloatSphere>*>(args->geometryUserPtr);
+    const FloatSphere& s = d->shapes[args->primID];
+    // Widened by a few ulps for the roundings of c - r and c + r.
+    const float pad = 1e-6f * (std::max({std::fabs(s.x), std::fabs(s.y), std::fabs(s.z)}) + s.r);
+    args->bounds_o->lower_x = s.x - s.r - pad;
+    args->bounds_o->lower_y = s.y - s.r - pad;
+    args->bounds_o->lower_z = s.z - s.r - pad;
+    args->bounds_o->upper_x = s.x + s.r + pad;
+    args->bounds_o->upper_y = s.y + s.r + pad;
+    args->bounds_o->upper_z = s.z + s.r + pad;
+}
+
+// The box of the two end discs, as the renderer's ConeBounds: each disc's extent along axis i
+// is r sqrt(1 - w_i^2), here r |(w_j, w_k)|, the same for a unit w without the cancellation of
+// 1 - w_i^2 when w nearly runs along axis i. Widened by a few ulps, as the sphere's box, for the
+// roundings of the apex and of the discs' extents.
+void FloatConeBounds(const RTCBoundsFunctionArguments* args) {
+    const auto* d = static_cast<const UserData<FloatCone>*>(args->geometryUserPtr);
+    const FloatCone& c = d->shapes[args->primID];
+    const float w[3] = {c.wx, c.wy, c.wz};
+    const float base[3] = {c.x, c.y, c.z};
+    // The apex radius can round below 0; the quadric is the same with either sign.
+    const float radii[2] = {std::fabs(c.r), std::fabs(c.r + c.slope * c.height)};
+    float lower[3], upper[3], magnitude = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+        const float spread =
+            std::sqrt(w[(i + 1) % 3] * w[(i + 1) % 3] + w[(i + 2) % 3] * w[(i + 2) % 3]);
+        const float ends[2] = {base[i], base[i] + c.height * w[i]};
+        lower[i] = std::min(ends[0] - radii[0] * spread, ends[1] - radii[1] * spread);
+        upper[i] = std::max(ends[0] + radii[0] * spread, ends[1] + radii[1] * spread);
+        magnitude = std::max({magnitude, std::fabs(lower[i]), std::fabs(upper[i])});
+    }
+    const float pad = 1e-6f * magnitude;
+    args->bounds_o->lower_x = lower[0] - pad;
+    args->bounds_o->lower_y = lower[1] - pad;
+    args->bounds_o->lower_z = lower[2] - pad;
+    args->bounds_o->upper_x = upper[0] + pad;
+    args->bounds_o->upper_y = upper[1] + pad;
+    args->bounds_o->upper_z = upper[2] + pad;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -259,10 +459,11 @@ void SphereOccluded(const RTCOccludedFunctionNArguments* args) {
 struct PureScene {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
-    SphereData spheres;
+    UserData<FloatSphere> spheres;
+    UserData<FloatCone> cones;
     std::vector<std::vector<int>> primOf;  // by geomID, then primID: the ShapeSet primitive
     std::vector<bool> included;            // by ShapeSet primitive: in the pure scene
-    bool hasSpheres = false;
+    bool hasUserGeometry = false;          // spheres or cones, whose tests have an SSE variant
 
     PureScene() = default;
     PureScene(const PureScene&) = delete;
@@ -270,6 +471,12 @@ struct PureScene {
     ~PureScene() {
         if (scene) rtcReleaseScene(scene);
         if (device) rtcReleaseDevice(device);
+    }
+
+    // The SSE switch of every user geometry's callbacks.
+    void SetSimd(bool on) {
+        spheres.simd = on;
+        cones.simd = on;
     }
 
     int ShapePrim(unsigned geomID, unsigned primID) const {
@@ -301,39 +508,28 @@ struct PureScene {
 
     size_t AddSpheres(const RenderScene& rs) {
         for (size_t i = 0; i < rs.spheres.size(); ++i) {
-            const Prim& p = rs.prims[rs.spherePrim[i]];
-            if (p.group >= 0 || p.transform >= 0) continue;  // complex primitives
+            if (!Plain(rs.prims[rs.spherePrim[i]])) continue;
             const Sphere& s = rs.spheres[i];
-            spheres.spheres.push_back(
+            spheres.shapes.push_back(
                 {static_cast<float>(s.center.x), static_cast<float>(s.center.y),
                  static_cast<float>(s.center.z), static_cast<float>(s.radius)});
             spheres.prims.push_back(rs.spherePrim[i]);
         }
-        if (spheres.prims.empty()) return 0;
-        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-        rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(spheres.prims.size()));
-        rtcSetGeometryUserData(geom, &spheres);
-        rtcSetGeometryBoundsFunction(
-            geom,
-            [](const RTCBoundsFunctionArguments* args) {
-                const auto* d = static_cast<const SphereData*>(args->geometryUserPtr);
-                const FloatSphere& s = d->spheres[args->primID];
-                // Widened by a few ulps for the roundings of c - r and c + r.
-                const float pad =
-                    1e-6f * (std::max({std::fabs(s.x), std::fabs(s.y), std::fabs(s.z)}) + s.r);
-                args->bounds_o->lower_x = s.x - s.r - pad;
-                args->bounds_o->lower_y = s.y - s.r - pad;
-                args->bounds_o->lower_z = s.z - s.r - pad;
-                args->bounds_o->upper_x = s.x + s.r + pad;
-                args->bounds_o->upper_y = s.y + s.r + pad;
-                args->bounds_o->upper_z = s.z + s.r + pad;
-            },
-            nullptr);
-        rtcSetGeometryIntersectFunction(geom, &SphereIntersect);
-        rtcSetGeometryOccludedFunction(geom, &SphereOccluded);
-        Attach(geom, spheres.prims);
-        hasSpheres = true;
-        return spheres.prims.size();
+        return AddUser(&spheres, &SphereBounds, SphereIntersect, SphereOccluded);
+    }
+
+    size_t AddCones(const RenderScene& rs) {
+        for (size_t i = 0; i < rs.cones.size(); ++i) {
+            if (!Plain(rs.prims[rs.conePrim[i]])) continue;
+            const Cone& c = rs.cones[i];
+            cones.shapes.push_back({static_cast<float>(c.base.x), static_cast<float>(c.base.y),
+                                    static_cast<float>(c.base.z), static_cast<float>(c.w.x),
+                                    static_cast<float>(c.w.y), static_cast<float>(c.w.z),
+                                    static_cast<float>(c.height), static_cast<float>(c.baseRadius),
+                                    static_cast<float>(c.slope)});
+            cones.prims.push_back(rs.conePrim[i]);
+        }
+        return AddUser(&cones, &FloatConeBounds, ConeIntersect, ConeOccluded);
     }
 
     void Build(const RenderScene& rs) {
@@ -359,6 +555,7 @@ struct PureScene {
         const size_t polygons = AddMesh(rs, rs.polygonMesh);
         const size_t triangles = AddMesh(rs, rs.triangleMesh);
         const size_t sphereCount = AddSpheres(rs);
+        const size_t coneCount = AddCones(rs);
         rtcCommitScene(scene);
 
         size_t leftOut[8] = {};
@@ -375,9 +572,9 @@ struct PureScene {
         }
         std::fprintf(stderr,
                      "pure Embree scene (%s): %zu polygon-mesh and %zu triangle-mesh triangles, "
-                     "%zu spheres (user geometry, float)",
+                     "%zu spheres and %zu cones (user geometry, float)",
                      robust ? "RTC_SCENE_FLAG_ROBUST, build quality high" : "Embree's defaults",
-                     polygons, triangles, sphereCount);
+                     polygons, triangles, sphereCount, coneCount);
         if (outside == 0) {
             std::fprintf(stderr, "; nothing left out\n");
         } else {
@@ -389,6 +586,25 @@ struct PureScene {
     }
 
   private:
+    // Outside groups and untransformed: the quadrics the bench tests in world space.
+    static bool Plain(const Prim& p) { return p.group < 0 && p.transform < 0; }
+
+    // A user geometry over data's primitives; returns how many.
+    template <class Shape>
+    size_t AddUser(UserData<Shape>* data, RTCBoundsFunction bounds, RTCIntersectFunctionN intersect,
+                   RTCOccludedFunctionN occluded) {
+        if (data->prims.empty()) return 0;
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+        rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(data->prims.size()));
+        rtcSetGeometryUserData(geom, data);
+        rtcSetGeometryBoundsFunction(geom, bounds, nullptr);
+        rtcSetGeometryIntersectFunction(geom, intersect);
+        rtcSetGeometryOccludedFunction(geom, occluded);
+        Attach(geom, data->prims);
+        hasUserGeometry = true;
+        return data->prims.size();
+    }
+
     void Attach(RTCGeometry geom, std::vector<int> prims) {
         rtcCommitGeometry(geom);
         const unsigned id = rtcAttachGeometry(scene, geom);
@@ -854,9 +1070,9 @@ Fixture::Fixture() {
     std::vector<PureHit> reference(count), hits(count);
     PureRows(*this, false, reference.data());
     for (const bool simd : {false, true}) {
-        if (simd && !pure.hasSpheres) break;
-        pure.spheres.simd = simd;
-        const std::string suffix = simd ? " (SSE spheres)" : "";
+        if (simd && !pure.hasUserGeometry) break;
+        pure.SetSimd(simd);
+        const std::string suffix = simd ? " (SSE)" : "";
         PureRows(*this, true, hits.data());
         CheckSameHits(pure, ("rtcIntersect1M" + suffix).c_str(), reference, hits);
         PureTiles(*this, false, hits.data());
@@ -864,22 +1080,22 @@ Fixture::Fixture() {
         PureTiles(*this, true, hits.data());
         CheckSameHits(pure, ("rtcIntersectNM" + suffix).c_str(), reference, hits);
     }
-    pure.spheres.simd = false;
+    pure.SetSimd(false);
     std::unique_ptr<bool[]> pureBlocked(new bool[shadow.size() + 1]);
     std::unique_ptr<bool[]> blocked(new bool[shadow.size() + 1]);
     PureShadow(*this, false, pureBlocked.get());
     for (const bool simd : {false, true}) {
-        if (simd && !pure.hasSpheres) break;
-        pure.spheres.simd = simd;
+        if (simd && !pure.hasUserGeometry) break;
+        pure.SetSimd(simd);
         PureShadow(*this, true, blocked.get());
         size_t differ = 0;
         for (size_t i = 0; i < shadow.size(); ++i) differ += blocked[i] != pureBlocked[i];
         std::fprintf(stderr, "check %-28s %zu shadow rays, %s\n",
-                     simd ? "rtcOccluded1M (SSE spheres)" : "rtcOccluded1M", shadow.size(),
+                     simd ? "rtcOccluded1M (SSE)" : "rtcOccluded1M", shadow.size(),
                      differ ? (std::to_string(differ) + " DIFFER from rtcOccluded1").c_str()
                             : "the same answers as rtcOccluded1");
     }
-    pure.spheres.simd = false;
+    pure.SetSimd(false);
 
     // The renderer's coherent path against its one-ray path (the same hits by design).
     {
@@ -971,8 +1187,8 @@ Fixture::Fixture() {
                  "agreement renderer Occluded / pure rtcOccluded1: %.3f %% of %zu shadow rays; "
                  "differ: %zu blocked only for the renderer (%zu of them by a primitive left out "
                  "of the pure scene), %zu only for pure Embree (%zu of them by the primitive the "
-                 "ray leaves, which the renderer never meets again: a sphere's far side where "
-                 "the light is behind it)\n",
+                 "ray leaves, which the renderer never meets again: a sphere's or cone's far side "
+                 "where the light is behind it)\n",
                  Percent(agree, shadow.size()), shadow.size(), onlyR, byLeftOut, onlyP, bySource);
 }
 
@@ -981,25 +1197,24 @@ Fixture::Fixture() {
 
 using ImageFn = std::function<std::uint64_t(Fixture&)>;
 
-void Measure(benchmark::State& state, const ImageFn& image, bool simdSpheres) {
+void Measure(benchmark::State& state, const ImageFn& image, bool simd) {
     Fixture& f = Fixture::Get();
-    f.pure.spheres.simd = simdSpheres;
+    f.pure.SetSimd(simd);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                               static_cast<size_t>(state.range(0)));
     std::uint64_t rays = 0;
     for (auto _ : state) rays += image(f);
-    f.pure.spheres.simd = false;
+    f.pure.SetSimd(false);
     state.counters["rays"] =
         benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
     state.counters["rays_per_image"] =
         static_cast<double>(rays) / static_cast<double>(state.iterations());
 }
 
-void Register(const std::string& name, ImageFn image, bool simdSpheres = false) {
+void Register(const std::string& name, ImageFn image, bool simd = false) {
     const int all = static_cast<int>(std::thread::hardware_concurrency());
     auto* b = benchmark::RegisterBenchmark(
-        name.c_str(),
-        [image, simdSpheres](benchmark::State& state) { Measure(state, image, simdSpheres); });
+        name.c_str(), [image, simd](benchmark::State& state) { Measure(state, image, simd); });
     b->Arg(1);
     if (all > 1) b->Arg(all);
     b->ArgName("threads")->UseRealTime()->Unit(benchmark::kMillisecond);
@@ -1019,11 +1234,11 @@ int main(int argc, char** argv) {
     Register("BM_RendererShadowRays", [](Fixture& g) { return RendererShadow(g, false, nullptr); });
     Register("BM_RendererShadowCoherent",
              [](Fixture& g) { return RendererShadow(g, true, nullptr); });
-    // Pure Embree; rtcIntersect1 and rtcOccluded1 call the sphere callback with one lane, so
-    // only the packet and stream queries have an SSE variant.
+    // Pure Embree; rtcIntersect1 and rtcOccluded1 call the user-geometry callbacks with one lane,
+    // so only the packet and stream queries have an SSE variant.
     Register("BM_Pure1", [](Fixture& g) { return PureRows(g, false, nullptr); });
     for (const bool simd : {false, true}) {
-        if (simd && !f.pure.hasSpheres) break;
+        if (simd && !f.pure.hasUserGeometry) break;
         const std::string suffix = simd ? "_Sse" : "";
         Register(
             "BM_Pure1M" + suffix, [](Fixture& g) { return PureRows(g, true, nullptr); }, simd);
@@ -1034,7 +1249,7 @@ int main(int argc, char** argv) {
     }
     Register("BM_PureOccluded1", [](Fixture& g) { return PureShadow(g, false, nullptr); });
     for (const bool simd : {false, true}) {
-        if (simd && !f.pure.hasSpheres) break;
+        if (simd && !f.pure.hasUserGeometry) break;
         Register(
             std::string("BM_PureOccluded1M") + (simd ? "_Sse" : ""),
             [](Fixture& g) { return PureShadow(g, true, nullptr); }, simd);

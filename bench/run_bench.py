@@ -260,7 +260,7 @@ def renderers(args, scene, size, out_dir, stem):
 
 
 # bench/raw_rays' benchmarks by name (BM_<name>/threads:<n>), as the kinds of kernel_mrays_s;
-# a trailing _Sse (the pure scene's spheres tested four lanes at a time) adds "+sse".
+# a trailing _Sse (the pure scene's spheres and cones tested four lanes at a time) adds "+sse".
 KERNEL_KINDS = {
     "EyeRays": "eye",  # the renderer's Intersect, one ray at a time
     "EyeAndShadowRays": "eye+shadow",  # the renderer's Intersect and Occluded
@@ -314,11 +314,23 @@ def kernel_rates(raw_rays, scene, size, repeat=1):
     return rates, checks
 
 
+def fastest_of(kernel, threads, kinds):
+    """The fastest rate among these kinds (each with its +sse variant) at this thread count, and
+    its kind, or (None, None)."""
+    rates = [(kernel[f"{kind}{sse}-{threads}t"], kind + sse) for kind in kinds
+             for sse in ("", "+sse") if f"{kind}{sse}-{threads}t" in kernel]
+    return max(rates) if rates else (None, None)
+
+
 def fastest_pure(kernel, threads):
     """The fastest pure-Embree rate at this thread count and its kind, or (None, None)."""
-    rates = [(v, k[:-len(f"-{threads}t")]) for k, v in kernel.items()
-             if k.startswith("pure-") and k.endswith(f"-{threads}t")]
-    return max(rates) if rates else (None, None)
+    return fastest_of(kernel, threads, [kind for kind in KERNEL_KINDS.values()
+                                        if kind.startswith("pure-")])
+
+
+# Pure Embree's coherent queries, by ray kind: what the renderer's queries are measured against.
+PURE_COHERENT_EYE = ["pure-1M", "pure-16", "pure-NM"]
+PURE_COHERENT_SHADOW = ["pure-occluded-1M"]
 
 
 def pic_to_ppm(pic, ppm):
@@ -559,10 +571,10 @@ def kernel_table(report):
 
 def kernel_query_table(report):
     """bench/raw_rays' rate of every kind of query (Mrays/s), per scene and thread count; a
-    pure query's rate with the SSE sphere test follows it in brackets."""
+    pure query's rate with the SSE sphere and cone tests follows it in brackets."""
     counts = list(dict.fromkeys((1, report["threads"])))
     lines = ["", "## Kernel rates by query (bench/raw_rays, Mrays/s; eye rays, and the shadow "
-             "rays of their hits towards the first light; [SSE spheres])", "",
+             "rays of their hits towards the first light; [SSE spheres and cones])", "",
              "| scene | size | threads | " + " | ".join(label for label, _ in KERNEL_COLUMNS)
              + " | fastest pure | render | render / fastest pure |",
              "|---|---|---" + "|---" * len(KERNEL_COLUMNS) + "|---|---|---|"]
@@ -585,12 +597,47 @@ def kernel_query_table(report):
     return lines
 
 
+def query_share_table(report):
+    """The renderer's eye and shadow queries against pure Embree's fastest coherent query on the
+    same rays (issue 21 asks for half or more): eye rays through IntersectCoherent, as renders
+    trace them; shadow rays through Occluded one at a time, as renders trace a point light's,
+    and through OccludedCoherent, as they trace an area light's samples."""
+    counts = list(dict.fromkeys((1, report["threads"])))
+    lines = ["", "## The renderer's queries against pure Embree's fastest coherent query "
+             "(bench/raw_rays, Mrays/s; share, and whether it is half or more)", "",
+             "| scene | size | threads | eye: renderer coherent | pure coherent | share | "
+             "shadow: renderer Occluded | renderer coherent | pure coherent | share Occluded | "
+             "share coherent |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def share(rate, pure):
+        value = ratio(rate, pure)
+        return "–" if value is None else f"{value:.2f} ({'yes' if value >= 0.5 else 'no'})"
+
+    for e in report["scenes"]:
+        kernel = e.get("kernel_mrays_s")
+        if not kernel:
+            continue
+        for t in counts:
+            eye = kernel.get(f"renderer-eye-coherent-{t}t")
+            pure_eye, eye_kind = fastest_of(kernel, t, PURE_COHERENT_EYE)
+            shadow = kernel.get(f"renderer-shadow-{t}t")
+            shadow_coherent = kernel.get(f"renderer-shadow-coherent-{t}t")
+            pure_shadow, shadow_kind = fastest_of(kernel, t, PURE_COHERENT_SHADOW)
+            cells = [fmt(eye, 1), f"{fmt(pure_eye, 1)} ({eye_kind})" if pure_eye else "–",
+                     share(eye, pure_eye), fmt(shadow, 1), fmt(shadow_coherent, 1),
+                     f"{fmt(pure_shadow, 1)} ({shadow_kind})" if pure_shadow else "–",
+                     share(shadow, pure_shadow), share(shadow_coherent, pure_shadow)]
+            lines.append(f"| {e['scene']} | {e['size']} | {t} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def markdown(report):
     lines = wall_table(report) + renderer_table(report)
     if any("error_vs_rtrace" in e for e in report["scenes"]):
         lines += error_table(report)
     if any("kernel_mrays_s" in e for e in report["scenes"]):
-        lines += kernel_table(report) + kernel_query_table(report)
+        lines += kernel_table(report) + kernel_query_table(report) + query_share_table(report)
     return "\n".join(lines) + "\n"
 
 
