@@ -856,13 +856,18 @@ void EmbreeScene::OccludedCoherent(const TraceRay* queries, int count,
         QueryContext ctx{{}, queries + start, nullptr, occluders};
         rtcInitIntersectContext(&ctx.base);
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        // Only the rays that may meet something go to Embree (as in Occluded), each with the
+        // index of its query as its id.
+        unsigned live = 0;
         for (int i = 0; i < n; ++i) {
-            FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i]);
-            if (!impl_->MayMeet(queries[start + i])) MeetNothing(&rays[i]);  // as Occluded
+            results[start + i] = {};
             occluders[i] = -1;
+            if (impl_->MayMeet(queries[start + i]))
+                FillRay(queries[start + i], static_cast<unsigned>(i), &rays[live++]);
         }
-        rtcOccluded1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRay));
-        for (int i = 0; i < n; ++i) results[start + i] = {rays[i].tfar < 0.0f, occluders[i]};
+        rtcOccluded1M(impl_->scene, &ctx.base, rays, live, sizeof(RTCRay));
+        for (unsigned m = 0; m < live; ++m)
+            results[start + rays[m].id] = {rays[m].tfar < 0.0f, occluders[rays[m].id]};
     }
 }
 

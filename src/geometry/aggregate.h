@@ -59,16 +59,23 @@ inline bool SkipsSource(const ShapeSet& shapes, int prim, bool inside) {
 // from tMin: it may not meet `prim` where SkipsSource says so, and one leaving a mesh triangle
 // (`geometricNormal` its face normal, zero for other primitives) starts off the side it leaves
 // towards.
+// SpawnRayAt makes it in place, every field written once (in a batch of rays, where a copy from
+// the stack would wait on store forwarding, and zeroing it first costs a string store).
+inline void SpawnRayAt(const ShapeSet& shapes, int prim, const Vec3& p, const Vec3& geometricNormal,
+                       const Vec3& dir, bool inside, double tMin, TraceRay* ray) {
+    ray->ray = {p, dir};
+    ray->tMin = tMin;
+    ray->tMax = TraceRay{}.tMax;
+    ray->source = prim;
+    ray->sourceSkipped = SkipsSource(shapes, prim, inside);
+    ray->offsetNormal = geometricNormal == Vec3(0.0)            ? geometricNormal
+                        : glm::dot(dir, geometricNormal) >= 0.0 ? geometricNormal
+                                                                : -geometricNormal;
+}
 inline TraceRay SpawnRay(const ShapeSet& shapes, int prim, const Vec3& p,
                          const Vec3& geometricNormal, const Vec3& dir, bool inside, double tMin) {
     TraceRay ray;
-    ray.ray = {p, dir};
-    ray.tMin = tMin;
-    ray.source = prim;
-    ray.sourceSkipped = SkipsSource(shapes, prim, inside);
-    if (geometricNormal != Vec3(0.0))
-        ray.offsetNormal =
-            glm::dot(dir, geometricNormal) >= 0.0 ? geometricNormal : -geometricNormal;
+    SpawnRayAt(shapes, prim, p, geometricNormal, dir, inside, tMin, &ray);
     return ray;
 }
 

@@ -97,7 +97,7 @@ class PixelSampler {
     // chunk of them is intersected together, then shaded in order. Corners no primitive
     // covers are background at once.
     void CornerRows(int y0, int y1, StoredSample* rows, ThreadContext& tc) const {
-        constexpr int kChunk = 64;
+        constexpr int kChunk = Tracer::kEyeBatch;
         EyeRay eyes[kChunk];
         Ray rays[kChunk];
         Hit hits[kChunk];
@@ -106,9 +106,10 @@ class PixelSampler {
         int n = 0;
         auto flush = [&]() {
             tracer_.FindEyeHits(rays, n, hits, found);
+            tracer_.FindEyeShadows(rays, hits, found, n, tc);
             for (int k = 0; k < n; ++k)
                 rows[where[k]] =
-                    tracer_.ShadeEye(rays[k], found[k] ? &hits[k] : nullptr, eyes[k].rng, tc);
+                    tracer_.ShadeEye(rays[k], found[k] ? &hits[k] : nullptr, k, eyes[k].rng, tc);
             n = 0;
         };
         const int w = options_.width, pitch = w + 1;

@@ -145,7 +145,7 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
         // Every surface parameter interpolated from the three vertices' surfaces.
         const SmoothTriangle& tri = scene_.smoothTriangles[prim.index];
         const double u = hit.u, v = hit.v, w = 1.0 - u - v;
-        const Surface& a = scene_.surfaces[tri.surface[0]];
+        const Surface& a = BaseSurface(hit.prim);
         const Surface& b = scene_.surfaces[tri.surface[1]];
         const Surface& c = scene_.surfaces[tri.surface[2]];
         SurfaceShading s = a;
@@ -159,8 +159,17 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
         sp.surface = s;
         return sp;
     }
-    sp.surface = scene_.surfaces[prim.surface];
+    sp.surface = BaseSurface(hit.prim);
     return sp;
+}
+
+// The surface a primitive's shading starts from: its own, or for a triangle with a surface per
+// vertex its first vertex's, whose other parameters it interpolates.
+const Surface& Tracer::BaseSurface(int index) const {
+    const Prim& prim = scene_.prims[index];
+    return prim.kind == PrimKind::Triangle && prim.surface < 0
+               ? scene_.surfaces[scene_.smoothTriangles[prim.index].surface[0]]
+               : scene_.surfaces[prim.surface];
 }
 
 bool Tracer::Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const {
@@ -198,13 +207,87 @@ void Tracer::CountMissedEyes(std::uint64_t count, ThreadContext& tc) const {
     tc.stats.eye += count;
 }
 
-Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const {
+// Neighbouring eye hits send nearly parallel shadow rays towards a light from nearby points,
+// which Embree traverses together much faster than one by one. So before the hits are shaded,
+// each point light's shadow rays from them go to the aggregate as one coherent stream, the
+// light's last occluder tried first as in Blocked. Shading then takes the way to each light and
+// the answer of its shadow ray from here (LightsAhead): for the same point only, so a point a
+// texture moves (bump3) finds its own. Traced are the rays from points whose normal, facing the
+// eye ray, has the light on its side: a superset of those shading asks for, but where smoothed
+// or textured normals differ from this one; shading traces such a ray itself.
+void Tracer::FindEyeShadows(const Ray* rays, const Hit* hits, const bool* found, int count,
+                            ThreadContext& tc) const {
+    const size_t lights = scene_.lights.size();
+    tc.eyePoints.resize(static_cast<size_t>(count));
+    tc.eyeLights.resize(static_cast<size_t>(count) * lights);
+    for (EyeLight& way : tc.eyeLights) way.shadow = EyeLight::kUnknown;
+    if (options_.shadows != ShadowMode::Opaque) return;
+    if (tc.eyeShadowRays.size() < static_cast<size_t>(count)) {
+        tc.eyeShadowRays.resize(static_cast<size_t>(count));
+        tc.eyeShadowHits.resize(static_cast<size_t>(count));
+    }
+    Vec3 normals[kEyeBatch];
+    for (int k = 0; k < count; ++k) {
+        if (!found[k]) continue;
+        const Hit& hit = hits[k];
+        const Vec3 p = rays[k].org + hit.t * rays[k].dir;  // as Evaluate finds it
+        tc.eyePoints[k] = p;
+        const Vec3 n =
+            hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, p, hit.u, hit.v);
+        normals[k] = glm::dot(n, rays[k].dir) > 0.0 ? -n : n;
+        const Surface& s = BaseSurface(hit.prim);
+        if (s.noshadow || s.emitter) normals[k] = Vec3(0.0);
+    }
+    for (size_t l = 0; l < lights; ++l) {
+        const Light& light = scene_.lights[l];
+        if (light.type == LightType::Extended || light.type == LightType::Planar) continue;
+        int uncached = -1;
+        int& last = LastOccluder(static_cast<int>(l), 0, tc, &uncached);
+        int cached = last;
+        int traced = 0;
+        for (int k = 0; k < count; ++k) {
+            if (!found[k] || normals[k] == Vec3(0.0)) continue;
+            const Vec3& p = tc.eyePoints[k];
+            EyeLight& way = tc.eyeLights[k * lights + l];
+            way.toLight = light.position - p;  // as AddDirectLight finds it
+            way.distance = glm::length(way.toLight);
+            way.toLight /= way.distance;
+            way.shadow = EyeLight::kUntraced;
+            if (!(glm::dot(normals[k], way.toLight) > 0.0)) continue;
+            TraceRay& shadow = tc.eyeShadowRays[traced];
+            SpawnRayAt(scene_, hits[k].prim, p, MeshFaceNormal(scene_, hits[k].prim), way.toLight,
+                       false, threshold_, &shadow);
+            shadow.tMax = way.distance;
+            if (OccluderBlocks(cached, shadow)) {
+                way.shadow = EyeLight::kBlocked;
+                continue;
+            }
+            cached = -1;  // as in Blocked, a ray the cached occluder misses ends its turn
+            way.shadow = EyeLight::kOpen;
+            tc.eyeShadowHits[traced++] = k;
+        }
+        tc.batchResults.resize(static_cast<size_t>(traced));
+        aggregate_.OccludedCoherent(tc.eyeShadowRays.data(), traced, tc.batchResults.data());
+        for (int i = 0; i < traced; ++i) {
+            const OcclusionResult& r = tc.batchResults[i];
+            if (!r.blocked) continue;
+            tc.eyeLights[tc.eyeShadowHits[i] * lights + l].shadow = EyeLight::kBlocked;
+            last = r.occluder;
+        }
+    }
+}
+
+Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, int index, Rng& rng,
+                        ThreadContext& tc) const {
     ++tc.stats.eye;
     if (!hit) return Background();
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
-    return {ShadeHit(q, *hit, rng, tc) * Attenuation(hit->t), hit->top};
+    tc.eyeIndex = index;
+    const Rgb color = ShadeHit(q, *hit, rng, tc);
+    tc.eyeIndex = -1;
+    return {color * Attenuation(hit->t), hit->top};
 }
 
 Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
@@ -428,11 +511,20 @@ inline void Tracer::AddDirectLight(const Query& q, const SurfacePoint& sp, const
     const Vec3* behind = refraction.refracts && options_.shadows == ShadowMode::Refractive
                              ? &refraction.direction
                              : nullptr;
+    const EyeLight* ahead = LightsAhead(q, sp, tc);
     for (size_t l = 0; l < scene_.lights.size(); ++l) {
         const Light& light = scene_.lights[l];
-        Vec3 toLight = light.position - sp.p;
-        const double distance = glm::length(toLight);
-        toLight /= distance;
+        const EyeLight::Shadow known = ahead ? ahead[l].shadow : EyeLight::kUnknown;
+        Vec3 toLight;
+        double distance;
+        if (known != EyeLight::kUnknown) {
+            toLight = ahead[l].toLight;
+            distance = ahead[l].distance;
+        } else {
+            toLight = light.position - sp.p;
+            distance = glm::length(toLight);
+            toLight /= distance;
+        }
         const LightCosines cosines =
             LightCosinesAt(light, toLight, f, sp.surface.phong, hasDiffuse, hasSpecular, behind);
         if (cosines.diffuse < kRoundoff && cosines.specular < kRoundoff) {
@@ -440,7 +532,7 @@ inline void Tracer::AddDirectLight(const Query& q, const SurfacePoint& sp, const
                 tc.shadowCache[l * kShadowCacheLevels + q.depth] = -1;  // as the reference
             continue;
         }
-        const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, rng, tc);
+        const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, known, rng, tc);
         if (!AnyAbove(b, kRoundoff)) continue;
         model.ForLight(cosines.diffuse, cosines.specular).AddTo(b, color);
     }
@@ -448,16 +540,24 @@ inline void Tracer::AddDirectLight(const Query& q, const SurfacePoint& sp, const
 
 // A light's brightness at the point after shadows: a point light's one shadow ray, or the mean
 // over an extended or planar light's jittered samples where it is big enough on screen.
+// What FindEyeShadows found out about the lights of this point, by light, or null: only for
+// the eye hit being shaded, at its own point.
+const EyeLight* Tracer::LightsAhead(const Query& q, const SurfacePoint& sp,
+                                    const ThreadContext& tc) const {
+    if (tc.eyeIndex < 0 || q.depth > 0 || sp.p != tc.eyePoints[tc.eyeIndex]) return nullptr;
+    return tc.eyeLights.data() + static_cast<size_t>(tc.eyeIndex) * scene_.lights.size();
+}
+
 Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                            Rng& rng, ThreadContext& tc) const {
+                            EyeLight::Shadow known, Rng& rng, ThreadContext& tc) const {
     const Light& light = scene_.lights[l];
     if (light.type != LightType::Extended && light.type != LightType::Planar)
-        return PointBrightness(l, sp, toLight, distance, tc);
+        return PointBrightness(l, sp, toLight, distance, known, tc);
     const std::optional<double> samples =
         light.type == LightType::Extended
             ? ExtendedLightDirections(light, sp.p, toLight, rng, &tc.lightDirections)
             : PlanarLightDirections(light, sp.p, rng, &tc.lightDirections);
-    if (!samples) return PointBrightness(l, sp, toLight, distance, tc);
+    if (!samples) return PointBrightness(l, sp, toLight, distance, EyeLight::kUnknown, tc);
     const Rgb sum = SampledBrightness(l, sp, distance, tc) / *samples;
     return AnyAbove(sum, kRoundoff) ? sum : Rgb(0.0);
 }
@@ -536,12 +636,15 @@ TraceRay Tracer::ShadowRay(const SurfacePoint& sp, const Vec3& dir, double dista
     return shadow;
 }
 
+// `known`: the answer of this very shadow ray where FindEyeShadows traced it.
 Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, double distance,
-                            ThreadContext& tc) const {
+                            EyeLight::Shadow known, ThreadContext& tc) const {
     const Rgb attenuated = Unshadowed(l, distance);
     if (sp.surface.noshadow) return attenuated;
-    const TraceRay shadow = ShadowRay(sp, dir, distance);
     ++tc.stats.shadow;
+    if (known == EyeLight::kBlocked) return Rgb(0.0);
+    if (known == EyeLight::kOpen) return attenuated;
+    const TraceRay shadow = ShadowRay(sp, dir, distance);
     if (options_.shadows == ShadowMode::Opaque)
         return Blocked(l, sp.depth, shadow, tc) ? Rgb(0.0) : attenuated;
     return TranslucentShadow(l, sp, shadow, attenuated, tc);
@@ -555,7 +658,8 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
     const std::vector<Vec3>& dirs = tc.lightDirections;
     if (sp.surface.noshadow || options_.shadows != ShadowMode::Opaque) {
         Rgb sum(0.0);
-        for (const Vec3& dir : dirs) sum += PointBrightness(l, sp, dir, distance, tc);
+        for (const Vec3& dir : dirs)
+            sum += PointBrightness(l, sp, dir, distance, EyeLight::kUnknown, tc);
         return sum;
     }
     const Rgb attenuated = Unshadowed(l, distance);

@@ -43,6 +43,16 @@ struct AmbientCache {
     int repetitions = std::numeric_limits<int>::max();
 };
 
+// What FindEyeShadows finds out about one eye hit and light ahead of the hit's shading: the
+// unit direction and the distance to the light's position, and the answer of the shadow ray
+// along them where it was traced.
+struct EyeLight {
+    enum Shadow : char { kUnknown, kUntraced, kBlocked, kOpen };
+    Vec3 toLight;
+    double distance;
+    Shadow shadow;  // kUnknown: nothing was found out
+};
+
 // What one thread carries from ray to ray: its ray counts, the last opaque occluder per light
 // and depth (a pure speed-up) and, when reproducing the reference's translucent shadows, its
 // shadow-occluder cache (per light and depth).
@@ -57,6 +67,13 @@ struct ThreadContext {
     std::vector<int> batchSlots;
     std::vector<OcclusionResult> batchResults;
     std::vector<char> sampleBlocked;
+    // The batch of eye hits being shaded (Tracer::FindEyeShadows): each hit's point and, per
+    // hit and light, its way to the light; `eyeIndex` is the hit being shaded, -1 while none is.
+    std::vector<Vec3> eyePoints;
+    std::vector<EyeLight> eyeLights;
+    std::vector<TraceRay> eyeShadowRays;  // one light's rays of the batch; grown, never shrunk
+    std::vector<int> eyeShadowHits;       // the hit each of them leaves
+    int eyeIndex = -1;
 };
 
 // The result of tracing one eye ray.
@@ -73,10 +90,15 @@ class Tracer {
 
     // Traces an eye ray against the whole scene.
     Sample TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const;
-    // The same in two steps, for neighbouring eye rays traced together: their hits, found
-    // as one coherent batch, then each shaded (`hit` null for a ray that found nothing).
+    // The same in steps, for neighbouring eye rays traced together: their hits, found as one
+    // coherent batch; the shadow rays of those points towards each point light, traced
+    // together as well; then each hit shaded (`hit` null for a ray that found nothing, `index`
+    // its place in the batch FindEyeShadows saw, or -1), reading those answers.
+    static constexpr int kEyeBatch = 64;  // the most eye rays FindEyeShadows takes
     void FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) const;
-    Sample ShadeEye(const Ray& ray, const Hit* hit, Rng& rng, ThreadContext& tc) const;
+    void FindEyeShadows(const Ray* rays, const Hit* hits, const bool* found, int count,
+                        ThreadContext& tc) const;
+    Sample ShadeEye(const Ray& ray, const Hit* hit, int index, Rng& rng, ThreadContext& tc) const;
     // The sample of eye rays known to meet nothing, and the count of such rays, which are
     // counted as traced.
     Sample Background() const { return {scene_.background, -1}; }
@@ -99,6 +121,7 @@ class Tracer {
 
     bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
+    const Surface& BaseSurface(int prim) const;
     double Attenuation(double distance) const {
         return gazeDistance_ / (gazeDistance_ + 0.25 * distance);
     }
@@ -122,8 +145,10 @@ class Tracer {
                         Rgb* color) const;
 
     // Lights and shadows.
+    const EyeLight* LightsAhead(const Query& q, const SurfacePoint& sp,
+                                const ThreadContext& tc) const;
     Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                        Rng& rng, ThreadContext& tc) const;
+                        EyeLight::Shadow known, Rng& rng, ThreadContext& tc) const;
     std::optional<double> ExtendedLightDirections(const Light& light, const Vec3& p,
                                                   const Vec3& toLight, Rng& rng,
                                                   std::vector<Vec3>* dirs) const;
@@ -132,7 +157,7 @@ class Tracer {
     Rgb Unshadowed(int light, double distance) const;
     TraceRay ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
-                        ThreadContext& tc) const;
+                        EyeLight::Shadow known, ThreadContext& tc) const;
     Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
                           ThreadContext& tc) const;
     bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;

@@ -293,17 +293,26 @@ TEST(Aggregate, SpawnedRaysSkipFlatAndOpaqueSources) {
     EXPECT_EQ(fromSphere.offsetNormal, Vec3(0.0));
 }
 
-// The tracer over either aggregate: the same pictures, but for rays that graze an edge.
-TEST(Aggregate, TracerShadesTheSameOverBothAggregates) {
+// The test scene with what a tracer needs over either aggregate.
+struct TracedScene {
     Warnings warnings;
     const Scene scene = ReadSffText("aggregate.sff", kScene, "", ReaderOptions{}, &warnings);
     const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
-    const EmbreeScene embree(rs);
-    const BruteForceAggregate brute(rs);
+    const EmbreeScene embree{rs};
+    const BruteForceAggregate brute{rs};
+    const TextureSet textures{scene};
+};
+
+// The tracer over either aggregate: the same pictures, but for rays that graze an edge.
+TEST(Aggregate, TracerShadesTheSameOverBothAggregates) {
+    const TracedScene traced;
+    const RenderScene& rs = traced.rs;
+    const EmbreeScene& embree = traced.embree;
+    const BruteForceAggregate& brute = traced.brute;
+    const TextureSet& textures = traced.textures;
     RenderOptions options;
     options.width = options.height = 48;
     const CameraModel camera(rs.camera, options.width, options.height);
-    const TextureSet textures(scene);
     const Tracer overEmbree(rs, embree, &textures, options, camera);
     const Tracer overBrute(rs, brute, &textures, options, camera);
     ThreadContext a, b;
@@ -326,6 +335,84 @@ TEST(Aggregate, TracerShadesTheSameOverBothAggregates) {
     EXPECT_LE(differ, options.width * options.height / 100);
     EXPECT_GT(lit, options.width * options.height / 3);
     EXPECT_EQ(a.stats.Total(), b.stats.Total());
+}
+
+// Counts the single and coherent occlusion queries that reach the aggregate below it.
+class CountingAggregate final : public Aggregate {
+  public:
+    explicit CountingAggregate(const Aggregate& inner) : inner_(inner) {}
+    bool Intersect(const TraceRay& ray, Hit* hit) const override {
+        return inner_.Intersect(ray, hit);
+    }
+    void IntersectCoherent(const TraceRay* rays, int count, Hit* hits, bool* found) const override {
+        inner_.IntersectCoherent(rays, count, hits, found);
+    }
+    bool Occluded(const TraceRay& ray, int* occluder) const override {
+        ++single;
+        return inner_.Occluded(ray, occluder);
+    }
+    void OccludedCoherent(const TraceRay* rays, int count,
+                          OcclusionResult* results) const override {
+        coherent += count;
+        inner_.OccludedCoherent(rays, count, results);
+    }
+    mutable long single = 0, coherent = 0;
+
+  private:
+    const Aggregate& inner_;
+};
+
+// Eye hits shaded after their shadow rays were traced together (FindEyeShadows) get the very
+// colours of eye rays traced and shaded one by one, with the same ray counts; over exact tests
+// (the brute-force aggregate) bit for bit, over Embree but for grazing rays. And the shading
+// finds almost every shadow ray it asks for among those traced ahead.
+TEST(Aggregate, EyeShadowsTracedAheadShadeAsOneByOne) {
+    const TracedScene s;
+    s.embree.PrepareThread();
+    RenderOptions options;
+    options.width = options.height = 64;
+    const CameraModel camera(s.rs.camera, options.width, options.height);
+    for (const Aggregate* inner :
+         {static_cast<const Aggregate*>(&s.brute), static_cast<const Aggregate*>(&s.embree)}) {
+        const CountingAggregate counted(*inner), countedSingle(*inner);
+        const Tracer batched(s.rs, counted, &s.textures, options, camera);
+        const Tracer single(s.rs, countedSingle, &s.textures, options, camera);
+        ThreadContext a, b;
+        batched.StartRun(a);
+        single.StartRun(b);
+        int differ = 0, lit = 0;
+        for (int y = 0; y < options.height; ++y) {
+            Ray rays[Tracer::kEyeBatch];
+            Hit hits[Tracer::kEyeBatch];
+            bool found[Tracer::kEyeBatch];
+            for (int x = 0; x < options.width; ++x) {
+                Rng rng(1);
+                rays[x] = camera.RayThrough(x + 0.5, y + 0.5, rng);
+            }
+            batched.FindEyeHits(rays, options.width, hits, found);
+            batched.FindEyeShadows(rays, hits, found, options.width, a);
+            for (int x = 0; x < options.width; ++x) {
+                Rng rngA(x), rngB(x);
+                const Sample sa =
+                    batched.ShadeEye(rays[x], found[x] ? &hits[x] : nullptr, x, rngA, a);
+                const Sample sb = single.TraceEye(rays[x], rngB, b);
+                differ += sa.prim != sb.prim || sa.color != sb.color;
+                lit += sa.prim >= 0;
+            }
+        }
+        if (inner == &s.brute)
+            EXPECT_EQ(differ, 0);
+        else
+            EXPECT_LE(differ, options.width * options.height / 200);
+        EXPECT_GT(lit, options.width * options.height / 3);
+        EXPECT_EQ(a.stats.shadow, b.stats.shadow);
+        EXPECT_EQ(a.stats.Total(), b.stats.Total());
+        // The shadow rays of reflected and refracted rays' hits go one by one, as do the few the
+        // normal rule leaves out: of the eye hits' rays most were answered ahead (here 2505
+        // single queries one by one, 868 single and 1711 in streams batched).
+        EXPECT_EQ(countedSingle.coherent, 0);
+        EXPECT_LT(2 * counted.single, countedSingle.single);
+    }
 }
 
 }  // namespace
