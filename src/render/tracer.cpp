@@ -137,8 +137,7 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     sp.depth = q.depth;
     sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
     const Prim& prim = scene_.prims[hit.prim];
-    sp.normal =
-        hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, sp.p, hit.u, hit.v);
+    sp.normal = HitNormal(hit, sp.p);
     if (hit.flip) sp.normal = -sp.normal;
     sp.geometricNormal = MeshFaceNormal(scene_, hit.prim);
     if (prim.kind == PrimKind::Triangle && prim.surface < 0) {
@@ -161,6 +160,12 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
     }
     sp.surface = BaseSurface(hit.prim);
     return sp;
+}
+
+// The normal at hit point p before textures: the one the hit brings (glyphs, patches) or the
+// primitive's own there, not yet faced to the ray.
+Vec3 Tracer::HitNormal(const Hit& hit, const Vec3& p) const {
+    return hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, p, hit.u, hit.v);
 }
 
 // The surface a primitive's shading starts from: its own, or for a triangle with a surface per
@@ -232,8 +237,7 @@ void Tracer::FindEyeShadows(const Ray* rays, const Hit* hits, const bool* found,
         const Hit& hit = hits[k];
         const Vec3 p = rays[k].org + hit.t * rays[k].dir;  // as Evaluate finds it
         tc.eyePoints[k] = p;
-        const Vec3 n =
-            hit.normal != Vec3(0.0) ? hit.normal : PrimNormal(scene_, hit.prim, p, hit.u, hit.v);
+        const Vec3 n = HitNormal(hit, p);
         normals[k] = glm::dot(n, rays[k].dir) > 0.0 ? -n : n;
         const Surface& s = BaseSurface(hit.prim);
         if (s.noshadow || s.emitter) normals[k] = Vec3(0.0);
@@ -255,9 +259,8 @@ void Tracer::FindEyeShadows(const Ray* rays, const Hit* hits, const bool* found,
             way.shadow = EyeLight::kUntraced;
             if (!(glm::dot(normals[k], way.toLight) > 0.0)) continue;
             TraceRay& shadow = tc.eyeShadowRays[traced];
-            SpawnRayAt(scene_, hits[k].prim, p, MeshFaceNormal(scene_, hits[k].prim), way.toLight,
-                       false, threshold_, &shadow);
-            shadow.tMax = way.distance;
+            ShadowRayAt(hits[k].prim, p, MeshFaceNormal(scene_, hits[k].prim), way.toLight,
+                        way.distance, &shadow);
             if (OccluderBlocks(cached, shadow)) {
                 way.shadow = EyeLight::kBlocked;
                 continue;
@@ -538,8 +541,6 @@ inline void Tracer::AddDirectLight(const Query& q, const SurfacePoint& sp, const
     }
 }
 
-// A light's brightness at the point after shadows: a point light's one shadow ray, or the mean
-// over an extended or planar light's jittered samples where it is big enough on screen.
 // What FindEyeShadows found out about the lights of this point, by light, or null: only for
 // the eye hit being shaded, at its own point.
 const EyeLight* Tracer::LightsAhead(const Query& q, const SurfacePoint& sp,
@@ -547,6 +548,9 @@ const EyeLight* Tracer::LightsAhead(const Query& q, const SurfacePoint& sp,
     if (tc.eyeIndex < 0 || q.depth > 0 || sp.p != tc.eyePoints[tc.eyeIndex]) return nullptr;
     return tc.eyeLights.data() + static_cast<size_t>(tc.eyeIndex) * scene_.lights.size();
 }
+
+// A light's brightness at the point after shadows: a point light's one shadow ray, or the mean
+// over an extended or planar light's jittered samples where it is big enough on screen.
 
 Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
                             EyeLight::Shadow known, Rng& rng, ThreadContext& tc) const {
@@ -631,9 +635,16 @@ Rgb Tracer::Unshadowed(int l, double distance) const {
 
 // A shadow ray towards a light `distance` away; it leaves the point from outside.
 TraceRay Tracer::ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const {
-    TraceRay shadow = SpawnRay(sp, dir, false);
-    shadow.tMax = distance;
+    TraceRay shadow;
+    ShadowRayAt(sp.prim, sp.p, sp.geometricNormal, dir, distance, &shadow);
     return shadow;
+}
+
+// ShadowRay from point p of `prim` (geometricNormal as SurfacePoint's), made in place.
+void Tracer::ShadowRayAt(int prim, const Vec3& p, const Vec3& geometricNormal, const Vec3& dir,
+                         double distance, TraceRay* shadow) const {
+    SpawnRayAt(scene_, prim, p, geometricNormal, dir, false, threshold_, shadow);
+    shadow->tMax = distance;
 }
 
 // `known`: the answer of this very shadow ray where FindEyeShadows traced it.

@@ -121,6 +121,7 @@ class Tracer {
 
     bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
     SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
+    Vec3 HitNormal(const Hit& hit, const Vec3& p) const;
     const Surface& BaseSurface(int prim) const;
     double Attenuation(double distance) const {
         return gazeDistance_ / (gazeDistance_ + 0.25 * distance);
@@ -156,6 +157,8 @@ class Tracer {
                                                 std::vector<Vec3>* dirs) const;
     Rgb Unshadowed(int light, double distance) const;
     TraceRay ShadowRay(const SurfacePoint& sp, const Vec3& dir, double distance) const;
+    void ShadowRayAt(int prim, const Vec3& p, const Vec3& geometricNormal, const Vec3& dir,
+                     double distance, TraceRay* shadow) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
                         EyeLight::Shadow known, ThreadContext& tc) const;
     Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
