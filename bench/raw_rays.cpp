@@ -5,8 +5,11 @@
 //
 // - the renderer's own path, src/embree/embree_scene.h: `EmbreeScene::Intersect` one ray at a
 //   time (BM_EyeRays, BM_EyeAndShadowRays, as before: they make each ray as they go, the
-//   camera's RayThrough and the shadow ray's set-up), `IntersectCoherent` over whole rows
-//   (the eye-ray path renders take), `Occluded` and `OccludedCoherent` on the shadow rays;
+//   camera's RayThrough and the shadow ray's set-up), and on the rays in the order a render
+//   walks its corners (4x4 squares, 64 corners to a batch: render/sampler.cpp)
+//   `IntersectCoherent` on each batch (the eye-ray path renders take), `Occluded` on each
+//   shadow ray and `OccludedCoherent` on each batch's shadow rays (as a render's eye hits
+//   send theirs);
 // - pure Embree on the same rays and the same geometry (BM_Pure*): a scene of its own with
 //   native triangle meshes for the ShapeSet's polygon and triangle meshes and user geometry
 //   for the plain spheres and cones (open truncated cones and cylinders), with float
@@ -14,7 +17,8 @@
 //   time with SSE in the same arithmetic); traced with `rtcIntersect1` one ray at a time,
 //   `rtcIntersect1M` over whole rows, `rtcIntersect16` over 4x4 tiles of corners and
 //   `rtcIntersectNM` (N = 16) over a row of such tiles, and the shadow rays with
-//   `rtcOccluded1` and `rtcOccluded1M` over each row's; every stream and packet query with
+//   `rtcOccluded1` and `rtcOccluded1M` over each block's (4 corner rows, in the renderer's
+//   walk); every stream and packet query with
 //   RTC_INTERSECT_CONTEXT_FLAG_COHERENT. Boxes and the complex primitives (transformed
 //   quadrics, glyphs, patches, CSG trees and lists) are left out of the pure scene: the bench
 //   says how many on stderr, and the agreement with the renderer shows what that changes.
@@ -69,7 +73,8 @@ namespace {
 using namespace sfft;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kTile = 4;  // corner tiles of kTile x kTile for the 16-wide packets
+constexpr int kTile = 4;    // corner tiles of kTile x kTile for the 16-wide packets
+constexpr int kBatch = 64;  // the renderer's batch of eye rays (Tracer::kEyeBatch)
 
 std::string EnvOr(const char* name, const char* fallback) {
     const char* value = std::getenv(name);
@@ -699,11 +704,13 @@ struct Fixture {
     float tnear = 0.0f;
     std::vector<FloatRay> eye;  // n x n, row by row
     std::vector<Ray> eyeRays;   // the same in double, as the renderer's queries take them
-    // One shadow ray per renderer eye hit, row by row; those of corner row y are
-    // [shadowStart[y], shadowStart[y + 1]).
+    // One shadow ray per renderer eye hit, in the renderer's walk (Walk): those of batch c
+    // (kBatch corners) are [batchShadows[c], batchShadows[c + 1]), and block b's batches are
+    // [blockBatches[b], blockBatches[b + 1]).
     std::vector<TraceRay> shadow;
     std::vector<FloatShadowRay> pureShadow;
-    std::vector<size_t> shadowStart;
+    std::vector<size_t> batchShadows;
+    std::vector<size_t> blockBatches;
     PureScene pure;
 
     static Fixture& Get() {
@@ -769,44 +776,60 @@ int RowsOf(const Fixture& f, int block, int* y1) {
     return block * kTile;
 }
 
-// The renderer's coherent eye query (IntersectCoherent, streams of 64) over whole rows, on the
-// eye rays made beforehand.
+// The corners of a block as a render walks them (render/sampler.cpp, CornerRows): squares of
+// kTile x kTile corners from left to right, each row by row; `visit` takes each corner's index.
+template <class Visit>
+void Walk(const Fixture& f, int block, Visit visit) {
+    int y1;
+    const int y0 = RowsOf(f, block, &y1);
+    for (int left = 0; left < f.n; left += kTile)
+        for (int y = y0; y < y1; ++y)
+            for (int x = left; x < std::min(f.n, left + kTile); ++x) visit(size_t(y) * f.n + x);
+}
+
+// The shadow rays of block b: [*begin, *end).
+void BlockShadows(const Fixture& f, int b, size_t* begin, size_t* end) {
+    *begin = f.batchShadows[f.blockBatches[b]];
+    *end = f.batchShadows[f.blockBatches[b + 1]];
+}
+
+// The renderer's coherent eye query (IntersectCoherent) on each batch of kBatch corners in the
+// renderer's walk, on the eye rays made beforehand.
 std::uint64_t RendererEyeCoherent(const Fixture& f, Hit* hitsOut, bool* foundOut) {
     return ForEachBlock(f, [&](int b) {
-        thread_local std::vector<TraceRay> queries;
-        thread_local std::vector<Hit> hits;
-        thread_local std::unique_ptr<bool[]> found;
-        thread_local int capacity = 0;
-        if (capacity < f.n) {
-            queries.resize(f.n);
-            hits.resize(f.n);
-            found.reset(new bool[f.n]);
-            capacity = f.n;
-        }
-        int y1;
+        TraceRay queries[kBatch];
+        Hit hits[kBatch];
+        bool found[kBatch];
+        size_t corner[kBatch];
+        int count = 0;
         std::uint64_t rays = 0;
-        for (int y = RowsOf(f, b, &y1); y < y1; ++y) {
-            for (int x = 0; x < f.n; ++x) {
-                queries[x].ray = f.eyeRays[size_t(y) * f.n + x];
-                queries[x].tMin = f.tMin;
-            }
-            f.embree->IntersectCoherent(queries.data(), f.n, hits.data(), found.get());
-            if (hitsOut) {
-                std::copy(hits.begin(), hits.begin() + f.n, hitsOut + size_t(y) * f.n);
-                std::copy(found.get(), found.get() + f.n, foundOut + size_t(y) * f.n);
-            }
-            rays += f.n;
-        }
+        auto flush = [&]() {
+            f.embree->IntersectCoherent(queries, count, hits, found);
+            if (hitsOut)
+                for (int i = 0; i < count; ++i) {
+                    hitsOut[corner[i]] = hits[i];
+                    foundOut[corner[i]] = found[i];
+                }
+            rays += count;
+            count = 0;
+        };
+        Walk(f, b, [&](size_t i) {
+            queries[count].ray = f.eyeRays[i];
+            queries[count].tMin = f.tMin;
+            corner[count] = i;
+            if (++count == kBatch) flush();
+        });
+        if (count > 0) flush();
         return rays;
     });
 }
 
-// The renderer's Occluded on each shadow ray, or OccludedCoherent on each row's.
+// The renderer's Occluded on each shadow ray, or OccludedCoherent on each batch's.
 std::uint64_t RendererShadow(const Fixture& f, bool coherent, bool* blockedOut) {
     return ForEachBlock(f, [&](int b) {
         thread_local std::vector<OcclusionResult> results;
-        int y1;
-        const size_t begin = f.shadowStart[RowsOf(f, b, &y1)], end = f.shadowStart[y1];
+        size_t begin, end;
+        BlockShadows(f, b, &begin, &end);
         if (!coherent) {
             for (size_t i = begin; i < end; ++i) {
                 const bool blocked = f.embree->Occluded(f.shadow[i]);
@@ -815,8 +838,8 @@ std::uint64_t RendererShadow(const Fixture& f, bool coherent, bool* blockedOut) 
             }
             return end - begin;
         }
-        for (int y = RowsOf(f, b, &y1); y < y1; ++y) {
-            const size_t first = f.shadowStart[y], count = f.shadowStart[y + 1] - first;
+        for (size_t c = f.blockBatches[b]; c < f.blockBatches[b + 1]; ++c) {
+            const size_t first = f.batchShadows[c], count = f.batchShadows[c + 1] - first;
             results.resize(std::max(results.size(), count));
             f.embree->OccludedCoherent(f.shadow.data() + first, static_cast<int>(count),
                                        results.data());
@@ -948,33 +971,29 @@ std::uint64_t PureTiles(const Fixture& f, bool stream, PureHit* out) {
     });
 }
 
-// rtcOccluded1 on each shadow ray, or rtcOccluded1M on each row's (coherent).
+// rtcOccluded1 on each shadow ray, or rtcOccluded1M on each block's (coherent).
 std::uint64_t PureShadow(const Fixture& f, bool stream, bool* blockedOut) {
     return ForEachBlock(f, [&](int b) {
         thread_local std::vector<RTCRay> rays;
         RTCIntersectContext ctx = Context(stream);
-        int y1;
-        for (int y = RowsOf(f, b, &y1); y < y1; ++y) {
-            const size_t first = f.shadowStart[y], count = f.shadowStart[y + 1] - first;
-            rays.resize(std::max(rays.size(), count));
-            if (stream) {
-                for (size_t k = 0; k < count; ++k)
-                    FillShadowRay(f.pureShadow[first + k], f.tnear, static_cast<unsigned>(k),
-                                  &rays[k]);
-                rtcOccluded1M(f.pure.scene, &ctx, rays.data(), static_cast<unsigned>(count),
-                              sizeof(RTCRay));
-            } else {
-                for (size_t k = 0; k < count; ++k) {
-                    FillShadowRay(f.pureShadow[first + k], f.tnear, 0, &rays[k]);
-                    rtcOccluded1(f.pure.scene, &ctx, &rays[k]);
-                }
+        size_t first, end;
+        BlockShadows(f, b, &first, &end);
+        const size_t count = end - first;
+        rays.resize(std::max(rays.size(), count));
+        if (stream) {
+            for (size_t k = 0; k < count; ++k)
+                FillShadowRay(f.pureShadow[first + k], f.tnear, static_cast<unsigned>(k), &rays[k]);
+            rtcOccluded1M(f.pure.scene, &ctx, rays.data(), static_cast<unsigned>(count),
+                          sizeof(RTCRay));
+        } else {
+            for (size_t k = 0; k < count; ++k) {
+                FillShadowRay(f.pureShadow[first + k], f.tnear, 0, &rays[k]);
+                rtcOccluded1(f.pure.scene, &ctx, &rays[k]);
             }
-            if (blockedOut)
-                for (size_t k = 0; k < count; ++k) blockedOut[first + k] = rays[k].tfar < 0.0f;
         }
-        int end;
-        const int begin = RowsOf(f, b, &end);
-        return std::uint64_t(f.shadowStart[end] - f.shadowStart[begin]);
+        if (blockedOut)
+            for (size_t k = 0; k < count; ++k) blockedOut[first + k] = rays[k].tfar < 0.0f;
+        return std::uint64_t(count);
     });
 }
 
@@ -1034,14 +1053,13 @@ Fixture::Fixture() {
     pure.Build(render);
 
     // The eye rays as the renderer makes them (and hands Embree their floats), the renderer's
-    // hits, and from those the shadow rays.
+    // hits, and from those the shadow rays, in the renderer's walk.
     embree->PrepareThread();
     const size_t count = size_t(n) * n;
     eye.resize(count);
     eyeRays.resize(count);
     std::vector<Hit> rendererHits(count);
     std::vector<char> rendererFound(count);
-    shadowStart.assign(size_t(n) + 1, 0);
     Rng rng(0);
     for (int y = 0; y < n; ++y) {
         for (int x = 0; x < n; ++x) {
@@ -1054,12 +1072,25 @@ Fixture::Fixture() {
                       static_cast<float>(q.ray.org.z), static_cast<float>(q.ray.dir.x),
                       static_cast<float>(q.ray.dir.y), static_cast<float>(q.ray.dir.z)};
             rendererFound[i] = embree->Intersect(q, &rendererHits[i]);
-            if (!rendererFound[i] || render.lights.empty()) continue;
-            shadow.push_back(
-                ShadowQuery(render, q, rendererHits[i], render.lights[0].position, tMin));
-            pureShadow.push_back(PureShadowRay(render, shadow.back(), rendererHits[i]));
         }
-        shadowStart[size_t(y) + 1] = shadow.size();
+    }
+    blockBatches.assign(1, 0);
+    batchShadows.assign(1, 0);
+    for (int b = 0; b < blocks; ++b) {
+        int walked = 0;
+        Walk(*this, b, [&](size_t i) {
+            if (rendererFound[i] && !render.lights.empty()) {
+                TraceRay q;
+                q.ray = eyeRays[i];
+                q.tMin = tMin;
+                shadow.push_back(
+                    ShadowQuery(render, q, rendererHits[i], render.lights[0].position, tMin));
+                pureShadow.push_back(PureShadowRay(render, shadow.back(), rendererHits[i]));
+            }
+            if (++walked % kBatch == 0) batchShadows.push_back(shadow.size());
+        });
+        if (walked % kBatch != 0) batchShadows.push_back(shadow.size());
+        blockBatches.push_back(batchShadows.size() - 1);
     }
     std::fprintf(stderr,
                  "rays: %zu eye rays, %zu shadow rays (from the renderer's eye hits "

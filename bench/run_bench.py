@@ -264,15 +264,15 @@ def renderers(args, scene, size, out_dir, stem):
 KERNEL_KINDS = {
     "EyeRays": "eye",  # the renderer's Intersect, one ray at a time
     "EyeAndShadowRays": "eye+shadow",  # the renderer's Intersect and Occluded
-    "RendererEyeCoherent": "renderer-eye-coherent",  # IntersectCoherent over rows
+    "RendererEyeCoherent": "renderer-eye-coherent",  # IntersectCoherent, a render's batches
     "RendererShadowRays": "renderer-shadow",  # Occluded
-    "RendererShadowCoherent": "renderer-shadow-coherent",  # OccludedCoherent over rows
+    "RendererShadowCoherent": "renderer-shadow-coherent",  # OccludedCoherent, per batch
     "Pure1": "pure-1",  # rtcIntersect1
     "Pure1M": "pure-1M",  # rtcIntersect1M over rows, coherent
     "Pure16": "pure-16",  # rtcIntersect16 over 4x4 tiles, coherent
     "PureNM": "pure-NM",  # rtcIntersectNM, N = 16, coherent
     "PureOccluded1": "pure-occluded-1",  # rtcOccluded1 on the shadow rays
-    "PureOccluded1M": "pure-occluded-1M",  # rtcOccluded1M over rows, coherent
+    "PureOccluded1M": "pure-occluded-1M",  # rtcOccluded1M per block of 4 rows, coherent
 }
 # The columns of the per-query table: (label, kind); a kind's +sse rate goes beside it.
 KERNEL_COLUMNS = [("renderer Intersect", "eye"), ("renderer coherent", "renderer-eye-coherent"),
@@ -600,8 +600,8 @@ def kernel_query_table(report):
 def query_share_table(report):
     """The renderer's eye and shadow queries against pure Embree's fastest coherent query on the
     same rays (issue 21 asks for half or more): eye rays through IntersectCoherent, as renders
-    trace them; shadow rays through Occluded one at a time, as renders trace a point light's,
-    and through OccludedCoherent, as they trace an area light's samples."""
+    trace them; shadow rays through Occluded one at a time, as renders trace those of reflected
+    rays' hits, and through OccludedCoherent, as they trace those of a batch of eye hits."""
     counts = list(dict.fromkeys((1, report["threads"])))
     lines = ["", "## The renderer's queries against pure Embree's fastest coherent query "
              "(bench/raw_rays, Mrays/s; share, and whether it is half or more)", "",

@@ -24,6 +24,10 @@ namespace sfft {
 
 namespace {
 
+// The side of the squares of corners traced together: 16 rays, one of Embree's packets on
+// AVX-512 (two on AVX2).
+constexpr int kSquare = 4;
+
 struct Pixel {
     Rgb color{0.0};
     double missed = 0.0;
@@ -92,10 +96,14 @@ class PixelSampler {
         return tracer_.TraceEye(eye.ray, eye.rng, tc);
     }
 
-    // The corner samples of image rows [y0, y1) into `rows` (row y at (y - y0) * (width + 1)),
-    // walked serpentine as the reference walks the image. Consecutive rays are coherent: each
-    // chunk of them is intersected together, then shaded in order. Corners no primitive
-    // covers are background at once.
+    // The corner samples of image rows [y0, y1) into `rows` (row y at (y - y0) * (width + 1)).
+    // Neighbouring rays are coherent: each chunk of them is intersected together, then shaded in
+    // order. Where a sample's shading depends on those shaded before it (the reference's caches,
+    // Tracer::SamplesDependOnOrder), the walk is serpentine as the reference walks the image;
+    // otherwise it takes squares of kSquare x kSquare corners, a band of kSquare rows at a
+    // time, and Embree traverses each square as one of its 16-ray packets: faster than 16 rays
+    // along a row, whose packet is long and thin. Corners no primitive covers are background at
+    // once.
     void CornerRows(int y0, int y1, StoredSample* rows, ThreadContext& tc) const {
         constexpr int kChunk = Tracer::kEyeBatch;
         EyeRay eyes[kChunk];
@@ -115,23 +123,39 @@ class PixelSampler {
         const int w = options_.width, pitch = w + 1;
         const StoredSample background = tracer_.Background();
         std::uint64_t culled = 0;
-        for (int y = y0; y < y1; ++y) {
-            const int step = (y % 2 == 0) ? 1 : -1;
+        // Corners [x, x + count) of row y, in the direction `step`: background where the
+        // coverage says so (which it says alike for a coverage tile's corners), else traced.
+        auto walk = [&](int y, int x, int count, int step) {
             StoredSample* row = rows + static_cast<size_t>(y - y0) * pitch;
-            for (int i = 0; i <= w;) {
-                const int x = step > 0 ? i : w - i;
-                if (!coverage_.MayHit(x, y)) {  // the rest of x's tile too
-                    const int count = std::min(EyeCoverage::SameTileCount(x, step), w + 1 - i);
-                    std::fill_n(row + (step > 0 ? x : x - count + 1), count, background);
-                    culled += count;
-                    i += count;
+            for (int i = 0; i < count;) {
+                const int at = x + i * step;
+                if (!coverage_.MayHit(at, y)) {
+                    const int same = std::min(EyeCoverage::SameTileCount(at, step), count - i);
+                    std::fill_n(row + (step > 0 ? at : at - same + 1), same, background);
+                    culled += same;
+                    i += same;
                     continue;
                 }
-                eyes[n] = RayAt(x, y, 1.0);
+                eyes[n] = RayAt(at, y, 1.0);
                 rays[n] = eyes[n].ray;
-                where[n] = static_cast<size_t>(row - rows) + x;
+                where[n] = static_cast<size_t>(row - rows) + at;
                 if (++n == kChunk) flush();
                 ++i;
+            }
+        };
+        if (tracer_.SamplesDependOnOrder()) {
+            for (int y = y0; y < y1; ++y) {
+                if (y % 2 == 0)
+                    walk(y, 0, w + 1, 1);
+                else
+                    walk(y, w, w + 1, -1);
+            }
+        } else {
+            for (int top = y0; top < y1; top += kSquare) {
+                const int bottom = std::min(top + kSquare, y1);
+                for (int left = 0; left <= w; left += kSquare)
+                    for (int y = top; y < bottom; ++y)
+                        walk(y, left, std::min(kSquare, pitch - left), 1);
             }
         }
         if (n > 0) flush();

@@ -781,6 +781,12 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
     return b;
 }
 
+bool Tracer::SamplesDependOnOrder() const {
+    return (options_.ambientLevels > 0 && options_.ambientRays > 0 &&
+            options_.ambientCacheThreshold > kRoundoff) ||
+           scene_.compat.FiltersShadowsTwice(options_.shadows);
+}
+
 void Tracer::StartRun(ThreadContext& tc) const {
     tc.ambientCache = AmbientCache{};
     const bool emulate = scene_.compat.FiltersShadowsTwice(options_.shadows);

@@ -109,6 +109,10 @@ class Tracer {
     void PrepareThread() const { aggregate_.PrepareThread(); }
     // Starts a run of neighbouring samples: the reference's shadow cache begins empty.
     void StartRun(ThreadContext& tc) const;
+    // Whether a sample's shading depends on the samples of its run shaded before it: the
+    // reference's caches of distributed ambient light (T) and of translucent occluders
+    // (--compat rtrace) carry results from sample to sample.
+    bool SamplesDependOnOrder() const;
     // Traces an eye ray against the listed primitives only (the reference's supersampling
     // rays, which test only the objects seen at the pixel corners); -1 entries are ignored.
     Sample TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,

@@ -415,5 +415,51 @@ TEST(Aggregate, EyeShadowsTracedAheadShadeAsOneByOne) {
     }
 }
 
+// The sampler walks corners in squares (render/sampler.cpp) only where no sample's shading
+// depends on those shaded before it: shaded in reverse, the same rays give the same samples
+// with plain options, and other samples under the reference's ambient cache, which
+// SamplesDependOnOrder says.
+TEST(Aggregate, ShadingOrderMattersExactlyWhereTheTracerSaysSo) {
+    const TracedScene s;
+    s.embree.PrepareThread();
+    RenderOptions plain;
+    plain.width = plain.height = 32;
+    RenderOptions cached = plain;
+    cached.ambientLevels = 1;
+    cached.ambientRays = 8;
+    cached.ambientCacheThreshold = 0.1;
+    const CameraModel camera(s.rs.camera, plain.width, plain.height);
+    for (const RenderOptions* options : {&plain, &cached}) {
+        const Tracer tracer(s.rs, s.embree, &s.textures, *options, camera);
+        std::vector<Sample> forward, backward;
+        for (const bool reverse : {false, true}) {
+            ThreadContext tc;
+            tracer.StartRun(tc);
+            std::vector<Sample>& samples = reverse ? backward : forward;
+            samples.resize(static_cast<size_t>(plain.width) * plain.height);
+            for (size_t k = 0; k < samples.size(); ++k) {
+                const size_t i = reverse ? samples.size() - 1 - k : k;
+                const int x = static_cast<int>(i) % plain.width,
+                          y = static_cast<int>(i) / plain.width;
+                Rng rngRay(1), rng(static_cast<std::uint64_t>(i));
+                samples[i] = tracer.TraceEye(camera.RayThrough(x + 0.5, y + 0.5, rngRay), rng, tc);
+            }
+        }
+        int differ = 0, lit = 0;
+        for (size_t i = 0; i < forward.size(); ++i) {
+            differ += forward[i].prim != backward[i].prim || forward[i].color != backward[i].color;
+            lit += forward[i].prim >= 0;
+        }
+        EXPECT_GT(lit, static_cast<int>(forward.size()) / 3);
+        if (options == &plain) {
+            EXPECT_FALSE(tracer.SamplesDependOnOrder());
+            EXPECT_EQ(differ, 0);
+        } else {
+            EXPECT_TRUE(tracer.SamplesDependOnOrder());
+            EXPECT_GT(differ, 0);
+        }
+    }
+}
+
 }  // namespace
 }  // namespace sfft
