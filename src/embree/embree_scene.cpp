@@ -37,6 +37,27 @@ struct QueryContext {
     int* occluders;  // by ray id: where occlusion queries record the user-geometry occluder
 };
 
+// What Embree found for one ray, from a single ray's or a packet's lane.
+struct EmbreeHit {
+    unsigned geomID, primID;
+    float u, v, tfar;
+};
+EmbreeHit HitOf(const RTCRayHit& rh) {
+    return {rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar};
+}
+EmbreeHit HitOf(const RTCRayHit16& p, int lane) {
+    return {p.hit.geomID[lane], p.hit.primID[lane], p.hit.u[lane], p.hit.v[lane], p.ray.tfar[lane]};
+}
+
+// The user-geometry hits of a query's rays, as userHits: RecordUserHit writes a ray's before
+// Resolve reads it, so they start uninitialised (zeroing a stream's 64 took a fifth of the
+// coherent query's own time where rays meet little).
+template <int N>
+union UserHits {
+    UserHits() {}
+    Hit hits[N];
+};
+
 // The exact query behind lane i of a callback.
 const TraceRay& QueryOf(const QueryContext* ctx, RTCRayN* rays, unsigned n, unsigned i) {
     return ctx->queries[RTCRayN_id(rays, n, i)];
@@ -657,18 +678,18 @@ struct EmbreeScene::Impl {
 
     // Embree's answer for query q as a Hit. Returns false when there is none, and sets `again`
     // when the ray found the mesh primitive it leaves from and must go on past it.
-    bool Resolve(const TraceRay& q, const RTCRayHit& rh, const Hit& userHit, Hit* hit,
+    bool Resolve(const TraceRay& q, const EmbreeHit& rh, const Hit& userHit, Hit* hit,
                  bool* again) const {
         *again = false;
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-        const MeshData* mesh = meshOf[rh.hit.geomID];
+        if (rh.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+        const MeshData* mesh = meshOf[rh.geomID];
         if (!mesh) {  // user geometry: the hit it recorded (RecordUserHit)
             *hit = userHit;
-            hit->top = Top(rh.hit.geomID, rh.hit.primID, hit->prim);
+            hit->top = Top(rh.geomID, rh.primID, hit->prim);
             return true;
         }
-        const std::uint32_t triangle = mesh->triangle[rh.hit.primID];
-        *hit = {0.0, mesh->mesh->prim[triangle], rh.hit.u, rh.hit.v, false};
+        const std::uint32_t triangle = mesh->triangle[rh.primID];
+        *hit = {0.0, mesh->mesh->prim[triangle], rh.u, rh.v, false};
         hit->top = hit->prim;
         if (hit->prim == q.source && q.sourceSkipped) {
             *again = true;
@@ -681,7 +702,7 @@ struct EmbreeScene::Impl {
         const Vec3 v0(vx[idx[0]]), v1(vx[idx[1]]), v2(vx[idx[2]]);
         const Vec3 n = glm::cross(v1 - v0, v2 - v0);
         const double denom = glm::dot(q.ray.dir, n);
-        hit->t = denom != 0.0 ? glm::dot(v0 - q.ray.org, n) / denom : rh.ray.tfar;
+        hit->t = denom != 0.0 ? glm::dot(v0 - q.ray.org, n) / denom : rh.tfar;
         return true;
     }
 
@@ -763,44 +784,76 @@ void EmbreeScene::PrepareThread() const {
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
+namespace {
+
+// The floats Embree takes for a query: its origin (moved off a triangle it leaves), direction
+// and interval. These helpers run once per ray of every query and are always inlined: called,
+// they took a twentieth of a coherent eye query where rays meet little.
+struct FloatRay {
+    __m128 org, dir;  // lane 3 zero
+    float tnear, tfar;
+};
 // A ray Embree takes that meets nothing: its interval is empty (and it is not blocked either,
 // since tfar stays >= 0).
-static void MeetNothing(RTCRay* r) {
-    r->org_x = r->org_y = r->org_z = r->dir_x = r->dir_y = r->time = 0.0f;
-    r->dir_z = 1.0f;
-    r->tnear = std::numeric_limits<float>::infinity();
-    r->tfar = 0.0f;
+FloatRay MeetingNothing() {
+    return {_mm_setzero_ps(), _mm_set_ps(0.0f, 1.0f, 0.0f, 0.0f),
+            std::numeric_limits<float>::infinity(), 0.0f};
 }
 
-static void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
-    __m128 org = ToFloats(q.ray.org);
-    if (q.offsetNormal != Vec3(0.0)) org = OffsetOrigin(org, ToFloats(q.offsetNormal));
-    const __m128 dir = ToFloats(q.ray.dir);
+[[gnu::always_inline]] inline FloatRay ToFloatRay(const TraceRay& q) {
+    FloatRay f;
+    f.org = ToFloats(q.ray.org);
+    if (q.offsetNormal != Vec3(0.0)) f.org = OffsetOrigin(f.org, ToFloats(q.offsetNormal));
+    f.dir = ToFloats(q.ray.dir);
+    f.tnear = static_cast<float>(q.tMin);
+    f.tfar = q.tMax >= 3e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(q.tMax);
     // Embree rejects (and its Debian build aborts on) a ray with a coordinate beyond 1.8e18 or
     // not a number. A degenerate shading point can make one; it meets nothing instead.
     const __m128 largest = _mm_set1_ps(1.844e18f);  // Embree's FLT_LARGE
     const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-    const int inRange = _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(org, absMask), largest)) &
-                        _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(dir, absMask), largest));
-    const float tnear = static_cast<float>(q.tMin);
-    const float tfar =
-        q.tMax >= 3e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(q.tMax);
-    if ((inRange & 7) == 7 && !std::isnan(tnear) && !std::isnan(tfar)) {
-        _mm_storeu_ps(&r->org_x, org);  // lane 3 lands in tnear, set below
-        _mm_storeu_ps(&r->dir_x, dir);  // lane 3 (zero) is the time
-        r->tnear = tnear;
-        r->tfar = tfar;
-    } else {
-        MeetNothing(r);
-    }
+    const int inRange = _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(f.org, absMask), largest)) &
+                        _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(f.dir, absMask), largest));
+    if ((inRange & 7) != 7 || std::isnan(f.tnear) || std::isnan(f.tfar)) return MeetingNothing();
+    return f;
+}
+
+[[gnu::always_inline]] inline void FillRay(const TraceRay& q, unsigned id, RTCRay* r) {
+    const FloatRay f = ToFloatRay(q);
+    _mm_storeu_ps(&r->org_x, f.org);  // lane 3 lands in tnear, set below
+    _mm_storeu_ps(&r->dir_x, f.dir);  // lane 3 (zero) is the time
+    r->tnear = f.tnear;
+    r->tfar = f.tfar;
     r->mask = 0xFFFFFFFFu;
     r->id = id;
     r->flags = 0;
 }
 
+// Lane l of a packet of 16 as FillRay fills a single ray, its hit not found yet.
+[[gnu::always_inline]] inline void FillLane(const FloatRay& f, unsigned id, RTCRayHit16* p, int l) {
+    alignas(16) float o[4], d[4];
+    _mm_store_ps(o, f.org);
+    _mm_store_ps(d, f.dir);
+    p->ray.org_x[l] = o[0];
+    p->ray.org_y[l] = o[1];
+    p->ray.org_z[l] = o[2];
+    p->ray.tnear[l] = f.tnear;
+    p->ray.dir_x[l] = d[0];
+    p->ray.dir_y[l] = d[1];
+    p->ray.dir_z[l] = d[2];
+    p->ray.time[l] = 0.0f;
+    p->ray.tfar[l] = f.tfar;
+    p->ray.mask[l] = 0xFFFFFFFFu;
+    p->ray.id[l] = id;
+    p->ray.flags[l] = 0;
+    p->hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+    p->hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+}
+
+}  // namespace
+
 bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
-    Hit userHit;
-    QueryContext ctx{{}, &q, &userHit, nullptr};
+    UserHits<1> user;
+    QueryContext ctx{{}, &q, user.hits, nullptr};
     rtcInitIntersectContext(&ctx.base);
     RTCRayHit rh;
     FillRay(q, 0, &rh.ray);
@@ -811,7 +864,7 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(impl_->scene, &ctx.base, &rh);
         bool again;
-        if (impl_->Resolve(q, rh, userHit, hit, &again)) return true;
+        if (impl_->Resolve(q, HitOf(rh), user.hits[0], hit, &again)) return true;
         if (!again) return false;
         rh.ray.tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity());
         rh.ray.tfar =
@@ -820,27 +873,32 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
     return false;
 }
 
+// In packets of 16 (rtcIntersectNM), the sampler's 4x4 squares of eye rays (render/sampler.cpp):
+// Embree traverses each as one packet, from the rays as given, where a stream of single rays
+// (rtcIntersect1M) is first gathered into packets.
 void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hits,
                                     bool* found) const {
-    constexpr int kStream = 64;
-    RTCRayHit rays[kStream];
-    Hit userHits[kStream];
+    constexpr int kStream = 64, kLanes = 16, kPackets = kStream / kLanes;
+    alignas(64) RTCRayHit16 packets[kPackets];
+    UserHits<kStream> user;
+    const FloatRay none = MeetingNothing();
     for (int start = 0; start < count; start += kStream) {
         const int n = std::min(kStream, count - start);
-        QueryContext ctx{{}, queries + start, userHits, nullptr};
+        QueryContext ctx{{}, queries + start, user.hits, nullptr};
         rtcInitIntersectContext(&ctx.base);
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        for (int i = 0; i < n; ++i) {
-            FillRay(queries[start + i], static_cast<unsigned>(i), &rays[i].ray);
-            rays[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rays[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect1M(impl_->scene, &ctx.base, rays, static_cast<unsigned>(n), sizeof(RTCRayHit));
+        const int used = (n + kLanes - 1) / kLanes;  // the last one's spare lanes meet nothing
+        for (int i = 0; i < used * kLanes; ++i)
+            FillLane(i < n ? ToFloatRay(queries[start + i]) : none, static_cast<unsigned>(i),
+                     &packets[i / kLanes], i % kLanes);
+        rtcIntersectNM(impl_->scene, &ctx.base, reinterpret_cast<RTCRayHitN*>(packets), kLanes,
+                       static_cast<unsigned>(used), sizeof(RTCRayHit16));
         for (int i = 0; i < n; ++i) {
             bool again;
             Hit& hit = hits[start + i];
             found[start + i] =
-                impl_->Resolve(queries[start + i], rays[i], userHits[i], &hit, &again);
+                impl_->Resolve(queries[start + i], HitOf(packets[i / kLanes], i % kLanes),
+                               user.hits[i], &hit, &again);
             if (again) found[start + i] = Intersect(queries[start + i], &hit);
         }
     }
