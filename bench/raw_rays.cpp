@@ -6,10 +6,11 @@
 // - the renderer's own path, src/embree/embree_scene.h: `EmbreeScene::Intersect` one ray at a
 //   time (BM_EyeRays, BM_EyeAndShadowRays, as before: they make each ray as they go, the
 //   camera's RayThrough and the shadow ray's set-up), and on the rays in the order a render
-//   walks its corners (4x4 squares, 64 corners to a batch: render/sampler.cpp)
-//   `IntersectCoherent` on each batch (the eye-ray path renders take), `Occluded` on each
-//   shadow ray and `OccludedCoherent` on each batch's shadow rays (as a render's eye hits
-//   send theirs);
+//   walks its corners (render/sampler.cpp: per band of 16 rows its edge row alone, then
+//   strips of up to 4 rows that end at multiples of 4, each in 4x4 squares, up to 64 corners
+//   to a batch) `IntersectCoherent` on each batch (the eye-ray path renders take), `Occluded`
+//   on each shadow ray and `OccludedCoherent` on each batch's shadow rays (as a render's eye
+//   hits send theirs); the render's coverage culling aside, every corner is traced;
 // - pure Embree on the same rays and the same geometry (BM_Pure*): a scene of its own with
 //   native triangle meshes for the ShapeSet's polygon and triangle meshes and user geometry
 //   for the plain spheres and cones (open truncated cones and cylinders), with float
@@ -17,9 +18,9 @@
 //   time with SSE in the same arithmetic); traced with `rtcIntersect1` one ray at a time,
 //   `rtcIntersect1M` over whole rows, `rtcIntersect16` over 4x4 tiles of corners and
 //   `rtcIntersectNM` (N = 16) over a row of such tiles, and the shadow rays with
-//   `rtcOccluded1` and `rtcOccluded1M` over each block's (4 corner rows, in the renderer's
-//   walk); every stream and packet query with
-//   RTC_INTERSECT_CONTEXT_FLAG_COHERENT. Boxes and the complex primitives (transformed
+//   `rtcOccluded1` and `rtcOccluded1M` over each strip's in the renderer's walk (one stream
+//   of up to 4 rows' rays, where the renderer's are a batch's); every stream and packet query
+//   with RTC_INTERSECT_CONTEXT_FLAG_COHERENT. Boxes and the complex primitives (transformed
 //   quadrics, glyphs, patches, CSG trees and lists) are left out of the pure scene: the bench
 //   says how many on stderr, and the agreement with the renderer shows what that changes.
 //
@@ -34,12 +35,12 @@
 //
 //   SFFTRACE_BENCH_SCENE=scene.sff SFFTRACE_BENCH_SIZE=1024 build/bench/raw_rays
 //
-// The image is SIZE x SIZE pixels, (SIZE + 1)^2 corner rays, traced in blocks of 4 rows by TBB
-// as the renderer does; the argument of each benchmark is the thread count. Every benchmark
-// but the two oldest takes its rays made beforehand (in double for the renderer, their floats
-// for pure Embree), so it times the queries and filling their rays only. The pure scene
-// has the renderer's scene flags (RTC_SCENE_FLAG_ROBUST, build quality high), so the two
-// differ only in the query path; SFFTRACE_BENCH_ROBUST=0 builds it with Embree's defaults.
+// The image is SIZE x SIZE pixels, (SIZE + 1)^2 corner rays, traced by TBB in blocks of 4 rows
+// (pure Embree) or the renderer's strips; the argument of each benchmark is the thread count. Every
+// benchmark but the two oldest takes its rays made beforehand (in double for the renderer, their
+// floats for pure Embree), so it times the queries and filling their rays only. The pure scene has
+// the renderer's scene flags (RTC_SCENE_FLAG_ROBUST, build quality high), so the two differ only in
+// the query path; SFFTRACE_BENCH_ROBUST=0 builds it with Embree's defaults.
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <emmintrin.h>
@@ -66,6 +67,7 @@
 #include "geometry/shapes.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
+#include "render/sampler.h"
 #include "sff/reader.h"
 
 namespace {
@@ -73,7 +75,8 @@ namespace {
 using namespace sfft;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kTile = 4;    // corner tiles of kTile x kTile for the 16-wide packets
+// Tiles of kTile x kTile corners: Embree's 16-wide packets, the renderer's squares.
+constexpr int kTile = 4;
 constexpr int kBatch = 64;  // the renderer's batch of eye rays (Tracer::kEyeBatch)
 
 std::string EnvOr(const char* name, const char* fallback) {
@@ -698,19 +701,23 @@ struct Fixture {
     std::unique_ptr<EmbreeScene> embree;
     std::unique_ptr<CameraModel> camera;
     int size = 0;
-    int n = 0;          // corners per row and column: size + 1
-    int blocks = 0;     // blocks of kTile corner rows
+    int n = 0;       // corners per row and column: size + 1
+    int blocks = 0;  // blocks of kTile corner rows (pure Embree's)
+    // The renderer's strips of corner rows [first, second) (render/sampler.cpp): per band of
+    // kBandRows pixel rows, its top edge row alone, then its inner rows in strips that end at
+    // multiples of kTile.
+    std::vector<std::pair<int, int>> strips;
     double tMin = 0.0;  // the renderer's ray threshold: 1e-4 of a pixel's diagonal
     float tnear = 0.0f;
     std::vector<FloatRay> eye;  // n x n, row by row
     std::vector<Ray> eyeRays;   // the same in double, as the renderer's queries take them
     // One shadow ray per renderer eye hit, in the renderer's walk (Walk): those of batch c
-    // (kBatch corners) are [batchShadows[c], batchShadows[c + 1]), and block b's batches are
-    // [blockBatches[b], blockBatches[b + 1]).
+    // (up to kBatch corners) are [batchShadows[c], batchShadows[c + 1]), and strip s's batches
+    // are [stripBatches[s], stripBatches[s + 1]).
     std::vector<TraceRay> shadow;
     std::vector<FloatShadowRay> pureShadow;
     std::vector<size_t> batchShadows;
-    std::vector<size_t> blockBatches;
+    std::vector<size_t> stripBatches;
     PureScene pure;
 
     static Fixture& Get() {
@@ -758,17 +765,30 @@ std::uint64_t TraceImage(const Fixture& f, bool shadows) {
     return total;
 }
 
-// Every block of kTile corner rows through `block`, in parallel; returns the rays.
-template <class BlockFn>
-std::uint64_t ForEachBlock(const Fixture& f, BlockFn block) {
+// Items [0, count) through `item`, in parallel on threads prepared for queries; returns the
+// rays.
+template <class ItemFn>
+std::uint64_t InParallel(const Fixture& f, int count, ItemFn item) {
     std::atomic<std::uint64_t> total{0};
-    tbb::parallel_for(tbb::blocked_range<int>(0, f.blocks), [&](const tbb::blocked_range<int>& r) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, count), [&](const tbb::blocked_range<int>& r) {
         f.embree->PrepareThread();
         std::uint64_t rays = 0;
-        for (int b = r.begin(); b < r.end(); ++b) rays += block(b);
+        for (int i = r.begin(); i < r.end(); ++i) rays += item(i);
         total += rays;
     });
     return total;
+}
+
+// Every block of kTile corner rows through `block` (pure Embree's queries).
+template <class BlockFn>
+std::uint64_t ForEachBlock(const Fixture& f, BlockFn block) {
+    return InParallel(f, f.blocks, block);
+}
+
+// Every strip of the renderer's walk through `strip` (the renderer's coherent queries).
+template <class StripFn>
+std::uint64_t ForEachStrip(const Fixture& f, StripFn strip) {
+    return InParallel(f, static_cast<int>(f.strips.size()), strip);
 }
 
 int RowsOf(const Fixture& f, int block, int* y1) {
@@ -776,27 +796,26 @@ int RowsOf(const Fixture& f, int block, int* y1) {
     return block * kTile;
 }
 
-// The corners of a block as a render walks them (render/sampler.cpp, CornerRows): squares of
+// The corners of strip s as a render walks them (render/sampler.cpp, CornerRows): squares of
 // kTile x kTile corners from left to right, each row by row; `visit` takes each corner's index.
 template <class Visit>
-void Walk(const Fixture& f, int block, Visit visit) {
-    int y1;
-    const int y0 = RowsOf(f, block, &y1);
+void Walk(const Fixture& f, int s, Visit visit) {
+    const auto [y0, y1] = f.strips[s];
     for (int left = 0; left < f.n; left += kTile)
         for (int y = y0; y < y1; ++y)
             for (int x = left; x < std::min(f.n, left + kTile); ++x) visit(size_t(y) * f.n + x);
 }
 
-// The shadow rays of block b: [*begin, *end).
-void BlockShadows(const Fixture& f, int b, size_t* begin, size_t* end) {
-    *begin = f.batchShadows[f.blockBatches[b]];
-    *end = f.batchShadows[f.blockBatches[b + 1]];
+// The shadow rays of strip s: [*begin, *end).
+void StripShadows(const Fixture& f, int s, size_t* begin, size_t* end) {
+    *begin = f.batchShadows[f.stripBatches[s]];
+    *end = f.batchShadows[f.stripBatches[s + 1]];
 }
 
 // The renderer's coherent eye query (IntersectCoherent) on each batch of kBatch corners in the
 // renderer's walk, on the eye rays made beforehand.
 std::uint64_t RendererEyeCoherent(const Fixture& f, Hit* hitsOut, bool* foundOut) {
-    return ForEachBlock(f, [&](int b) {
+    return ForEachStrip(f, [&](int s) {
         TraceRay queries[kBatch];
         Hit hits[kBatch];
         bool found[kBatch];
@@ -813,7 +832,7 @@ std::uint64_t RendererEyeCoherent(const Fixture& f, Hit* hitsOut, bool* foundOut
             rays += count;
             count = 0;
         };
-        Walk(f, b, [&](size_t i) {
+        Walk(f, s, [&](size_t i) {
             queries[count].ray = f.eyeRays[i];
             queries[count].tMin = f.tMin;
             corner[count] = i;
@@ -826,10 +845,10 @@ std::uint64_t RendererEyeCoherent(const Fixture& f, Hit* hitsOut, bool* foundOut
 
 // The renderer's Occluded on each shadow ray, or OccludedCoherent on each batch's.
 std::uint64_t RendererShadow(const Fixture& f, bool coherent, bool* blockedOut) {
-    return ForEachBlock(f, [&](int b) {
+    return ForEachStrip(f, [&](int s) {
         thread_local std::vector<OcclusionResult> results;
         size_t begin, end;
-        BlockShadows(f, b, &begin, &end);
+        StripShadows(f, s, &begin, &end);
         if (!coherent) {
             for (size_t i = begin; i < end; ++i) {
                 const bool blocked = f.embree->Occluded(f.shadow[i]);
@@ -838,7 +857,7 @@ std::uint64_t RendererShadow(const Fixture& f, bool coherent, bool* blockedOut) 
             }
             return end - begin;
         }
-        for (size_t c = f.blockBatches[b]; c < f.blockBatches[b + 1]; ++c) {
+        for (size_t c = f.stripBatches[s]; c < f.stripBatches[s + 1]; ++c) {
             const size_t first = f.batchShadows[c], count = f.batchShadows[c + 1] - first;
             results.resize(std::max(results.size(), count));
             f.embree->OccludedCoherent(f.shadow.data() + first, static_cast<int>(count),
@@ -971,13 +990,13 @@ std::uint64_t PureTiles(const Fixture& f, bool stream, PureHit* out) {
     });
 }
 
-// rtcOccluded1 on each shadow ray, or rtcOccluded1M on each block's (coherent).
+// rtcOccluded1 on each shadow ray, or rtcOccluded1M on each strip's (coherent).
 std::uint64_t PureShadow(const Fixture& f, bool stream, bool* blockedOut) {
-    return ForEachBlock(f, [&](int b) {
+    return ForEachStrip(f, [&](int s) {
         thread_local std::vector<RTCRay> rays;
         RTCIntersectContext ctx = Context(stream);
         size_t first, end;
-        BlockShadows(f, b, &first, &end);
+        StripShadows(f, s, &first, &end);
         const size_t count = end - first;
         rays.resize(std::max(rays.size(), count));
         if (stream) {
@@ -1074,11 +1093,18 @@ Fixture::Fixture() {
             rendererFound[i] = embree->Intersect(q, &rendererHits[i]);
         }
     }
-    blockBatches.assign(1, 0);
+    for (int top = 0; top < n; top += kBandRows) {
+        strips.emplace_back(top, top + 1);
+        for (int y = top + 1, end = std::min(top + kBandRows, n), next; y < end; y = next) {
+            next = std::min((y / kTile + 1) * kTile, end);
+            strips.emplace_back(y, next);
+        }
+    }
+    stripBatches.assign(1, 0);
     batchShadows.assign(1, 0);
-    for (int b = 0; b < blocks; ++b) {
+    for (int strip = 0; strip < static_cast<int>(strips.size()); ++strip) {
         int walked = 0;
-        Walk(*this, b, [&](size_t i) {
+        Walk(*this, strip, [&](size_t i) {
             if (rendererFound[i] && !render.lights.empty()) {
                 TraceRay q;
                 q.ray = eyeRays[i];
@@ -1090,7 +1116,7 @@ Fixture::Fixture() {
             if (++walked % kBatch == 0) batchShadows.push_back(shadow.size());
         });
         if (walked % kBatch != 0) batchShadows.push_back(shadow.size());
-        blockBatches.push_back(batchShadows.size() - 1);
+        stripBatches.push_back(batchShadows.size() - 1);
     }
     std::fprintf(stderr,
                  "rays: %zu eye rays, %zu shadow rays (from the renderer's eye hits "

@@ -37,21 +37,25 @@ struct QueryContext {
     int* occluders;  // by ray id: where occlusion queries record the user-geometry occluder
 };
 
-// What Embree found for one ray, from a single ray's or a packet's lane.
+// What Embree found for one ray, from a single ray's or a packet's lane (the rest only where
+// it found something: Embree leaves it unwritten otherwise).
 struct EmbreeHit {
     unsigned geomID, primID;
     float u, v, tfar;
 };
 EmbreeHit HitOf(const RTCRayHit& rh) {
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {RTC_INVALID_GEOMETRY_ID, 0, 0, 0, 0};
     return {rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar};
 }
 EmbreeHit HitOf(const RTCRayHit16& p, int lane) {
+    if (p.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) return {RTC_INVALID_GEOMETRY_ID, 0, 0, 0, 0};
     return {p.hit.geomID[lane], p.hit.primID[lane], p.hit.u[lane], p.hit.v[lane], p.ray.tfar[lane]};
 }
 
-// The user-geometry hits of a query's rays, as userHits: RecordUserHit writes a ray's before
-// Resolve reads it, so they start uninitialised (zeroing a stream's 64 took a fifth of the
-// coherent query's own time where rays meet little).
+// The user-geometry hits of a query's rays, as userHits. Resolve reads a ray's slot only for a
+// user-geometry hit, which RecordUserHit wrote in the same query, so the slots start
+// uninitialised: zeroing a stream's 64 on every query cost more than the rest of the query's
+// own work where rays meet little (docs/performance.md, session 14).
 template <int N>
 union UserHits {
     UserHits() {}
@@ -787,8 +791,8 @@ void EmbreeScene::PrepareThread() const {
 namespace {
 
 // The floats Embree takes for a query: its origin (moved off a triangle it leaves), direction
-// and interval. These helpers run once per ray of every query and are always inlined: called,
-// they took a twentieth of a coherent eye query where rays meet little.
+// and interval. These helpers run once per ray of every query, so they are always inlined into
+// the query loops.
 struct FloatRay {
     __m128 org, dir;  // lane 3 zero
     float tnear, tfar;
@@ -873,9 +877,9 @@ bool EmbreeScene::Intersect(const TraceRay& q, Hit* hit) const {
     return false;
 }
 
-// In packets of 16 (rtcIntersectNM), the sampler's 4x4 squares of eye rays (render/sampler.cpp):
-// Embree traverses each as one packet, from the rays as given, where a stream of single rays
-// (rtcIntersect1M) is first gathered into packets.
+// In packets of 16 (rtcIntersectNM), which the sampler fills with its 4x4 squares of eye rays
+// (render/sampler.cpp): Embree traverses each as one packet (two on AVX2) from the SoA rays as
+// given, where a stream of single rays (rtcIntersect1M) is first gathered into packets.
 void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hits,
                                     bool* found) const {
     constexpr int kStream = 64, kLanes = 16, kPackets = kStream / kLanes;

@@ -23,13 +23,13 @@ class EmbreeScene final : public Aggregate {
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
     bool Intersect(const TraceRay& ray, Hit* hit) const override;
-    // As Embree streams, which traverse together, found faster: the same hits as Intersect but
-    // where two primitives lie within TieTolerance, where the traversal order picks one (9 of
-    // rings' 1025^2 eye rays, bench/raw_rays).
+    // As Embree packets of 16, which traverse together, found faster: the same hits as
+    // Intersect but where two primitives lie within TieTolerance, or a ray grazes an edge,
+    // where the traversal order decides (bench/raw_rays counts them).
     void IntersectCoherent(const TraceRay* rays, int count, Hit* hits, bool* found) const override;
     // The occluder stored is a quadric or complex primitive; meshes leave it unchanged.
     bool Occluded(const TraceRay& ray, int* occluder = nullptr) const override;
-    // As Embree streams.
+    // As an Embree stream of the rays that may meet something.
     void OccludedCoherent(const TraceRay* rays, int count, OcclusionResult* results) const override;
 
     // Sets the flush-to-zero and denormals-are-zero modes Embree wants.

@@ -58,6 +58,7 @@ class PixelSampler {
         divisions_ = 1 << options.samplingLevels;
         threshold_ = 3.0 * options.aliasThreshold * options.aliasThreshold;
         contrast_ = options.aliasThreshold < 0.0;
+        serpentine_ = tracer.SamplesDependOnOrder();
         // Four background corners never differ, so only fixed supersampling refines them.
         backgroundIsFinal_ =
             options.samplingLevels == 0 || options.antialias != AntialiasMode::Fixed;
@@ -97,13 +98,13 @@ class PixelSampler {
     }
 
     // The corner samples of image rows [y0, y1) into `rows` (row y at (y - y0) * (width + 1)).
-    // Neighbouring rays are coherent: each chunk of them is intersected together, then shaded in
-    // order. Where a sample's shading depends on those shaded before it (the reference's caches,
-    // Tracer::SamplesDependOnOrder), the walk is serpentine as the reference walks the image;
-    // otherwise it takes squares of kSquare x kSquare corners, a band of kSquare rows at a
-    // time, and Embree traverses each square as one of its 16-ray packets: faster than 16 rays
-    // along a row, whose packet is long and thin. Corners no primitive covers are background at
-    // once.
+    // Neighbouring rays are coherent: each batch of them is intersected together, then shaded
+    // in order. Where a sample's shading depends on those shaded before it (the reference's
+    // caches, Tracer::SamplesDependOnOrder), the walk is serpentine as the reference walks the
+    // image. Otherwise it takes strips of kSquare rows, each in squares of kSquare x kSquare
+    // corners from left to right, and a strip starts a batch: a square is then one of Embree's
+    // 16-ray packets, more compact than 16 rays along a row. Corners no primitive covers are
+    // background at once.
     void CornerRows(int y0, int y1, StoredSample* rows, ThreadContext& tc) const {
         constexpr int kChunk = Tracer::kEyeBatch;
         EyeRay eyes[kChunk];
@@ -123,7 +124,7 @@ class PixelSampler {
         const int w = options_.width, pitch = w + 1;
         const StoredSample background = tracer_.Background();
         std::uint64_t culled = 0;
-        // Corners [x, x + count) of row y, in the direction `step`: background where the
+        // `count` corners of row y from x on, in the direction `step`: background where the
         // coverage says so (which it says alike for a coverage tile's corners), else traced.
         auto walk = [&](int y, int x, int count, int step) {
             StoredSample* row = rows + static_cast<size_t>(y - y0) * pitch;
@@ -143,7 +144,7 @@ class PixelSampler {
                 ++i;
             }
         };
-        if (tracer_.SamplesDependOnOrder()) {
+        if (serpentine_) {
             for (int y = y0; y < y1; ++y) {
                 if (y % 2 == 0)
                     walk(y, 0, w + 1, 1);
@@ -151,11 +152,14 @@ class PixelSampler {
                     walk(y, w, w + 1, -1);
             }
         } else {
-            for (int top = y0; top < y1; top += kSquare) {
-                const int bottom = std::min(top + kSquare, y1);
+            // Strips from multiples of kSquare on, each within one row of coverage tiles (8
+            // corners high), which then cull whole squares and leave the others aligned.
+            for (int top = y0, bottom; top < y1; top = bottom) {
+                bottom = std::min((top / kSquare + 1) * kSquare, y1);
                 for (int left = 0; left <= w; left += kSquare)
                     for (int y = top; y < bottom; ++y)
                         walk(y, left, std::min(kSquare, pitch - left), 1);
+                if (n > 0) flush();
             }
         }
         if (n > 0) flush();
@@ -351,6 +355,7 @@ class PixelSampler {
     int divisions_;
     double threshold_;
     bool contrast_;
+    bool serpentine_;  // the corners are walked as the reference walks them (CornerRows)
     bool backgroundIsFinal_;
     float backgroundPixel_[3];
     float backgroundMissed_;

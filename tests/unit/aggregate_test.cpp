@@ -295,9 +295,11 @@ TEST(Aggregate, SpawnedRaysSkipFlatAndOpaqueSources) {
 
 // The test scene with what a tracer needs over either aggregate.
 struct TracedScene {
+    explicit TracedScene(const BuildOptions& options = {})
+        : rs(BuildRenderScene(scene, options, &warnings)) {}
     Warnings warnings;
     const Scene scene = ReadSffText("aggregate.sff", kScene, "", ReaderOptions{}, &warnings);
-    const RenderScene rs = BuildRenderScene(scene, BuildOptions{}, &warnings);
+    const RenderScene rs;
     const EmbreeScene embree{rs};
     const BruteForceAggregate brute{rs};
     const TextureSet textures{scene};
@@ -416,21 +418,32 @@ TEST(Aggregate, EyeShadowsTracedAheadShadeAsOneByOne) {
 }
 
 // The sampler walks corners in squares (render/sampler.cpp) only where no sample's shading
-// depends on those shaded before it: shaded in reverse, the same rays give the same samples
-// with plain options, and other samples under the reference's ambient cache, which
-// SamplesDependOnOrder says.
+// depends on those shaded before it: shaded in reverse, the same rays give the same samples with
+// plain options and with translucent shadows, and other samples under the reference's ambient
+// cache and its translucent-occluder cache (--compat rtrace), which SamplesDependOnOrder says.
 TEST(Aggregate, ShadingOrderMattersExactlyWhereTheTracerSaysSo) {
-    const TracedScene s;
-    s.embree.PrepareThread();
+    BuildOptions rtrace;
+    rtrace.compat.rtraceDefects = true;
+    const TracedScene fixed, reference(rtrace);
     RenderOptions plain;
     plain.width = plain.height = 32;
-    RenderOptions cached = plain;
-    cached.ambientLevels = 1;
-    cached.ambientRays = 8;
-    cached.ambientCacheThreshold = 0.1;
-    const CameraModel camera(s.rs.camera, plain.width, plain.height);
-    for (const RenderOptions* options : {&plain, &cached}) {
-        const Tracer tracer(s.rs, s.embree, &s.textures, *options, camera);
+    RenderOptions ambientCache = plain;
+    ambientCache.ambientLevels = 1;
+    ambientCache.ambientRays = 8;
+    ambientCache.ambientCacheThreshold = 0.1;
+    RenderOptions translucent = plain;
+    translucent.shadows = ShadowMode::Translucent;
+    struct Case {
+        const TracedScene& scene;
+        const RenderOptions& options;
+        bool dependsOnOrder;
+    };
+    for (const Case& c : {Case{fixed, plain, false}, Case{fixed, translucent, false},
+                          Case{fixed, ambientCache, true}, Case{reference, translucent, true}}) {
+        const TracedScene& s = c.scene;
+        s.embree.PrepareThread();
+        const CameraModel camera(s.rs.camera, plain.width, plain.height);
+        const Tracer tracer(s.rs, s.embree, &s.textures, c.options, camera);
         std::vector<Sample> forward, backward;
         for (const bool reverse : {false, true}) {
             ThreadContext tc;
@@ -439,8 +452,8 @@ TEST(Aggregate, ShadingOrderMattersExactlyWhereTheTracerSaysSo) {
             samples.resize(static_cast<size_t>(plain.width) * plain.height);
             for (size_t k = 0; k < samples.size(); ++k) {
                 const size_t i = reverse ? samples.size() - 1 - k : k;
-                const int x = static_cast<int>(i) % plain.width,
-                          y = static_cast<int>(i) / plain.width;
+                const int x = static_cast<int>(i) % plain.width;
+                const int y = static_cast<int>(i) / plain.width;
                 Rng rngRay(1), rng(static_cast<std::uint64_t>(i));
                 samples[i] = tracer.TraceEye(camera.RayThrough(x + 0.5, y + 0.5, rngRay), rng, tc);
             }
@@ -451,13 +464,11 @@ TEST(Aggregate, ShadingOrderMattersExactlyWhereTheTracerSaysSo) {
             lit += forward[i].prim >= 0;
         }
         EXPECT_GT(lit, static_cast<int>(forward.size()) / 3);
-        if (options == &plain) {
-            EXPECT_FALSE(tracer.SamplesDependOnOrder());
-            EXPECT_EQ(differ, 0);
-        } else {
-            EXPECT_TRUE(tracer.SamplesDependOnOrder());
+        EXPECT_EQ(tracer.SamplesDependOnOrder(), c.dependsOnOrder);
+        if (c.dependsOnOrder)
             EXPECT_GT(differ, 0);
-        }
+        else
+            EXPECT_EQ(differ, 0);
     }
 }
 
