@@ -68,6 +68,7 @@
 #include "render/camera.h"
 #include "render/render_scene.h"
 #include "render/sampler.h"
+#include "render/tracer.h"
 #include "sff/reader.h"
 
 namespace {
@@ -77,7 +78,7 @@ using namespace sfft;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // Tiles of kTile x kTile corners: Embree's 16-wide packets, the renderer's squares.
 constexpr int kTile = 4;
-constexpr int kBatch = 64;  // the renderer's batch of eye rays (Tracer::kEyeBatch)
+constexpr int kBatch = Tracer::kEyeBatch;  // the renderer's batch of eye rays
 
 std::string EnvOr(const char* name, const char* fallback) {
     const char* value = std::getenv(name);

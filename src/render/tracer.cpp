@@ -350,7 +350,7 @@ Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc
                             &RayStats::refracted, rng, tc) *
                  model.TransmissionWeight(f, refraction.direction);
     AddReflection(q, sp, f, terms, model, rng, tc, &color);
-    const bool distributed = q.depth < options_.ambientLevels && options_.ambientRays > 0;
+    const bool distributed = DistributesAmbient(q.depth);
     color += distributed ? DistributedAmbient(q, sp, f, terms, rng, tc) : scene_.ambient * terms.kd;
     AddDirectLight(q, sp, f, terms, model, refraction, rng, tc, &color);
     return color;
@@ -447,7 +447,7 @@ Rgb Tracer::DistributedAmbient(const Query& q, const SurfacePoint& sp, const Sha
     double diffuse, specular;
     if (!AmbientShares(s.diffuse, ks, &diffuse, &specular)) return Rgb(0.0);
     AmbientCache& cache = tc.ambientCache;
-    const bool cached = q.depth == 0 && options_.ambientCacheThreshold > kRoundoff;
+    const bool cached = CachesAmbient(q.depth);
     if (cached && ReusesAmbient(cache, f)) {
         ++cache.repetitions;
         return cache.diffuse * diffuse * terms.kd + cache.specular * specular * terms.phongSpecular;
@@ -551,7 +551,6 @@ const EyeLight* Tracer::LightsAhead(const Query& q, const SurfacePoint& sp,
 
 // A light's brightness at the point after shadows: a point light's one shadow ray, or the mean
 // over an extended or planar light's jittered samples where it is big enough on screen.
-
 Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
                             EyeLight::Shadow known, Rng& rng, ThreadContext& tc) const {
     const Light& light = scene_.lights[l];
@@ -782,9 +781,16 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
 }
 
 bool Tracer::SamplesDependOnOrder() const {
-    return (options_.ambientLevels > 0 && options_.ambientRays > 0 &&
-            options_.ambientCacheThreshold > kRoundoff) ||
+    return (DistributesAmbient(0) && CachesAmbient(0)) ||
            scene_.compat.FiltersShadowsTwice(options_.shadows);
+}
+
+bool Tracer::DistributesAmbient(int depth) const {
+    return depth < options_.ambientLevels && options_.ambientRays > 0;
+}
+
+bool Tracer::CachesAmbient(int depth) const {
+    return depth == 0 && options_.ambientCacheThreshold > kRoundoff;
 }
 
 void Tracer::StartRun(ThreadContext& tc) const {

@@ -146,6 +146,10 @@ class Tracer {
     Rgb DistributedAmbient(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
                            const SurfaceTerms& terms, Rng& rng, ThreadContext& tc) const;
     bool ReusesAmbient(const AmbientCache& cache, const ShadingFrame& f) const;
+    // Whether hits at this depth gather distributed ambient light (d, D), and whether they
+    // share it through the reference's cache (T: eye hits only).
+    bool DistributesAmbient(int depth) const;
+    bool CachesAmbient(int depth) const;
     void AddDirectLight(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
                         const SurfaceTerms& terms, const SurfaceModel& model,
                         const Refraction& refraction, Rng& rng, ThreadContext& tc,
