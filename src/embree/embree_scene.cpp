@@ -337,6 +337,10 @@ void RecordUserHit(const RTCIntersectFunctionNArguments* args, unsigned i, const
 template <class Shape>
 using NearestRootFn = bool (*)(const Shape&, const Ray&, double tMin, double tMax, bool fromSurface,
                                double* t);
+// The same for many rays of one shape: hit[i] and t[i] for queries[i].
+template <class Shape>
+using NearestRootsFn = void (*)(const Shape&, int count, const RootQuery* queries, bool* hit,
+                                double* t);
 
 template <class Shape, Roots (*RootsFn)(const Shape&, const Ray&)>
 bool NearestOfRoots(const Shape& shape, const Ray& ray, double tMin, double tMax, bool fromSurface,
@@ -344,25 +348,79 @@ bool NearestOfRoots(const Shape& shape, const Ray& ray, double tMin, double tMax
     return NearestRoot(RootsFn(shape, ray), tMin, tMax, fromSurface, t);
 }
 
-// Each member is tested in turn, as Embree would test them as primitives of their own: a hit
-// narrows the interval of the members after it.
-template <class Shape, NearestRootFn<Shape> NearestFn, bool kClustered>
+// For the shapes whose rays are tested one after the other.
+template <class Shape, NearestRootFn<Shape> NearestFn>
+void NearestRootsOneByOne(const Shape& shape, int count, const RootQuery* queries, bool* hit,
+                          double* t) {
+    for (int i = 0; i < count; ++i)
+        hit[i] = NearestFn(shape, *queries[i].ray, queries[i].tMin, queries[i].tMax,
+                           queries[i].fromSurface, &t[i]);
+}
+
+constexpr unsigned kMaxLanes = 16;  // Embree's widest packet
+
+// The exact tests that the lanes of a packet (the bits of `lanes`) need against a primitive of
+// one member, `prim`: its shape's test of them all at once (NearestManyFn), lanes of a packet
+// being independent rays, or NearestFn for a lone one. Each lane's tMax is `reach(i)`.
+struct LoneTests {
+    unsigned count = 0;
+    unsigned lane[kMaxLanes];
+    RootQuery query[kMaxLanes];
+    bool hit[kMaxLanes];
+    double t[kMaxLanes];
+
+    template <class Shape, NearestRootFn<Shape> NearestFn, NearestRootsFn<Shape> NearestManyFn,
+              class Reach>
+    void Run(const Shape& shape, int prim, const QueryContext* ctx, RTCRayN* rays, unsigned n,
+             unsigned lanes, Reach reach) {
+        for (unsigned i = 0; i < n; ++i) {
+            if (!((lanes >> i) & 1u)) continue;
+            const TraceRay& q = QueryOf(ctx, rays, n, i);
+            const bool fromSurface = q.source == prim;
+            if (fromSurface && q.sourceSkipped) continue;
+            lane[count] = i;
+            query[count++] = {&q.ray, q.tMin, reach(i), fromSurface};
+        }
+        if (count == 1)
+            hit[0] = NearestFn(shape, *query[0].ray, query[0].tMin, query[0].tMax,
+                               query[0].fromSurface, &t[0]);
+        else if (count > 1)
+            NearestManyFn(shape, static_cast<int>(count), query, hit, t);
+    }
+};
+
+// A primitive of one member takes the packet's candidate lanes at once (LoneTests). A cluster's
+// members are tested in turn for each lane, as Embree would test them as primitives of their
+// own: a hit narrows the interval of the members after it.
+template <class Shape, NearestRootFn<Shape> NearestFn, NearestRootsFn<Shape> NearestManyFn,
+          bool kClustered>
 void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
-    const unsigned begin = kClustered ? data->first[args->primID] : args->primID;
-    const unsigned end = kClustered ? data->first[args->primID + 1] : args->primID + 1;
     RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
     const unsigned lanes = data->packetFilter.Candidates(args->primID, rays, args->N, args->valid);
+    if constexpr (!kClustered) {
+        const int prim = data->prims[args->primID];
+        LoneTests tests;
+        tests.Run<Shape, NearestFn, NearestManyFn>(
+            (*data->shapes)[data->shapeIndex[args->primID]], prim, ctx, rays, args->N, lanes,
+            [&](unsigned i) {
+                const double tfar = RTCRayN_tfar(rays, args->N, i);
+                return tfar + TieTolerance(tfar);
+            });
+        for (unsigned k = 0; k < tests.count; ++k)
+            if (tests.hit[k])
+                RecordUserHit(args, tests.lane[k], QueryOf(ctx, rays, args->N, tests.lane[k]),
+                              Hit{tests.t[k], prim, 0.0f, 0.0f, false});
+        return;
+    }
+    const unsigned begin = data->first[args->primID], end = data->first[args->primID + 1];
     for (unsigned i = 0; i < args->N; ++i) {
         if (!((lanes >> i) & 1u)) continue;
         const TraceRay& lane = QueryOf(ctx, rays, args->N, i);
-        unsigned candidates = ~0u;
-        if constexpr (kClustered) {
-            const double tfar = RTCRayN_tfar(rays, args->N, i);
-            candidates = data->filter.Candidates(args->primID, lane.ray, lane.tMin,
-                                                 tfar + TieTolerance(tfar));
-        }
+        const double reach = RTCRayN_tfar(rays, args->N, i);
+        const unsigned candidates =
+            data->filter.Candidates(args->primID, lane.ray, lane.tMin, reach + TieTolerance(reach));
         for (unsigned m = begin; m < end; ++m) {
             const int prim = data->prims[m];
             const bool fromSurface = lane.source == prim;
@@ -377,21 +435,34 @@ void UserIntersect(const RTCIntersectFunctionNArguments* args) {
     }
 }
 
-template <class Shape, NearestRootFn<Shape> NearestFn, bool kClustered>
+template <class Shape, NearestRootFn<Shape> NearestFn, NearestRootsFn<Shape> NearestManyFn,
+          bool kClustered>
 void UserOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto* data = static_cast<const UserGeometryData<Shape>*>(args->geometryUserPtr);
     const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
-    const unsigned begin = kClustered ? data->first[args->primID] : args->primID;
-    const unsigned end = kClustered ? data->first[args->primID + 1] : args->primID + 1;
     const unsigned lanes =
         data->packetFilter.Candidates(args->primID, args->ray, args->N, args->valid);
+    auto block = [&](unsigned i, int prim) {
+        RTCRayN_tfar(args->ray, args->N, i) = -std::numeric_limits<float>::infinity();
+        if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
+    };
+    if constexpr (!kClustered) {
+        const int prim = data->prims[args->primID];
+        LoneTests tests;
+        tests.Run<Shape, NearestFn, NearestManyFn>(
+            (*data->shapes)[data->shapeIndex[args->primID]], prim, ctx, args->ray, args->N, lanes,
+            [&](unsigned i) { return RTCRayN_tfar(args->ray, args->N, i); });
+        for (unsigned k = 0; k < tests.count; ++k)
+            if (tests.hit[k]) block(tests.lane[k], prim);
+        return;
+    }
+    const unsigned begin = data->first[args->primID], end = data->first[args->primID + 1];
     for (unsigned i = 0; i < args->N; ++i) {
         if (!((lanes >> i) & 1u)) continue;
         const TraceRay& lane = QueryOf(ctx, args->ray, args->N, i);
-        float& tfar = RTCRayN_tfar(args->ray, args->N, i);
-        unsigned candidates = ~0u;
-        if constexpr (kClustered)
-            candidates = data->filter.Candidates(args->primID, lane.ray, lane.tMin, tfar);
+        const double tfar = RTCRayN_tfar(args->ray, args->N, i);
+        const unsigned candidates =
+            data->filter.Candidates(args->primID, lane.ray, lane.tMin, tfar);
         for (unsigned m = begin; m < end; ++m) {
             const int prim = data->prims[m];
             const bool fromSurface = lane.source == prim;
@@ -400,8 +471,7 @@ void UserOccluded(const RTCOccludedFunctionNArguments* args) {
             double t;
             if (NearestFn((*data->shapes)[data->shapeIndex[m]], lane.ray, lane.tMin, tfar,
                           fromSurface, &t)) {
-                tfar = -std::numeric_limits<float>::infinity();
-                if (ctx->occluders) ctx->occluders[RTCRayN_id(args->ray, args->N, i)] = prim;
+                block(i, prim);
                 break;
             }
         }
@@ -572,7 +642,8 @@ struct EmbreeScene::Impl {
 
     // The shapes outside groups and transformations as user geometry, in clusters of up to
     // `clusterSize` spatial neighbours (see OrderForClusters) when above 1.
-    template <class Shape, Bounds3 (*BoundsFn)(const Shape&), NearestRootFn<Shape> NearestFn>
+    template <class Shape, Bounds3 (*BoundsFn)(const Shape&), NearestRootFn<Shape> NearestFn,
+              NearestRootsFn<Shape> NearestManyFn = NearestRootsOneByOne<Shape, NearestFn>>
     void AddUser(UserGeometryData<Shape>* data, const std::vector<Shape>& shapes,
                  const std::vector<int>& prims, unsigned clusterSize) {
         data->shapes = &shapes;
@@ -614,10 +685,12 @@ struct EmbreeScene::Impl {
             },
             nullptr);
         const bool clustered = !data->first.empty();
-        rtcSetGeometryIntersectFunction(geom, clustered ? &UserIntersect<Shape, NearestFn, true>
-                                                        : &UserIntersect<Shape, NearestFn, false>);
-        rtcSetGeometryOccludedFunction(geom, clustered ? &UserOccluded<Shape, NearestFn, true>
-                                                       : &UserOccluded<Shape, NearestFn, false>);
+        rtcSetGeometryIntersectFunction(
+            geom, clustered ? &UserIntersect<Shape, NearestFn, NearestManyFn, true>
+                            : &UserIntersect<Shape, NearestFn, NearestManyFn, false>);
+        rtcSetGeometryOccludedFunction(
+            geom, clustered ? &UserOccluded<Shape, NearestFn, NearestManyFn, true>
+                            : &UserOccluded<Shape, NearestFn, NearestManyFn, false>);
         Attach(geom, nullptr);
     }
 
@@ -767,12 +840,12 @@ EmbreeScene::EmbreeScene(const ShapeSet& rs) : impl_(std::make_unique<Impl>()) {
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
     const unsigned cluster = ClusterSize(rs);
-    impl_->AddUser<Sphere, SphereBounds, SphereNearestRoot>(&impl_->spheres, rs.spheres,
-                                                            rs.spherePrim, cluster);
+    impl_->AddUser<Sphere, SphereBounds, SphereNearestRoot, SphereNearestRoots>(
+        &impl_->spheres, rs.spheres, rs.spherePrim, cluster);
     impl_->AddUser<Box, BoxBounds, NearestOfRoots<Box, BoxRoots>>(&impl_->boxes, rs.boxes,
                                                                   rs.boxPrim, cluster);
-    impl_->AddUser<Cone, ConeBounds, ConeNearestRoot>(&impl_->cones, rs.cones, rs.conePrim,
-                                                      cluster);
+    impl_->AddUser<Cone, ConeBounds, ConeNearestRoot, ConeNearestRoots>(&impl_->cones, rs.cones,
+                                                                        rs.conePrim, cluster);
     impl_->AddComplex();
     impl_->AddMesh(&impl_->polygons, rs.polygonMesh);
     impl_->AddMesh(&impl_->triangles, rs.triangleMesh);

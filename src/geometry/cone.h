@@ -12,6 +12,7 @@ struct Cone {
     double height;
     double baseRadius;
     double slope;  // radius change per unit of height (<= 0)
+    Vec3 middle;   // of the axis, where ConeRoots solves from
 };
 
 Cone MakeCone(const Vec3& base, double baseRadius, const Vec3& apex, double apexRadius);
@@ -23,6 +24,10 @@ Roots ConeRoots(const Cone& c, const Ray& ray);
 // cone, as most that Embree's box lets through past a thin slanted cylinder are.
 bool ConeNearestRoot(const Cone& c, const Ray& ray, double tMin, double tMax, bool fromSurface,
                      double* t);
+// ConeNearestRoot for `count` rays at once, hit[i] and t[i] for queries[i]: four at a time in
+// vector lanes (AVX2 where the processor has it) with the same operations in the same order, so
+// the same roundings, as the single ray's test.
+void ConeNearestRoots(const Cone& c, int count, const RootQuery* queries, bool* hit, double* t);
 Vec3 ConeNormal(const Cone& c, const Vec3& p);
 
 }  // namespace sfft

@@ -51,4 +51,11 @@ inline bool NearestRoot(const Roots& roots, double tMin, double tMax, bool fromS
     return false;
 }
 
+// One ray's question to a shape, as NearestRoot's arguments: for the tests of many rays at once.
+struct RootQuery {
+    const Ray* ray;
+    double tMin, tMax;
+    bool fromSurface;
+};
+
 }  // namespace sfft

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "geometry/lanes.h"
 #include "util/roundoff.h"
 
 namespace sfft {
@@ -70,6 +71,46 @@ bool SphereNearestRoot(const Sphere& s, const Ray& ray, double tMin, double tMax
         (quad.q <= tMin || quad.c >= tMax * quad.q * (1.0 + kRoundoff)))
         return false;
     return NearestRoot(RootsOf(quad), tMin, tMax, fromSurface, t);
+}
+
+// SphereNearestRoot's steps side by side, its shortcuts and SolveSphere's test as masks.
+__attribute__((target_clones("avx2", "default"))) void SphereNearestRoots(const Sphere& s,
+                                                                          int count,
+                                                                          const RootQuery* queries,
+                                                                          bool* hit, double* t) {
+    const double r2 = s.radius * s.radius;
+    for (int first = 0; first < count; first += 4) {
+        const QueryLanes l = LoadQueryLanes(queries, first, count);
+        const Lanes fx = l.ox - s.center.x, fy = l.oy - s.center.y, fz = l.oz - s.center.z;
+        const Lanes b = fx * l.dx + fy * l.dy + fz * l.dz, ff = fx * fx + fy * fy + fz * fz;
+        // Both roots on one side of (tMin, tMax), without the square root.
+        const LaneMask beyond = -b > l.tMax, before = -b < l.tMin;
+        const Lanes edge = beyond ? l.tMax : l.tMin;
+        const Lanes ax = fx + edge * l.dx, ay = fy + edge * l.dy, az = fz + edge * l.dz;
+        const LaneMask outside =
+            ~l.fromSurface & (beyond | before) &
+            ((ax * ax + ay * ay + az * az) - r2 > kRoundoff * (ff + edge * edge));
+        // SolveSphere.
+        const Lanes gx = fx - b * l.dx, gy = fy - b * l.dy, gz = fz - b * l.dz;
+        const Lanes disc = r2 - (gx * gx + gy * gy + gz * gz);
+        const LaneMask solved = disc >= 0.0;
+        const Lanes c = ff - r2;
+        Lanes q;
+        StableQ(b, solved ? disc : Lanes{}, &q);
+        // Both roots at or beyond tMax, or the far one before tMin.
+        const LaneMask past =
+            ~l.fromSurface & (b < 0.0) & ((q <= l.tMin) | (c >= l.tMax * q * (1.0 + kRoundoff)));
+        // RootsOf.
+        const Lanes other = q != 0.0 ? c / q : Lanes{};
+        const LaneMask swapped = q > other;
+        const Lanes low = swapped ? other : q, high = swapped ? q : other;
+        const LaneMask tested = ~outside & solved & ~past;
+        for (int j = 0; j < std::min(4, count - first); ++j) {
+            const RootQuery& query = queries[first + j];
+            hit[first + j] = tested[j] && NearestRoot(Roots{2, {low[j], high[j]}}, query.tMin,
+                                                      query.tMax, query.fromSurface, &t[first + j]);
+        }
+    }
 }
 
 Vec3 SphereNormal(const Sphere& s, const Vec3& p) {

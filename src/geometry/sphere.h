@@ -19,6 +19,9 @@ Roots SphereRoots(const Sphere& s, const Ray& ray);
 // the current hit are.
 bool SphereNearestRoot(const Sphere& s, const Ray& ray, double tMin, double tMax, bool fromSurface,
                        double* t);
+// SphereNearestRoot for `count` rays at once, hit[i] and t[i] for queries[i], four at a time in
+// vector lanes with the same roundings (as ConeNearestRoots).
+void SphereNearestRoots(const Sphere& s, int count, const RootQuery* queries, bool* hit, double* t);
 Vec3 SphereNormal(const Sphere& s, const Vec3& p);
 
 // Up to eight spheres side by side (structure of arrays), for the test that rules out all of a

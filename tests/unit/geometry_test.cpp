@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "geometry/polygon.h"
 #include "geometry/sphere.h"
 #include "geometry/triangle.h"
+#include "util/roundoff.h"
 
 namespace sfft {
 namespace {
@@ -114,6 +116,16 @@ TEST(Sphere, BlockCandidatesKeepEverySphereTheRayMeets) {
     EXPECT_GT(met, 10000);
 }
 
+// Thin slanted cylinders (i even) and cones, near the origin and 1e4 away (i % 7 == 0).
+Cone RandomCone(std::mt19937& gen, int i) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    const double scale = i % 7 == 0 ? 1e4 : 10.0;
+    const Vec3 base = Vec3(u(gen), u(gen), u(gen)) * scale;
+    const Vec3 apex = base + Vec3(u(gen), u(gen), u(gen)) * 4.0;
+    const double r0 = 0.01 + 0.5 * (u(gen) + 1.0), r1 = i % 2 == 0 ? r0 : 0.5 * r0;
+    return MakeCone(base, r0, apex, r1);
+}
+
 TEST(Cone, NearestRootMatchesTheRoots) {
     // The callbacks' line-distance shortcut must choose exactly what NearestRoot chooses from
     // ConeRoots: thin slanted cylinders and cones, near and far (a radius of 1e-2 at 1e4 from the
@@ -122,12 +134,9 @@ TEST(Cone, NearestRootMatchesTheRoots) {
     std::uniform_real_distribution<double> u(-1, 1);
     int hits = 0, ruledOut = 0;
     for (int i = 0; i < 100000; ++i) {
-        const double scale = i % 7 == 0 ? 1e4 : 10.0;
-        const Vec3 base = Vec3(u(gen), u(gen), u(gen)) * scale;
-        const Vec3 apex = base + Vec3(u(gen), u(gen), u(gen)) * 4.0;
-        const double r0 = 0.01 + 0.5 * (u(gen) + 1.0), r1 = i % 2 == 0 ? r0 : 0.5 * r0;
-        const Cone c = MakeCone(base, r0, apex, r1);
-        const Vec3 aim = base + (apex - base) * (0.5 + 0.6 * u(gen)) +
+        const Cone c = RandomCone(gen, i);
+        const double r0 = c.baseRadius;
+        const Vec3 aim = c.base + c.w * c.height * (0.5 + 0.6 * u(gen)) +
                          Vec3(u(gen), u(gen), u(gen)) * (i % 3 == 0 ? r0 : 2.0 * r0);
         const Vec3 org = Vec3(u(gen), u(gen), u(gen));
         const Ray ray{org, glm::normalize(aim - org)};
@@ -146,6 +155,116 @@ TEST(Cone, NearestRootMatchesTheRoots) {
     }
     EXPECT_GT(hits, 20000);
     EXPECT_GT(ruledOut, 20000);
+}
+
+// Asserts that a shape's test of many rays at once answers each ray bit for bit as its single
+// ray's test does; counts the hits, and those of rays leaving the surface.
+template <class Shape, class Single, class Many>
+void ExpectEachRaysOwnAnswer(const Shape& shape, const std::vector<RootQuery>& queries,
+                             Single single, Many many, int* hits, int* fromSurfaceHits) {
+    const size_t n = queries.size();
+    std::unique_ptr<bool[]> hit(new bool[n]);
+    std::vector<double> t(n, -1.0);
+    many(shape, static_cast<int>(n), queries.data(), hit.get(), t.data());
+    for (size_t k = 0; k < n; ++k) {
+        const RootQuery& q = queries[k];
+        double expected = -1.0;
+        const bool want = single(shape, *q.ray, q.tMin, q.tMax, q.fromSurface, &expected);
+        ASSERT_EQ(hit[k], want) << k;
+        if (want) {
+            EXPECT_EQ(t[k], expected) << k;
+        }
+        *hits += want;
+        *fromSurfaceHits += want && q.fromSurface;
+    }
+}
+
+TEST(Cone, NearestRootsGiveEachRayItsOwnTestsAnswer) {
+    // Batches of 1 to 9 rays (spare vector lanes): lines ruled out by the rim, missing, hitting,
+    // leaving the surface, and along a generator (left to ConeRoots).
+    std::mt19937 gen(17);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0, fromSurfaceHits = 0, ruledOut = 0, alongGenerator = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const Cone c = RandomCone(gen, i);
+        const double r0 = c.baseRadius;
+        const bool cylinder = i % 2 == 0;
+        const int count = 1 + i % 9;
+        std::vector<Ray> rays(static_cast<size_t>(count));
+        std::vector<RootQuery> queries(static_cast<size_t>(count));
+        for (int k = 0; k < count; ++k) {
+            const double along = 0.5 + 0.6 * u(gen);
+            const Vec3 onAxis = c.base + c.w * c.height * along;
+            bool fromSurface = false;
+            if (k % 4 == 3) {  // from a point of the surface, outwards or inwards
+                const Vec3 radial = glm::normalize(glm::cross(c.w, Vec3(u(gen), u(gen), u(gen))));
+                rays[k].org = onAxis + radial * (c.baseRadius + c.slope * along * c.height);
+                rays[k].dir = glm::normalize(radial * u(gen) + Vec3(u(gen), u(gen), u(gen)));
+                fromSurface = true;
+            } else if (k % 4 == 2 && cylinder) {  // parallel to the axis, near the rim
+                const Vec3 across = glm::normalize(glm::cross(c.w, Vec3(1, 2, 3)));
+                rays[k] = {onAxis + across * r0 * (1.0 + 0.01 * u(gen)), c.w};
+            } else {
+                const Vec3 aim =
+                    onAxis + Vec3(u(gen), u(gen), u(gen)) * (k % 2 == 0 ? r0 : 2.0 * r0);
+                rays[k].org = Vec3(u(gen), u(gen), u(gen));
+                rays[k].dir = glm::normalize(aim - rays[k].org);
+            }
+            const double tMax = k % 3 == 0 ? 1e300 : 40.0 * (1.0 + u(gen));
+            queries[k] = {&rays[k], k % 2 == 0 ? 0.0 : 1e-9, tMax, fromSurface};
+            ruledOut += ConeRoots(c, rays[k]).count == 0;
+            const Vec3 d(glm::dot(rays[k].dir, c.u), glm::dot(rays[k].dir, c.v),
+                         glm::dot(rays[k].dir, c.w));
+            alongGenerator +=
+                std::abs(d.x * d.x + d.y * d.y - c.slope * c.slope * d.z * d.z) < kRoundoff;
+        }
+        ExpectEachRaysOwnAnswer(c, queries, ConeNearestRoot, ConeNearestRoots, &hits,
+                                &fromSurfaceHits);
+    }
+    EXPECT_GT(hits, 10000);
+    EXPECT_GT(fromSurfaceHits, 1000);
+    EXPECT_GT(ruledOut, 10000);
+    EXPECT_GT(alongGenerator, 1000);
+}
+
+TEST(Sphere, NearestRootsGiveEachRayItsOwnTestsAnswer) {
+    // Batches of 1 to 9 rays: missing, grazing, hitting, with the sphere wholly before or beyond
+    // the interval (both of SphereNearestRoot's shortcuts), and leaving the surface.
+    std::mt19937 gen(19);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0, fromSurfaceHits = 0, outsideInterval = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const double scale = i % 7 == 0 ? 1e4 : 10.0;
+        const Sphere s{Vec3(u(gen), u(gen), u(gen)) * scale, 0.01 + (u(gen) + 1.0)};
+        const int count = 1 + i % 9;
+        std::vector<Ray> rays(static_cast<size_t>(count));
+        std::vector<RootQuery> queries(static_cast<size_t>(count));
+        for (int k = 0; k < count; ++k) {
+            bool fromSurface = false;
+            if (k % 4 == 3) {
+                const Vec3 radial = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
+                rays[k].org = s.center + radial * s.radius;
+                rays[k].dir = glm::normalize(radial * u(gen) + Vec3(u(gen), u(gen), u(gen)));
+                fromSurface = true;
+            } else {
+                const Vec3 aim =
+                    s.center + glm::normalize(Vec3(u(gen), u(gen), u(gen))) * s.radius *
+                                   (k % 2 == 0 ? 1.0 + 1e-9 * u(gen) : 1.5 * (u(gen) + 1.0));
+                rays[k].org = s.center + Vec3(u(gen), u(gen), u(gen)) * 20.0;
+                rays[k].dir = glm::normalize(aim - rays[k].org);
+            }
+            const double distance = glm::length(s.center - rays[k].org);
+            const double tMin = k % 5 == 1 ? distance + 2.0 * s.radius : 1e-9 * (k % 2);
+            const double tMax = k % 3 == 0 ? 1e300 : distance * (1.0 + u(gen));
+            queries[k] = {&rays[k], tMin, tMax, fromSurface};
+            outsideInterval += tMax < distance - s.radius || tMin > distance + s.radius;
+        }
+        ExpectEachRaysOwnAnswer(s, queries, SphereNearestRoot, SphereNearestRoots, &hits,
+                                &fromSurfaceHits);
+    }
+    EXPECT_GT(hits, 10000);
+    EXPECT_GT(fromSurfaceHits, 1000);
+    EXPECT_GT(outsideInterval, 10000);
 }
 
 TEST(Box, SlabsAndNormals) {
