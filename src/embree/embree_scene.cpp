@@ -842,8 +842,8 @@ EmbreeScene::EmbreeScene(const ShapeSet& rs) : impl_(std::make_unique<Impl>()) {
     const unsigned cluster = ClusterSize(rs);
     impl_->AddUser<Sphere, SphereBounds, SphereNearestRoot, SphereNearestRoots>(
         &impl_->spheres, rs.spheres, rs.spherePrim, cluster);
-    impl_->AddUser<Box, BoxBounds, NearestOfRoots<Box, BoxRoots>>(&impl_->boxes, rs.boxes,
-                                                                  rs.boxPrim, cluster);
+    impl_->AddUser<Box, BoxBounds, NearestOfRoots<Box, BoxRoots>, BoxNearestRoots>(
+        &impl_->boxes, rs.boxes, rs.boxPrim, cluster);
     impl_->AddUser<Cone, ConeBounds, ConeNearestRoot, ConeNearestRoots>(&impl_->cones, rs.cones,
                                                                         rs.conePrim, cluster);
     impl_->AddComplex();
@@ -905,25 +905,34 @@ FloatRay MeetingNothing() {
     r->flags = 0;
 }
 
-// Lane l of a packet of 16 as FillRay fills a single ray, its hit not found yet.
-[[gnu::always_inline]] inline void FillLane(const FloatRay& f, unsigned id, RTCRayHit16* p, int l) {
-    alignas(16) float o[4], d[4];
-    _mm_store_ps(o, f.org);
-    _mm_store_ps(d, f.dir);
-    p->ray.org_x[l] = o[0];
-    p->ray.org_y[l] = o[1];
-    p->ray.org_z[l] = o[2];
-    p->ray.tnear[l] = f.tnear;
-    p->ray.dir_x[l] = d[0];
-    p->ray.dir_y[l] = d[1];
-    p->ray.dir_z[l] = d[2];
-    p->ray.time[l] = 0.0f;
-    p->ray.tfar[l] = f.tfar;
-    p->ray.mask[l] = 0xFFFFFFFFu;
-    p->ray.id[l] = id;
-    p->ray.flags[l] = 0;
-    p->hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-    p->hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+// The parts of a packet of 16 that no query changes: each lane's id is its place in the batch.
+void StartPacket(RTCRayHit16* p, unsigned firstId) {
+    for (unsigned l = 0; l < 16; ++l) {
+        p->ray.time[l] = 0.0f;
+        p->ray.mask[l] = 0xFFFFFFFFu;
+        p->ray.id[l] = firstId + l;
+        p->ray.flags[l] = 0;
+    }
+}
+
+// Lanes l to l + 3 of a packet of 16 as FillRay fills single rays, their hits not found yet:
+// the four rays' coordinates transposed into the packet's rows, four lanes to a store.
+[[gnu::always_inline]] inline void FillLanes(const FloatRay* f, RTCRayHit16* p, int l) {
+    __m128 x = f[0].org, y = f[1].org, z = f[2].org, w = f[3].org;
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    _mm_store_ps(&p->ray.org_x[l], x);
+    _mm_store_ps(&p->ray.org_y[l], y);
+    _mm_store_ps(&p->ray.org_z[l], z);
+    x = f[0].dir, y = f[1].dir, z = f[2].dir, w = f[3].dir;
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    _mm_store_ps(&p->ray.dir_x[l], x);
+    _mm_store_ps(&p->ray.dir_y[l], y);
+    _mm_store_ps(&p->ray.dir_z[l], z);
+    _mm_store_ps(&p->ray.tnear[l], _mm_setr_ps(f[0].tnear, f[1].tnear, f[2].tnear, f[3].tnear));
+    _mm_store_ps(&p->ray.tfar[l], _mm_setr_ps(f[0].tfar, f[1].tfar, f[2].tfar, f[3].tfar));
+    const __m128i invalid = _mm_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID));
+    _mm_store_si128(reinterpret_cast<__m128i*>(&p->hit.geomID[l]), invalid);
+    _mm_store_si128(reinterpret_cast<__m128i*>(&p->hit.instID[0][l]), invalid);
 }
 
 }  // namespace
@@ -957,6 +966,7 @@ void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hit
                                     bool* found) const {
     constexpr int kStream = 64, kLanes = 16, kPackets = kStream / kLanes;
     alignas(64) RTCRayHit16 packets[kPackets];
+    for (int k = 0; k < kPackets; ++k) StartPacket(&packets[k], static_cast<unsigned>(k * kLanes));
     UserHits<kStream> user;
     const FloatRay none = MeetingNothing();
     for (int start = 0; start < count; start += kStream) {
@@ -965,9 +975,12 @@ void EmbreeScene::IntersectCoherent(const TraceRay* queries, int count, Hit* hit
         rtcInitIntersectContext(&ctx.base);
         ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         const int used = (n + kLanes - 1) / kLanes;  // the last one's spare lanes meet nothing
-        for (int i = 0; i < used * kLanes; ++i)
-            FillLane(i < n ? ToFloatRay(queries[start + i]) : none, static_cast<unsigned>(i),
-                     &packets[i / kLanes], i % kLanes);
+        for (int i = 0; i < used * kLanes; i += 4) {
+            FloatRay f[4];
+            for (int j = 0; j < 4; ++j)
+                f[j] = i + j < n ? ToFloatRay(queries[start + i + j]) : none;
+            FillLanes(f, &packets[i / kLanes], i % kLanes);
+        }
         rtcIntersectNM(impl_->scene, &ctx.base, reinterpret_cast<RTCRayHitN*>(packets), kLanes,
                        static_cast<unsigned>(used), sizeof(RTCRayHit16));
         for (int i = 0; i < n; ++i) {

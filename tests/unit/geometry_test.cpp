@@ -157,70 +157,74 @@ TEST(Cone, NearestRootMatchesTheRoots) {
     EXPECT_GT(ruledOut, 20000);
 }
 
-// Asserts that a shape's test of many rays at once answers each ray bit for bit as its single
-// ray's test does; counts the hits, and those of rays leaving the surface.
-template <class Shape, class Single, class Many>
-void ExpectEachRaysOwnAnswer(const Shape& shape, const std::vector<RootQuery>& queries,
-                             Single single, Many many, int* hits, int* fromSurfaceHits) {
-    const size_t n = queries.size();
-    std::unique_ptr<bool[]> hit(new bool[n]);
-    std::vector<double> t(n, -1.0);
-    many(shape, static_cast<int>(n), queries.data(), hit.get(), t.data());
-    for (size_t k = 0; k < n; ++k) {
-        const RootQuery& q = queries[k];
-        double expected = -1.0;
-        const bool want = single(shape, *q.ray, q.tMin, q.tMax, q.fromSurface, &expected);
-        ASSERT_EQ(hit[k], want) << k;
-        if (want) {
-            EXPECT_EQ(t[k], expected) << k;
+bool NearestOfBoxRoots(const Box& b, const Ray& ray, double tMin, double tMax, bool fromSurface,
+                       double* t) {
+    return NearestRoot(BoxRoots(b, ray), tMin, tMax, fromSurface, t);
+}
+
+// Runs `shapes` batches of 1 to 9 rays (spare vector lanes) through a shape's test of many rays
+// at once and its single ray's test, and asserts the same answer, bit for bit, for every ray:
+// makeShape(i) gives batch i's shape, makeQuery(shape, k, &ray) ray k of it (the query pointing
+// at `ray`). Counts the hits, and those of rays leaving the surface.
+template <class MakeShape, class MakeQuery, class Single, class Many>
+void ExpectBatchesAnswerAsOneByOne(int shapes, MakeShape makeShape, MakeQuery makeQuery,
+                                   Single single, Many many, int* hits, int* fromSurfaceHits) {
+    for (int i = 0; i < shapes; ++i) {
+        const auto shape = makeShape(i);
+        const size_t n = static_cast<size_t>(1 + i % 9);
+        std::vector<Ray> rays(n);
+        std::vector<RootQuery> queries(n);
+        for (size_t k = 0; k < n; ++k) queries[k] = makeQuery(shape, static_cast<int>(k), &rays[k]);
+        std::unique_ptr<bool[]> hit(new bool[n]);
+        std::vector<double> t(n, -1.0);
+        many(shape, static_cast<int>(n), queries.data(), hit.get(), t.data());
+        for (size_t k = 0; k < n; ++k) {
+            const RootQuery& q = queries[k];
+            double expected = -1.0;
+            const bool want = single(shape, *q.ray, q.tMin, q.tMax, q.fromSurface, &expected);
+            ASSERT_EQ(hit[k], want) << i << " " << k;
+            if (want) {
+                EXPECT_EQ(t[k], expected) << i << " " << k;
+            }
+            *hits += want;
+            *fromSurfaceHits += want && q.fromSurface;
         }
-        *hits += want;
-        *fromSurfaceHits += want && q.fromSurface;
     }
 }
 
 TEST(Cone, NearestRootsGiveEachRayItsOwnTestsAnswer) {
-    // Batches of 1 to 9 rays (spare vector lanes): lines ruled out by the rim, missing, hitting,
-    // leaving the surface, and along a generator (left to ConeRoots).
+    // Lines ruled out by the rim, missing, hitting, leaving the surface, and along a generator
+    // (left to ConeRoots).
     std::mt19937 gen(17);
     std::uniform_real_distribution<double> u(-1, 1);
     int hits = 0, fromSurfaceHits = 0, ruledOut = 0, alongGenerator = 0;
-    for (int i = 0; i < 20000; ++i) {
-        const Cone c = RandomCone(gen, i);
-        const double r0 = c.baseRadius;
-        const bool cylinder = i % 2 == 0;
-        const int count = 1 + i % 9;
-        std::vector<Ray> rays(static_cast<size_t>(count));
-        std::vector<RootQuery> queries(static_cast<size_t>(count));
-        for (int k = 0; k < count; ++k) {
-            const double along = 0.5 + 0.6 * u(gen);
-            const Vec3 onAxis = c.base + c.w * c.height * along;
-            bool fromSurface = false;
-            if (k % 4 == 3) {  // from a point of the surface, outwards or inwards
-                const Vec3 radial = glm::normalize(glm::cross(c.w, Vec3(u(gen), u(gen), u(gen))));
-                rays[k].org = onAxis + radial * (c.baseRadius + c.slope * along * c.height);
-                rays[k].dir = glm::normalize(radial * u(gen) + Vec3(u(gen), u(gen), u(gen)));
-                fromSurface = true;
-            } else if (k % 4 == 2 && cylinder) {  // parallel to the axis, near the rim
-                const Vec3 across = glm::normalize(glm::cross(c.w, Vec3(1, 2, 3)));
-                rays[k] = {onAxis + across * r0 * (1.0 + 0.01 * u(gen)), c.w};
-            } else {
-                const Vec3 aim =
-                    onAxis + Vec3(u(gen), u(gen), u(gen)) * (k % 2 == 0 ? r0 : 2.0 * r0);
-                rays[k].org = Vec3(u(gen), u(gen), u(gen));
-                rays[k].dir = glm::normalize(aim - rays[k].org);
-            }
-            const double tMax = k % 3 == 0 ? 1e300 : 40.0 * (1.0 + u(gen));
-            queries[k] = {&rays[k], k % 2 == 0 ? 0.0 : 1e-9, tMax, fromSurface};
-            ruledOut += ConeRoots(c, rays[k]).count == 0;
-            const Vec3 d(glm::dot(rays[k].dir, c.u), glm::dot(rays[k].dir, c.v),
-                         glm::dot(rays[k].dir, c.w));
-            alongGenerator +=
-                std::abs(d.x * d.x + d.y * d.y - c.slope * c.slope * d.z * d.z) < kRoundoff;
+    auto makeQuery = [&](const Cone& c, int k, Ray* ray) {
+        const double r0 = c.baseRadius, along = 0.5 + 0.6 * u(gen);
+        const Vec3 onAxis = c.base + c.w * c.height * along;
+        bool fromSurface = false;
+        if (k % 4 == 3) {  // from a point of the surface, outwards or inwards
+            const Vec3 radial = glm::normalize(glm::cross(c.w, Vec3(u(gen), u(gen), u(gen))));
+            ray->org = onAxis + radial * (c.baseRadius + c.slope * along * c.height);
+            ray->dir = glm::normalize(radial * u(gen) + Vec3(u(gen), u(gen), u(gen)));
+            fromSurface = true;
+        } else if (k % 4 == 2 && c.slope == 0.0) {  // parallel to the axis, near the rim
+            const Vec3 across = glm::normalize(glm::cross(c.w, Vec3(1, 2, 3)));
+            *ray = {onAxis + across * r0 * (1.0 + 0.01 * u(gen)), c.w};
+        } else {
+            const Vec3 aim = onAxis + Vec3(u(gen), u(gen), u(gen)) * (k % 2 == 0 ? r0 : 2.0 * r0);
+            ray->org = Vec3(u(gen), u(gen), u(gen));
+            ray->dir = glm::normalize(aim - ray->org);
         }
-        ExpectEachRaysOwnAnswer(c, queries, ConeNearestRoot, ConeNearestRoots, &hits,
-                                &fromSurfaceHits);
-    }
+        ruledOut += ConeRoots(c, *ray).count == 0;
+        const Vec3 d(glm::dot(ray->dir, c.u), glm::dot(ray->dir, c.v), glm::dot(ray->dir, c.w));
+        alongGenerator +=
+            std::abs(d.x * d.x + d.y * d.y - c.slope * c.slope * d.z * d.z) < kRoundoff;
+        const double tMax = k % 3 == 0 ? 1e300 : 40.0 * (1.0 + u(gen));
+        return RootQuery{ray, k % 2 == 0 ? 0.0 : 1e-9, tMax, fromSurface};
+    };
+    ExpectBatchesAnswerAsOneByOne(
+        20000, [&](int i) { return RandomCone(gen, i); }, makeQuery, ConeNearestRoot,
+        ConeNearestRoots, &hits, &fromSurfaceHits);
     EXPECT_GT(hits, 10000);
     EXPECT_GT(fromSurfaceHits, 1000);
     EXPECT_GT(ruledOut, 10000);
@@ -228,43 +232,83 @@ TEST(Cone, NearestRootsGiveEachRayItsOwnTestsAnswer) {
 }
 
 TEST(Sphere, NearestRootsGiveEachRayItsOwnTestsAnswer) {
-    // Batches of 1 to 9 rays: missing, grazing, hitting, with the sphere wholly before or beyond
-    // the interval (both of SphereNearestRoot's shortcuts), and leaving the surface.
+    // Missing, grazing, hitting, with the sphere wholly before or beyond the interval (both of
+    // SphereNearestRoot's shortcuts), and leaving the surface.
     std::mt19937 gen(19);
     std::uniform_real_distribution<double> u(-1, 1);
     int hits = 0, fromSurfaceHits = 0, outsideInterval = 0;
-    for (int i = 0; i < 20000; ++i) {
+    auto makeSphere = [&](int i) {
         const double scale = i % 7 == 0 ? 1e4 : 10.0;
-        const Sphere s{Vec3(u(gen), u(gen), u(gen)) * scale, 0.01 + (u(gen) + 1.0)};
-        const int count = 1 + i % 9;
-        std::vector<Ray> rays(static_cast<size_t>(count));
-        std::vector<RootQuery> queries(static_cast<size_t>(count));
-        for (int k = 0; k < count; ++k) {
-            bool fromSurface = false;
-            if (k % 4 == 3) {
-                const Vec3 radial = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
-                rays[k].org = s.center + radial * s.radius;
-                rays[k].dir = glm::normalize(radial * u(gen) + Vec3(u(gen), u(gen), u(gen)));
-                fromSurface = true;
-            } else {
-                const Vec3 aim =
-                    s.center + glm::normalize(Vec3(u(gen), u(gen), u(gen))) * s.radius *
-                                   (k % 2 == 0 ? 1.0 + 1e-9 * u(gen) : 1.5 * (u(gen) + 1.0));
-                rays[k].org = s.center + Vec3(u(gen), u(gen), u(gen)) * 20.0;
-                rays[k].dir = glm::normalize(aim - rays[k].org);
-            }
-            const double distance = glm::length(s.center - rays[k].org);
-            const double tMin = k % 5 == 1 ? distance + 2.0 * s.radius : 1e-9 * (k % 2);
-            const double tMax = k % 3 == 0 ? 1e300 : distance * (1.0 + u(gen));
-            queries[k] = {&rays[k], tMin, tMax, fromSurface};
-            outsideInterval += tMax < distance - s.radius || tMin > distance + s.radius;
+        return Sphere{Vec3(u(gen), u(gen), u(gen)) * scale, 0.01 + (u(gen) + 1.0)};
+    };
+    auto makeQuery = [&](const Sphere& s, int k, Ray* ray) {
+        bool fromSurface = false;
+        if (k % 4 == 3) {
+            const Vec3 radial = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
+            ray->org = s.center + radial * s.radius;
+            ray->dir = glm::normalize(radial * u(gen) + Vec3(u(gen), u(gen), u(gen)));
+            fromSurface = true;
+        } else {
+            const Vec3 aim =
+                s.center + glm::normalize(Vec3(u(gen), u(gen), u(gen))) * s.radius *
+                               (k % 2 == 0 ? 1.0 + 1e-9 * u(gen) : 1.5 * (u(gen) + 1.0));
+            ray->org = s.center + Vec3(u(gen), u(gen), u(gen)) * 20.0;
+            ray->dir = glm::normalize(aim - ray->org);
         }
-        ExpectEachRaysOwnAnswer(s, queries, SphereNearestRoot, SphereNearestRoots, &hits,
-                                &fromSurfaceHits);
-    }
+        const double distance = glm::length(s.center - ray->org);
+        const double tMin = k % 5 == 1 ? distance + 2.0 * s.radius : 1e-9 * (k % 2);
+        const double tMax = k % 3 == 0 ? 1e300 : distance * (1.0 + u(gen));
+        outsideInterval += tMax < distance - s.radius || tMin > distance + s.radius;
+        return RootQuery{ray, tMin, tMax, fromSurface};
+    };
+    ExpectBatchesAnswerAsOneByOne(20000, makeSphere, makeQuery, SphereNearestRoot,
+                                  SphereNearestRoots, &hits, &fromSurfaceHits);
     EXPECT_GT(hits, 10000);
     EXPECT_GT(fromSurfaceHits, 1000);
     EXPECT_GT(outsideInterval, 10000);
+}
+
+TEST(Box, NearestRootsGiveEachRayItsOwnTestsAnswer) {
+    // Through the box and past it, along an axis or a face's plane (a direction with zero
+    // components, whose slab is skipped or rules the line out), and leaving a face.
+    std::mt19937 gen(23);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0, fromSurfaceHits = 0, alongFaces = 0;
+    auto makeBox = [&](int i) {
+        const double scale = i % 7 == 0 ? 1e4 : 10.0;
+        return Box{Vec3(u(gen), u(gen), u(gen)) * scale,
+                   Vec3(u(gen) + 1.1, u(gen) + 1.1, u(gen) + 1.1)};
+    };
+    auto makeQuery = [&](const Box& b, int k, Ray* ray) {
+        const Vec3 inside = b.center + b.halfSize * Vec3(u(gen), u(gen), u(gen)) * 1.3;
+        const int axis = k % 3;
+        bool fromSurface = false;
+        if (k % 4 == 3) {  // from a face, outwards or inwards
+            ray->org = inside;
+            ray->org[axis] = b.center[axis] + (u(gen) < 0 ? -1.0 : 1.0) * b.halfSize[axis];
+            ray->dir = glm::normalize(Vec3(u(gen), u(gen), u(gen)));
+            fromSurface = true;
+        } else if (k % 4 == 2) {  // in a face's plane or along an axis
+            Vec3 dir(u(gen), u(gen), u(gen));
+            dir[axis] = 0.0;
+            if (k % 8 == 6) dir[(axis + 1) % 3] = 0.0;
+            ray->org = inside;
+            if (u(gen) < 0.0) ray->org[axis] = b.center[axis] + b.halfSize[axis];
+            ray->org -= 20.0 * glm::normalize(dir);
+            ray->dir = glm::normalize(dir);
+            ++alongFaces;
+        } else {
+            ray->org = b.center + Vec3(u(gen), u(gen), u(gen)) * 20.0;
+            ray->dir = glm::normalize(inside - ray->org);
+        }
+        const double tMax = k % 3 == 0 ? 1e300 : 20.0 * (1.0 + u(gen));
+        return RootQuery{ray, k % 2 == 0 ? 0.0 : 1e-9, tMax, fromSurface};
+    };
+    ExpectBatchesAnswerAsOneByOne(20000, makeBox, makeQuery, NearestOfBoxRoots, BoxNearestRoots,
+                                  &hits, &fromSurfaceHits);
+    EXPECT_GT(hits, 10000);
+    EXPECT_GT(fromSurfaceHits, 1000);
+    EXPECT_GT(alongFaces, 10000);
 }
 
 TEST(Box, SlabsAndNormals) {
