@@ -348,15 +348,6 @@ bool NearestOfRoots(const Shape& shape, const Ray& ray, double tMin, double tMax
     return NearestRoot(RootsFn(shape, ray), tMin, tMax, fromSurface, t);
 }
 
-// For the shapes whose rays are tested one after the other.
-template <class Shape, NearestRootFn<Shape> NearestFn>
-void NearestRootsOneByOne(const Shape& shape, int count, const RootQuery* queries, bool* hit,
-                          double* t) {
-    for (int i = 0; i < count; ++i)
-        hit[i] = NearestFn(shape, *queries[i].ray, queries[i].tMin, queries[i].tMax,
-                           queries[i].fromSurface, &t[i]);
-}
-
 constexpr unsigned kMaxLanes = 16;  // Embree's widest packet
 
 // The exact tests that the lanes of a packet (the bits of `lanes`) need against a primitive of
@@ -643,7 +634,7 @@ struct EmbreeScene::Impl {
     // The shapes outside groups and transformations as user geometry, in clusters of up to
     // `clusterSize` spatial neighbours (see OrderForClusters) when above 1.
     template <class Shape, Bounds3 (*BoundsFn)(const Shape&), NearestRootFn<Shape> NearestFn,
-              NearestRootsFn<Shape> NearestManyFn = NearestRootsOneByOne<Shape, NearestFn>>
+              NearestRootsFn<Shape> NearestManyFn>
     void AddUser(UserGeometryData<Shape>* data, const std::vector<Shape>& shapes,
                  const std::vector<int>& prims, unsigned clusterSize) {
         data->shapes = &shapes;

@@ -129,27 +129,26 @@ void AddToBlock(const Sphere& s, SphereBlock* block) {
 // multiply-adds: the same roundings), with AVX2 where the processor has it.
 __attribute__((target_clones("avx2", "default"))) unsigned SphereBlockCandidates(
     const SphereBlock& block, const Ray& ray, double tMin, double tMax) {
-    using V = double __attribute__((vector_size(32)));
-    const V ox = V{} + ray.org.x, oy = V{} + ray.org.y, oz = V{} + ray.org.z;
-    const V dx = V{} + ray.dir.x, dy = V{} + ray.dir.y, dz = V{} + ray.dir.z;
-    const V lo = V{} + tMin, hi = V{} + tMax;
+    const Lanes ox = Lanes{} + ray.org.x, oy = Lanes{} + ray.org.y, oz = Lanes{} + ray.org.z;
+    const Lanes dx = Lanes{} + ray.dir.x, dy = Lanes{} + ray.dir.y, dz = Lanes{} + ray.dir.z;
+    const Lanes lo = Lanes{} + tMin, hi = Lanes{} + tMax;
     unsigned rejected = 0;
     for (int h = 0; h < SphereBlock::kSize; h += 4) {
-        V cx, cy, cz, r2;
+        Lanes cx, cy, cz, r2;
         std::memcpy(&cx, block.x + h, sizeof cx);
         std::memcpy(&cy, block.y + h, sizeof cy);
         std::memcpy(&cz, block.z + h, sizeof cz);
         std::memcpy(&r2, block.r2 + h, sizeof r2);
-        const V fx = ox - cx, fy = oy - cy, fz = oz - cz;
-        const V b = fx * dx + fy * dy + fz * dz, mid = -b;
-        const auto beyond = mid > hi, before = mid < lo;
-        const V edge = beyond ? hi : lo;
-        const V ax = fx + edge * dx, ay = fy + edge * dy, az = fz + edge * dz;
-        const V margin = kRoundoff * ((fx * fx + fy * fy + fz * fz) + edge * edge);
+        const Lanes fx = ox - cx, fy = oy - cy, fz = oz - cz;
+        const Lanes b = fx * dx + fy * dy + fz * dz, mid = -b;
+        const LaneMask beyond = mid > hi, before = mid < lo;
+        const Lanes edge = beyond ? hi : lo;
+        const Lanes ax = fx + edge * dx, ay = fy + edge * dy, az = fz + edge * dz;
+        const Lanes margin = kRoundoff * ((fx * fx + fy * fy + fz * fz) + edge * edge);
         // And SolveSphere's own test: the line misses (the same arithmetic, so the same answer).
-        const V gx = fx - b * dx, gy = fy - b * dy, gz = fz - b * dz;
-        const auto misses = !(r2 - (gx * gx + gy * gy + gz * gz) >= 0.0);
-        const auto out =
+        const Lanes gx = fx - b * dx, gy = fy - b * dy, gz = fz - b * dz;
+        const LaneMask misses = !(r2 - (gx * gx + gy * gy + gz * gz) >= 0.0);
+        const LaneMask out =
             ((beyond | before) & ((ax * ax + ay * ay + az * az) - r2 > margin)) | misses;
         for (int k = 0; k < 4; ++k) rejected |= static_cast<unsigned>(out[k] & 1) << (h + k);
     }

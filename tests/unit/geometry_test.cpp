@@ -116,11 +116,17 @@ TEST(Sphere, BlockCandidatesKeepEverySphereTheRayMeets) {
     EXPECT_GT(met, 10000);
 }
 
-// Thin slanted cylinders (i even) and cones, near the origin and 1e4 away (i % 7 == 0).
-Cone RandomCone(std::mt19937& gen, int i) {
+// A shape's reference point for test i: within 10 of the origin, or 1e4 away (i % 7 == 0).
+Vec3 RandomPlace(std::mt19937& gen, int i) {
     std::uniform_real_distribution<double> u(-1, 1);
     const double scale = i % 7 == 0 ? 1e4 : 10.0;
-    const Vec3 base = Vec3(u(gen), u(gen), u(gen)) * scale;
+    return Vec3(u(gen), u(gen), u(gen)) * scale;
+}
+
+// Thin slanted cylinders (i even) and cones, placed as RandomPlace places them.
+Cone RandomCone(std::mt19937& gen, int i) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    const Vec3 base = RandomPlace(gen, i);
     const Vec3 apex = base + Vec3(u(gen), u(gen), u(gen)) * 4.0;
     const double r0 = 0.01 + 0.5 * (u(gen) + 1.0), r1 = i % 2 == 0 ? r0 : 0.5 * r0;
     return MakeCone(base, r0, apex, r1);
@@ -165,10 +171,12 @@ bool NearestOfBoxRoots(const Box& b, const Ray& ray, double tMin, double tMax, b
 // Runs `shapes` batches of 1 to 9 rays (spare vector lanes) through a shape's test of many rays
 // at once and its single ray's test, and asserts the same answer, bit for bit, for every ray:
 // makeShape(i) gives batch i's shape, makeQuery(shape, k, &ray) ray k of it (the query pointing
-// at `ray`). Counts the hits, and those of rays leaving the surface.
+// at `ray`). The rays must hit more than 10000 times, more than 1000 of them leaving the
+// surface.
 template <class MakeShape, class MakeQuery, class Single, class Many>
 void ExpectBatchesAnswerAsOneByOne(int shapes, MakeShape makeShape, MakeQuery makeQuery,
-                                   Single single, Many many, int* hits, int* fromSurfaceHits) {
+                                   Single single, Many many) {
+    int hits = 0, fromSurfaceHits = 0;
     for (int i = 0; i < shapes; ++i) {
         const auto shape = makeShape(i);
         const size_t n = static_cast<size_t>(1 + i % 9);
@@ -186,10 +194,12 @@ void ExpectBatchesAnswerAsOneByOne(int shapes, MakeShape makeShape, MakeQuery ma
             if (want) {
                 EXPECT_EQ(t[k], expected) << i << " " << k;
             }
-            *hits += want;
-            *fromSurfaceHits += want && q.fromSurface;
+            hits += want;
+            fromSurfaceHits += want && q.fromSurface;
         }
     }
+    EXPECT_GT(hits, 10000);
+    EXPECT_GT(fromSurfaceHits, 1000);
 }
 
 TEST(Cone, NearestRootsGiveEachRayItsOwnTestsAnswer) {
@@ -197,7 +207,7 @@ TEST(Cone, NearestRootsGiveEachRayItsOwnTestsAnswer) {
     // (left to ConeRoots).
     std::mt19937 gen(17);
     std::uniform_real_distribution<double> u(-1, 1);
-    int hits = 0, fromSurfaceHits = 0, ruledOut = 0, alongGenerator = 0;
+    int ruledOut = 0, alongGenerator = 0;
     auto makeQuery = [&](const Cone& c, int k, Ray* ray) {
         const double r0 = c.baseRadius, along = 0.5 + 0.6 * u(gen);
         const Vec3 onAxis = c.base + c.w * c.height * along;
@@ -224,9 +234,7 @@ TEST(Cone, NearestRootsGiveEachRayItsOwnTestsAnswer) {
     };
     ExpectBatchesAnswerAsOneByOne(
         20000, [&](int i) { return RandomCone(gen, i); }, makeQuery, ConeNearestRoot,
-        ConeNearestRoots, &hits, &fromSurfaceHits);
-    EXPECT_GT(hits, 10000);
-    EXPECT_GT(fromSurfaceHits, 1000);
+        ConeNearestRoots);
     EXPECT_GT(ruledOut, 10000);
     EXPECT_GT(alongGenerator, 1000);
 }
@@ -236,10 +244,10 @@ TEST(Sphere, NearestRootsGiveEachRayItsOwnTestsAnswer) {
     // SphereNearestRoot's shortcuts), and leaving the surface.
     std::mt19937 gen(19);
     std::uniform_real_distribution<double> u(-1, 1);
-    int hits = 0, fromSurfaceHits = 0, outsideInterval = 0;
+    int outsideInterval = 0;
     auto makeSphere = [&](int i) {
-        const double scale = i % 7 == 0 ? 1e4 : 10.0;
-        return Sphere{Vec3(u(gen), u(gen), u(gen)) * scale, 0.01 + (u(gen) + 1.0)};
+        const Vec3 center = RandomPlace(gen, i);
+        return Sphere{center, 0.01 + (u(gen) + 1.0)};
     };
     auto makeQuery = [&](const Sphere& s, int k, Ray* ray) {
         bool fromSurface = false;
@@ -262,9 +270,7 @@ TEST(Sphere, NearestRootsGiveEachRayItsOwnTestsAnswer) {
         return RootQuery{ray, tMin, tMax, fromSurface};
     };
     ExpectBatchesAnswerAsOneByOne(20000, makeSphere, makeQuery, SphereNearestRoot,
-                                  SphereNearestRoots, &hits, &fromSurfaceHits);
-    EXPECT_GT(hits, 10000);
-    EXPECT_GT(fromSurfaceHits, 1000);
+                                  SphereNearestRoots);
     EXPECT_GT(outsideInterval, 10000);
 }
 
@@ -273,11 +279,10 @@ TEST(Box, NearestRootsGiveEachRayItsOwnTestsAnswer) {
     // components, whose slab is skipped or rules the line out), and leaving a face.
     std::mt19937 gen(23);
     std::uniform_real_distribution<double> u(-1, 1);
-    int hits = 0, fromSurfaceHits = 0, alongFaces = 0;
+    int alongFaces = 0;
     auto makeBox = [&](int i) {
-        const double scale = i % 7 == 0 ? 1e4 : 10.0;
-        return Box{Vec3(u(gen), u(gen), u(gen)) * scale,
-                   Vec3(u(gen) + 1.1, u(gen) + 1.1, u(gen) + 1.1)};
+        const Vec3 center = RandomPlace(gen, i);
+        return Box{center, Vec3(u(gen) + 1.1, u(gen) + 1.1, u(gen) + 1.1)};
     };
     auto makeQuery = [&](const Box& b, int k, Ray* ray) {
         const Vec3 inside = b.center + b.halfSize * Vec3(u(gen), u(gen), u(gen)) * 1.3;
@@ -304,10 +309,7 @@ TEST(Box, NearestRootsGiveEachRayItsOwnTestsAnswer) {
         const double tMax = k % 3 == 0 ? 1e300 : 20.0 * (1.0 + u(gen));
         return RootQuery{ray, k % 2 == 0 ? 0.0 : 1e-9, tMax, fromSurface};
     };
-    ExpectBatchesAnswerAsOneByOne(20000, makeBox, makeQuery, NearestOfBoxRoots, BoxNearestRoots,
-                                  &hits, &fromSurfaceHits);
-    EXPECT_GT(hits, 10000);
-    EXPECT_GT(fromSurfaceHits, 1000);
+    ExpectBatchesAnswerAsOneByOne(20000, makeBox, makeQuery, NearestOfBoxRoots, BoxNearestRoots);
     EXPECT_GT(alongFaces, 10000);
 }
 
