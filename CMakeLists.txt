@@ -95,7 +95,8 @@ add_dependencies(sfftrace_util sfftrace_oiio sfftrace_osd)
 # Executables elsewhere in the build tree (tests, benchmarks) find the module in its build
 # directory, named at compile time (ASan's dlopen interceptor would defeat an RPATH).
 target_compile_definitions(sfftrace_util PRIVATE
-  SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>")
+  SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>"
+  SFFTRACE_BUILD_TREE="${PROJECT_BINARY_DIR}")
 
 # The renderer, and the sfftrace command that starts it with huge pages (launcher.c says why);
 # the two stay side by side, in the build tree and installed.
@@ -119,7 +120,12 @@ include(GNUInstallDirs)
 install(TARGETS sfftrace EXPORT sfftraceTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sfftrace-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sfftrace_oiio sfftrace_osd LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sfftrace)
-install(FILES docs/sfftrace.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+# Debian installs man pages compressed (gzip -n: no time stamp, the same bytes every build).
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/sfftrace.1.gz
+  COMMAND sh -c "gzip -9 -n -c '${PROJECT_SOURCE_DIR}/docs/sfftrace.1' > '${PROJECT_BINARY_DIR}/sfftrace.1.gz'"
+  DEPENDS docs/sfftrace.1 VERBATIM)
+add_custom_target(sfftrace_man_page ALL DEPENDS ${PROJECT_BINARY_DIR}/sfftrace.1.gz)
+install(FILES ${PROJECT_BINARY_DIR}/sfftrace.1.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 
 # The CMake package (cmake/sfftraceConfig.cmake.in): sfftrace::sfftrace and
 # sfftrace_add_image_test, installed under lib/cmake/sfftrace and usable from this build tree

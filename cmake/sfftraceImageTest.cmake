@@ -19,7 +19,9 @@
 # rendered image, a copy of the reference it was compared with, PNG copies of both for
 # browsers and CDash, the difference image and result.json; `sfftrace report` collects them.
 # SFFTRACE_TEST_UPDATE=1 in the environment of ctest rewrites the reference of a failing test
-# (and creates a missing one) from the image just rendered.
+# (and creates a missing one) from the image just rendered; such a test fails, naming the file
+# it wrote, and passes when run again. A reference is never written where the image or the
+# mask could not be read or sfftrace diff failed.
 
 set(_SFFTRACE_RUN_IMAGE_TEST "${CMAKE_CURRENT_LIST_DIR}/sfftraceRunImageTest.cmake")
 
@@ -69,6 +71,7 @@ function(sfftrace_add_image_test)
   if(DEFINED arg_BLUR)
     list(APPEND diff_options --blur ${arg_BLUR})
   endif()
+  set(mask "")
   if(arg_MASK)
     get_filename_component(mask "${arg_MASK}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
     list(APPEND diff_options --mask ${mask})
@@ -87,7 +90,7 @@ function(sfftrace_add_image_test)
   # characters need no escaping on a command line).
   set(settings "${images}/${arg_NAME}.cmake")
   set(content "")
-  foreach(var IN ITEMS NAME:arg_NAME SCENE:scene REFERENCES:references OUT:out
+  foreach(var IN ITEMS NAME:arg_NAME SCENE:scene REFERENCES:references MASK:mask OUT:out
                        OPTIONS:arg_OPTIONS DIFF_OPTIONS:diff_options)
     string(REPLACE ":" ";" pair "${var}")
     list(GET pair 0 key)

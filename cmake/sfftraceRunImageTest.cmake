@@ -1,9 +1,12 @@
 # Runs one test of sfftrace_add_image_test (sfftraceImageTest.cmake): renders the scene,
 # compares the picture with the reference and its alternates through `sfftrace diff --json`,
 # leaves what it made in the test's folder with result.json, and fails the test (a non-zero
-# exit) on a difference, a failed render or a missing or unreadable reference.
+# exit) on a difference, a failed render or a missing or unreadable reference. With
+# SFFTRACE_TEST_UPDATE a test that wrote its reference fails too, naming the file: plain ctest
+# shows no passing test's output, so this is how the run lists what it wrote, and a switch left
+# on in CI cannot turn a changed picture into a pass.
 #   cmake -DSFFTRACE=<sfftrace> -DSETTINGS=<the test's settings file> -P sfftraceRunImageTest.cmake
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)  # file(COPY_FILE)
 include("${SETTINGS}")
 
 function(json_string out value)
@@ -49,8 +52,8 @@ set(matched "")
 set(chosen "")
 set(chosen_index -1)
 
-# Writes result.json, prints the outcome and ends the script (failing the test unless it
-# passed, warned, or the reference was written).
+# Writes result.json, prints the outcome and ends the script, failing the test unless it
+# passed or warned.
 function(finish verdict message)
   json_string(j_name "${test_name}")
   json_string(j_scene "${SCENE}")
@@ -85,7 +88,7 @@ function(finish verdict message)
     "\"matched\":${j_matched},\"compared_with\":${j_chosen},\"rendered\":${j_rendered},"
     "\"reference_image\":${j_reference},\"difference\":${j_difference},"
     "\"comparisons\":[${j_comparisons}],\"time\":\"${when}\"}\n")
-  if(verdict MATCHES "^(pass|warning|created|updated)$")
+  if(verdict MATCHES "^(pass|warning)$")
     message("${test_name}: ${verdict}: ${message}")
     return()
   endif()
@@ -105,6 +108,10 @@ endfunction()
 # The render, in the scene's folder.
 if(NOT EXISTS "${SCENE}" OR IS_DIRECTORY "${SCENE}")
   finish(error "the scene ${SCENE} does not exist")
+  return()
+endif()
+if(MASK AND (NOT EXISTS "${MASK}" OR IS_DIRECTORY "${MASK}"))
+  finish(error "the mask ${MASK} does not exist")
   return()
 endif()
 get_filename_component(scene_dir "${SCENE}" DIRECTORY)
@@ -130,7 +137,7 @@ if(NOT existing)
     get_filename_component(folder "${primary}" DIRECTORY)
     file(MAKE_DIRECTORY "${folder}")
     file(COPY_FILE "${rendered}" "${primary}")
-    finish(created "wrote ${primary} (a new reference, from this render; SFFTRACE_TEST_UPDATE)")
+    finish(created "wrote ${primary} (a new reference, from this render; SFFTRACE_TEST_UPDATE): look at it, then run the test again without the switch")
   else()
     finish(failure "the reference ${primary} does not exist; to create it from this render, run the test with SFFTRACE_TEST_UPDATE=1 (SFFTRACE_TEST_UPDATE=1 ctest -R '^${test_name}$')")
   endif()
@@ -138,9 +145,13 @@ if(NOT existing)
 endif()
 
 # Each reference in turn, until one matches; else the closest (fewest failing pixels).
+# `unreadable` collects what kept a comparison from being made; `blocking` those of them that
+# are not the reference's own fault (the image, the mask, sfftrace diff itself), which the
+# update switch must not cover by writing a reference.
 set(best_percent "")
 set(best_index -1)
 set(unreadable "")
+set(blocking FALSE)
 set(descriptions "")
 set(index 0)
 foreach(candidate IN LISTS REFERENCES)
@@ -160,6 +171,7 @@ foreach(candidate IN LISTS REFERENCES)
     if(NOT no_exit AND NOT "${reported}" STREQUAL "${rc}")
       list(APPEND unreadable
            "${candidate}: sfftrace diff exited ${rc} after reporting exit ${reported}: ${err}")
+      set(blocking TRUE)
       math(EXPR index "${index} + 1")
       continue()
     endif()
@@ -183,6 +195,13 @@ foreach(candidate IN LISTS REFERENCES)
     endif()
   else()
     list(APPEND unreadable "${err}")
+    set(at_fault "")
+    if(json MATCHES "^{")
+      string(JSON at_fault ERROR_VARIABLE no_field GET "${json}" unreadable)
+    endif()
+    if(NOT at_fault STREQUAL candidate)
+      set(blocking TRUE)
+    endif()
   endif()
   math(EXPR index "${index} + 1")
 endforeach()
@@ -190,14 +209,12 @@ if(NOT matched)
   set(chosen_index ${best_index})
 endif()
 
+# Each comparison keeps its difference image (result.json's comparisons name them); the one of
+# the reference compared with is also difference.png.
 if(chosen_index GREATER -1)
-  file(RENAME "${OUT}/difference-${chosen_index}.png" "${OUT}/difference.png")
+  file(COPY_FILE "${OUT}/difference-${chosen_index}.png" "${OUT}/difference.png")
   file(COPY_FILE "${chosen}" "${OUT}/reference${ext}")
   preview("${OUT}/reference${ext}" "${OUT}/reference.png")
-endif()
-file(GLOB leftovers "${OUT}/difference-*.png")
-if(leftovers)
-  file(REMOVE ${leftovers})
 endif()
 
 if(matched)
@@ -221,9 +238,11 @@ endif()
 if(candidate_count GREATER 1 AND chosen)
   string(APPEND why "\nclosest: ${chosen}")
 endif()
-if(update)
+if(update AND NOT blocking)
   file(COPY_FILE "${rendered}" "${primary}")
-  finish(updated "wrote ${primary} from this render (SFFTRACE_TEST_UPDATE); it ${why}")
+  finish(updated "wrote ${primary} from this render (SFFTRACE_TEST_UPDATE): look at it, then run the test again without the switch; it ${why}")
+elseif(blocking)
+  finish(error "${why}")
 else()
   finish(failure "${why}")
 endif()

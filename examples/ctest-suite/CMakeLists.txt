@@ -1,6 +1,6 @@
 # An image-test suite in a CMake project of its own, as a user of sfftrace writes one: each test
 # renders a scene and compares the picture with its reference (see README.md).
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)
 project(sfftrace_example_suite NONE)
 enable_testing()
 

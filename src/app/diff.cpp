@@ -159,9 +159,11 @@ DiffCommand ParseDiffCommandLine(const std::vector<std::string>& args) {
             }
             v->second(d, value, typed);
         } else {
-            const std::string nearest = Nearest(name);
+            // Every name of a letter or two is within two edits of another: no guess there.
+            const std::string nearest = name.size() > 2 ? Nearest(name) : std::string();
+            const std::string dashes = nearest.size() == 1 ? "-" : "--";
             Bad("unknown option '" + typed + "'" +
-                (nearest.empty() ? std::string() : " (did you mean --" + nearest + "?)") +
+                (nearest.empty() ? std::string() : " (did you mean " + dashes + nearest + "?)") +
                 "; sfftrace diff --help lists them");
         }
     }
@@ -200,7 +202,8 @@ beyond idiff:
                      percentages and mean errors count the other pixels only
   -o FILE            write the absolute difference to FILE (any writable format)
   --scale F          ... multiplied by F (default 1)
-  --json             print one JSON line (the metrics, thresholds and verdict) instead
+  --json             print one JSON line (the metrics, thresholds and verdict; on an error
+                     its message and the file that cannot be read, "unreadable") instead
   -v, --verbose      print the metrics also when the images match
   -q, --quiet        print nothing but FAILURE, on stderr
 
@@ -237,14 +240,18 @@ int RunDiff(const std::vector<std::string>& args, std::ostream& out, std::ostrea
         }
         return static_cast<int>(c.verdict);
     } catch (const std::runtime_error& e) {  // InputError, OutputError: a file at fault
-        if (d.json)
+        if (d.json) {
+            const auto* unreadable = dynamic_cast<const UnreadableImage*>(&e);
             out << nlohmann::json{{"reference", d.reference},
                                   {"image", d.image},
                                   {"verdict", "error"},
                                   {"exit", kCannotCompare},
-                                  {"error", e.what()}}
+                                  {"error", e.what()},
+                                  {"unreadable", unreadable ? nlohmann::json(unreadable->Path())
+                                                            : nlohmann::json(nullptr)}}
                        .dump()
                 << "\n";
+        }
         err << "sfftrace diff: " << e.what() << "\n";
         return kCannotCompare;
     }

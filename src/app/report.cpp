@@ -80,8 +80,11 @@ int Rank(const std::string& verdict) {
     return it == ranks.end() ? 0 : it->second;
 }
 
+// Failures, errors and written references are shown whole, images inline; passes and warnings
+// (a warning passes) are a line each with links to their images beside the page: a suite's
+// warnings inline made a 167-test page of 11.6 MB.
 bool ShowsImages(const ImageTestResult& r) {
-    return Rank(r.verdict) < 3;
+    return Rank(r.verdict) < 2;
 }
 
 std::string Escape(const std::string& text) {
@@ -175,6 +178,14 @@ std::string ComparisonTable(const ImageTestResult& r) {
                 Escape(sizes) + "</td></tr>";
     }
     return html + "</table>";
+}
+
+// The one-line summary of the comparison a test was judged by ("N pixels (P%) over A ...").
+std::string Summary(const ImageTestResult& r) {
+    if (!r.comparisons.is_array()) return {};
+    for (const auto& c : r.comparisons)
+        if (Text(c, "reference") == r.comparedWith) return Text(c, "summary");
+    return {};
 }
 
 std::string Link(const fs::path& from, const ImageTestResult& r, const std::string& file,
@@ -277,7 +288,8 @@ pre { white-space: pre-wrap; background: #f4f4f4; padding: .5em; margin: .4em 0;
 .images { display: flex; flex-wrap: wrap; gap: 12px; }
 figure { margin: 0; } figcaption { font-weight: 600; }
 img { width: 320px; image-rendering: pixelated; border: 1px solid #ccc; background: #000; }
-.missing { width: 320px; height: 60px; border: 1px dashed #aaa; color: #777; padding: 1em; }
+.missing { width: 320px; height: 60px; box-sizing: border-box; border: 1px dashed #aaa;
+  color: #777; padding: 1em; }
 table { border-collapse: collapse; margin: .5em 0; }
 td, th { border: 1px solid #ddd; padding: .2em .5em; text-align: left; }
 tr.chosen td { font-weight: 600; }
@@ -297,12 +309,14 @@ tr.chosen td { font-weight: 600; }
     std::string passed;
     for (const auto& r : results) {
         if (!ShowsImages(r)) {
-            passed += "<tr><td>" + Escape(r.name) + "</td><td>" +
+            passed += "<tr class=\"" + Escape(r.verdict) + "\"><td>" + Escape(r.name) +
+                      "</td><td>" + Escape(r.verdict) + "</td><td>" +
                       Escape(r.matched == (r.references.empty() ? "" : r.references[0]) ||
                                      r.matched.empty()
                                  ? std::string("the reference")
                                  : "alternate " + r.matched) +
-                      "</td><td>" + Link(from, r, r.reference, "reference") +
+                      "</td><td>" + Escape(Summary(r)) + "</td><td>" +
+                      Link(from, r, r.reference, "reference") +
                       Link(from, r, r.rendered, "rendered") +
                       Link(from, r, r.difference, "difference") + "</td></tr>\n";
             continue;
@@ -320,10 +334,10 @@ tr.chosen td { font-weight: 600; }
     }
     if (!passed.empty())
         html +=
-            "<h2>Passed</h2><table class=\"passed\"><tr><th>test</th><th>matched</th>"
-            "<th>images</th></tr>\n" +
+            "<h2>Passed</h2><table class=\"passed\"><tr><th>test</th><th>verdict</th>"
+            "<th>matched</th><th>comparison</th><th>images</th></tr>\n" +
             passed + "</table>\n";
-    // For a browser check (tests/images/report_check.py): every inline image decoded.
+    // For a browser check (tests/package/package_check.py): every inline image decoded.
     html += R"(<script>
 window.addEventListener('load', function () {
   var images = document.querySelectorAll('img');

@@ -19,9 +19,13 @@ namespace sfft {
 namespace {
 
 // OpenImageIO says only "Could not open file"; the system's reason is the user's answer.
+[[noreturn]] void Unreadable(const std::string& path, const std::string& reason) {
+    throw UnreadableImage(path, path + ": cannot read: " + reason);
+}
+
 void CheckReadable(const std::string& path) {
     const int fd = OpenForReading(path);
-    if (fd < 0) throw InputError(path + ": cannot read: " + std::strerror(errno));
+    if (fd < 0) Unreadable(path, std::strerror(errno));
     close(fd);
 }
 
@@ -29,7 +33,12 @@ struct Source {
     explicit Source(const std::string& path) : path(path) {
         if (path.empty()) return;
         CheckReadable(path);
-        if (FormatForPath(path, ImageFormat::Oiio) == ImageFormat::Pic) pic = ReadPicBytes(path);
+        if (FormatForPath(path, ImageFormat::Oiio) != ImageFormat::Pic) return;
+        try {
+            pic = ReadPicBytes(path);
+        } catch (const InputError& e) {  // a truncated PIC, its message naming the path
+            throw UnreadableImage(path, e.what());
+        }
     }
     SfftOiioImageSource ForModule() const {
         if (path.empty()) return {nullptr, nullptr, 0, 0, 0};
@@ -63,15 +72,17 @@ Comparison CompareImages(const std::string& reference, const std::string& image,
     SfftOiioCompareResult r;
     char error[1024] = "";
     if (OiioModule().compare(&request, &r, error, sizeof error) != 0) {
+        // OpenImageIO's PPM reader gives no reason for a file that ends early.
+        const std::string reason = error[0] ? error : "the pixels end early or are damaged";
         switch (r.failedInput) {
             case kSfftOiioReference:
-                throw InputError(reference + ": cannot read: " + error);
+                Unreadable(reference, reason);
             case kSfftOiioImage:
-                throw InputError(image + ": cannot read: " + error);
+                Unreadable(image, reason);
             case kSfftOiioMask:
-                throw InputError(settings.mask + ": cannot read: " + error);
+                Unreadable(settings.mask, reason);
             default:
-                throw OutputError::CannotWrite(settings.difference, error);
+                throw OutputError::CannotWrite(settings.difference, reason);
         }
     }
     staged.Commit();

@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include "util/error.h"
+
 namespace sfft {
 
 // idiff's thresholds, names and defaults. A pixel fails (warns) when any channel differs by
@@ -58,9 +60,21 @@ struct Comparison {
     double FailedPercent() const { return 100.0 * failed / pixels; }
 };
 
+// A reference, image or mask that cannot be read, and which of the three it is: a test's update
+// switch may replace an unreadable reference, never hide an unreadable image or mask.
+class UnreadableImage : public InputError {
+  public:
+    UnreadableImage(const std::string& path, const std::string& message)
+        : InputError(message), path_(path) {}
+    const std::string& Path() const { return path_; }
+
+  private:
+    std::string path_;
+};
+
 // Compares `image` with `reference` (PIC, or any format OpenImageIO reads) as idiff does.
 // Images of different sizes are compared over the union of the two, the missing pixels black
-// (idiff's way: a failure unless the thresholds allow it). Throws InputError
+// (idiff's way: a failure unless the thresholds allow it). Throws UnreadableImage
 // ("PATH: cannot read: REASON") for a reference, image or mask that cannot be read (or a mask
 // of another size than the reference), OutputError for a difference image that cannot be
 // written.

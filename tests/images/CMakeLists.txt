@@ -1,12 +1,13 @@
 # Reference-image conformance: every row of the ../shared/reference manifests is a test of its
-# own, registered with sfftrace_add_image_test (cmake/sfftraceImageTest.cmake, the function the
-# CMake package gives users): rendered through rtrace's own option words (with --check-finite:
+# own, registered with sfftrace_add_image_test from this build tree's CMake package, found as a
+# user's project finds it (sfftrace_DIR=<build>): rendered through rtrace's own option words (with --check-finite:
 # a NaN or infinite pixel fails the picture) and compared with the reference by sfftrace diff,
 # fail 0.02, failpercent 0.5. Without ../shared beside the checkout one test per manifest
 # reports SKIPPED (exit 77).
 set(SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared folder with reference pictures")
 find_program(PYTHON3 python3 REQUIRED)
-include(${PROJECT_SOURCE_DIR}/cmake/sfftraceImageTest.cmake)
+find_package(sfftrace ${PROJECT_VERSION} EXACT CONFIG REQUIRED PATHS ${PROJECT_BINARY_DIR}
+             NO_DEFAULT_PATH)
 
 # add_reference_pictures(NAME MANIFEST ONLY [SKIP regex] [SCENE_EXT .ext] [SCENE_COLUMN col]):
 # a test ref.NAME.PICTURE for each row of MANIFEST (relative to SHARED_DIR) whose picture

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """cpack -G DEB: the package holds the programs, the modules, the CMake package and the man page
 under /usr; its dependencies (from dpkg-shlibdeps) name the runtime packages of Embree, TBB,
-OpenImageIO and OpenSubdiv, each installed here in a version that satisfies it; unpacked, its
+OpenImageIO and OpenSubdiv, each installed here in a version that satisfies it, and apt would
+install it (simulated); unpacked outside the build tree (where only its own modules load), its
 sfftrace renders a scene to PNG (OpenImageIO's module) and to PIC, tessellates a patch
 (OpenSubdiv's module), and compares the two pictures with sfftrace diff."""
 import argparse, os, re, shutil, subprocess, sys, tempfile
@@ -47,10 +48,17 @@ for dependency in filter(None, (d.strip() for d in depends.split(','))):
                                        version]) != 0:
         failures.append(f'{name} {have.stdout} does not satisfy {relation} {version}')
 
+# apt, asked to install the package here without doing it, finds every dependency.
+simulated = subprocess.run(['apt-get', 'install', '--simulate', '--no-install-recommends', deb],
+                           capture_output=True, text=True, timeout=300)
+if simulated.returncode != 0 or not re.search(r'^Inst sfftrace ', simulated.stdout, re.M):
+    failures.append(f'apt-get install --simulate {deb}: exit {simulated.returncode}\n'
+                    f'{simulated.stdout[-800:]}{simulated.stderr[-800:]}')
+
 contents = run(['dpkg-deb', '--contents', deb])
 for path in ('./usr/bin/sfftrace', './usr/bin/sfftrace-render', './usr/lib/sfftrace/libsfftrace_oiio.so',
              './usr/lib/sfftrace/libsfftrace_osd.so', './usr/lib/cmake/sfftrace/sfftraceConfig.cmake',
-             './usr/lib/cmake/sfftrace/sfftraceImageTest.cmake', './usr/share/man/man1/sfftrace.1'):
+             './usr/lib/cmake/sfftrace/sfftraceImageTest.cmake', './usr/share/man/man1/sfftrace.1.gz'):
     if not re.search(rf' {re.escape(path)}$', contents, re.M):
         failures.append(f'the package lacks {path}')
 

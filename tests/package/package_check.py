@@ -6,8 +6,11 @@ reference fails the test (with CDash's image lines, result.json and the images l
 sfftrace-images/<test>/), `sfftrace report` shows it first, with its images, and headless
 Chromium decodes every image of the page; SFFTRACE_TEST_UPDATE=1 rewrites that reference and
 no other; a missing reference fails with a message naming SFFTRACE_TEST_UPDATE, which creates
-it. A diff exiting otherwise than it reports fails the test with both. A project of failure cases (an unreadable reference, a reference of another size, a missing
-scene, a scene with an error) fails each test with its message, never passes one; bad
+it. Updating fails the tests that wrote a reference, naming the file. A diff exiting otherwise
+than it reports fails the test with both. A project of failure cases (an unreadable reference,
+a reference of another size, a missing scene, a scene with an error) fails each test with its
+message, never passes one; a project of the thresholds, masks and alternates gives each its
+verdict, and the update switch leaves a reference alone when the mask is at fault; bad
 arguments to sfftrace_add_image_test and a wrong major version stop the configuration."""
 import argparse, filecmp, glob, json, os, re, shutil, subprocess, sys, tempfile
 
@@ -55,7 +58,7 @@ for name in ('sfftraceConfig.cmake', 'sfftraceConfigVersion.cmake', 'sfftraceTar
     if not os.path.isfile(os.path.join(package_dir, name)):
         failures.append(f'not installed: lib/cmake/sfftrace/{name}')
 for name in ('bin/sfftrace', 'bin/sfftrace-render', 'lib/sfftrace/libsfftrace_oiio.so',
-             'share/man/man1/sfftrace.1'):
+             'share/man/man1/sfftrace.1.gz'):
     if not os.path.isfile(os.path.join(prefix, name)):
         failures.append(f'not installed: {name}')
 
@@ -90,7 +93,7 @@ settings = os.path.join(installed, 'sfftrace-images', 'spheres_either_model.cmak
 rc, out = run(['cmake', f'-DSFFTRACE={wrapper}', f'-DSETTINGS={settings}', '-P',
                os.path.join(package_dir, 'sfftraceRunImageTest.cmake')])
 r = result(installed, 'spheres_either_model')
-if rc == 0 or r['verdict'] != 'failure' or r['matched'] is not None or \
+if rc == 0 or r['verdict'] != 'error' or r['matched'] is not None or \
         'exited 1 after reporting exit 2' not in r['message'] or 'died at exit' not in r['message']:
     failures.append(f'a diff exiting otherwise than it reports was taken for a verdict: {r}\n{out}')
 tree = os.path.join(tmp, 'suite-tree')
@@ -147,9 +150,13 @@ else:
 # The update switch: the failing reference is rewritten from its render; nothing else changes.
 before = {f: open(os.path.join(suite, 'references', f), 'rb').read()
           for f in os.listdir(os.path.join(suite, 'references'))}
+# The test that wrote its reference fails, naming the file (plain ctest lists its name).
 rc, out = ctest(installed, env={'SFFTRACE_TEST_UPDATE': '1'})
-if rc != 0 or f'wrote {wrong}' not in result(installed, 'lamp')['message']:
-    failures.append(f'SFFTRACE_TEST_UPDATE=1 ctest did not rewrite the failing reference:\n{out}')
+if rc == 0 or not re.search(r'\d+% tests passed, 1 tests failed out of 4', out) or \
+        'lamp (Failed)' not in out or f'wrote {wrong}' not in out or \
+        result(installed, 'lamp')['verdict'] != 'updated':
+    failures.append(f'SFFTRACE_TEST_UPDATE=1 ctest did not rewrite the failing reference, '
+                    f'failing its test and naming the file:\n{out}')
 if open(wrong, 'rb').read() != original['lamp.pic']:
     failures.append('the rewritten reference is not the picture rendered')
 for f, data in before.items():
@@ -169,9 +176,12 @@ if rc == 0 or "SFFTRACE_TEST_UPDATE=1 ctest -R '^spheres_jitter$'" not in out or
     failures.append(f'a missing reference does not fail with the way to create it:\n{out}')
 rc, out = ctest(installed, '-R', '^spheres_jitter$', env={'SFFTRACE_TEST_UPDATE': '1'})
 rendered = os.path.join(installed, 'sfftrace-images', 'spheres_jitter', 'rendered.png')
-if rc != 0 or not os.path.isfile(missing) or open(missing, 'rb').read() != open(rendered, 'rb').read() \
+if rc == 0 or f'wrote {missing}' not in out or not os.path.isfile(missing) or open(missing, 'rb').read() != open(rendered, 'rb').read() \
         or result(installed, 'spheres_jitter')['verdict'] != 'created':
     failures.append(f'SFFTRACE_TEST_UPDATE=1 did not create the missing reference from the render:\n{out}')
+rc, out = ctest(installed, '-R', '^spheres_jitter$')
+if rc != 0:
+    failures.append(f'the created reference does not pass its test:\n{out}')
 
 # Failure cases, each a failed test with its message.
 cases = os.path.join(tmp, 'cases')
@@ -207,6 +217,58 @@ else:
         r = result(cases_build, name)
         if r['verdict'] not in ('failure', 'error') or want not in r['message'] or want not in out:
             failures.append(f'{name}: {r["verdict"]}: {r["message"]!r} (want {want!r})')
+
+# The thresholds, the mask and the alternates through the function, on the lamp rendered with
+# the other shading model (a few per cent of its pixels differ, some by more than 0.05).
+options = os.path.join(tmp, 'options')
+os.makedirs(options)
+shutil.copy(scene, os.path.join(options, 'lamp.sff'))
+for model, name in (('m0', 'other.png'), ('m0', 'other2.png')):
+    must([sfftrace, model, '--size', '40x30', scene, '-o', os.path.join(options, name)])
+for name, value in (('black.ppm', 0), ('white.ppm', 255)):
+    with open(os.path.join(options, name), 'wb') as f:
+        f.write(b'P6\n40 30\n255\n' + bytes([value]) * (40 * 30 * 3))
+reference = os.path.join(options, 'lamp.png')
+open(os.path.join(options, 'CMakeLists.txt'), 'w').write(f'''
+cmake_minimum_required(VERSION 3.20)
+project(options NONE)
+enable_testing()
+find_package(sfftrace 0.1 REQUIRED)
+set(lamp SCENE lamp.sff OPTIONS --size 40x30)
+sfftrace_add_image_test(NAME percent_allows ${{lamp}} REFERENCE other.png FAIL_PERCENT 100)
+sfftrace_add_image_test(NAME hard_fail ${{lamp}} REFERENCE other.png FAIL_PERCENT 100 HARD_FAIL 0.05)
+sfftrace_add_image_test(NAME warn_over ${{lamp}} REFERENCE other.png FAIL_PERCENT 100 WARN 0.9)
+sfftrace_add_image_test(NAME warn_percent_allows ${{lamp}} REFERENCE other.png FAIL_PERCENT 100 WARN_PERCENT 100)
+sfftrace_add_image_test(NAME masked_black ${{lamp}} REFERENCE other.png MASK black.ppm)
+sfftrace_add_image_test(NAME masked_white ${{lamp}} REFERENCE other.png MASK white.ppm)
+sfftrace_add_image_test(NAME none_matches ${{lamp}} REFERENCE other.png ALTERNATES other2.png)
+sfftrace_add_image_test(NAME missing_mask ${{lamp}} REFERENCE other.png MASK no_such_mask.png)
+''')
+options_build = os.path.join(tmp, 'options-build')
+rc, out = configure(options, options_build, f'-DCMAKE_PREFIX_PATH={prefix}')
+if rc != 0:
+    failures.append(f'the option cases do not configure:\n{out}')
+else:
+    ctest(options_build)
+    for name, verdict, want in (
+            # WARN defaults to FAIL, WARN_PERCENT to 0: failing pixels allowed still warn.
+            ('percent_allows', 'warning', 'matches'),
+            ('hard_fail', 'failure', 'differs'),
+            ('warn_over', 'pass', 'matches'),
+            ('warn_percent_allows', 'pass', 'matches'),
+            ('masked_black', 'pass', 'matches'),
+            ('masked_white', 'failure', 'differs'),
+            ('none_matches', 'failure', f'closest: {os.path.join(options, "other")}'),
+            ('missing_mask', 'error', f'the mask {os.path.join(options, "no_such_mask.png")} does not exist')):
+        r = result(options_build, name)
+        if r['verdict'] != verdict or want not in r['message']:
+            failures.append(f'{name}: {r["verdict"]}: {r["message"]!r} (want {verdict}, {want!r})')
+    # The update switch writes no reference where the mask, not the reference, is at fault.
+    before = open(os.path.join(options, 'other.png'), 'rb').read()
+    rc, out = ctest(options_build, '-R', '^missing_mask$', env={'SFFTRACE_TEST_UPDATE': '1'})
+    if rc == 0 or result(options_build, 'missing_mask')['verdict'] != 'error' or \
+            open(os.path.join(options, 'other.png'), 'rb').read() != before:
+        failures.append(f'SFFTRACE_TEST_UPDATE=1 covered a missing mask:\n{out}')
 
 # Mistakes in the CMake code stop the configuration, with the reason.
 for call, want in (('sfftrace_add_image_test(NAME x SCENE a.sff)', 'REFERENCE is required'),

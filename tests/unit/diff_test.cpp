@@ -81,6 +81,10 @@ TEST(DiffCommandLine, RefusesWhatItCannotRun) {
         return std::string("no error");
     };
     EXPECT_NE(message({"--fial", "1", "a", "b"}).find("did you mean --fail?"), std::string::npos);
+    // A name of one letter is near every other one-letter option: no guess, no "--o".
+    EXPECT_EQ(message({"-x", "a", "b"}),
+              "sfftrace diff: unknown option '-x'; sfftrace diff --help lists them");
+    EXPECT_NE(message({"--scael", "2", "a", "b"}).find("did you mean --scale?"), std::string::npos);
     EXPECT_NE(message({"--fail"}).find("--fail needs a value"), std::string::npos);
     EXPECT_NE(message({"--fail", "-1", "a", "b"}).find("not a number of 0 or more"),
               std::string::npos);
