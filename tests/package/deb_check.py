@@ -2,7 +2,8 @@
 """cpack -G DEB: the package holds the programs, the modules, the CMake package and the man page
 under /usr; its dependencies (from dpkg-shlibdeps) name the runtime packages of Embree, TBB,
 OpenImageIO and OpenSubdiv, each installed here in a version that satisfies it, and apt would
-install it (simulated); unpacked outside the build tree (where only its own modules load), its
+install it (simulated); installed by dpkg into a root of its own, outside the build tree (where
+only its own modules load), its
 sfftrace renders a scene to PNG (OpenImageIO's module) and to PIC, tessellates a patch
 (OpenSubdiv's module), and compares the two pictures with sfftrace diff."""
 import argparse, os, re, shutil, subprocess, sys, tempfile
@@ -62,8 +63,18 @@ for path in ('./usr/bin/sfftrace', './usr/bin/sfftrace-render', './usr/lib/sfftr
     if not re.search(rf' {re.escape(path)}$', contents, re.M):
         failures.append(f'the package lacks {path}')
 
+# dpkg installs it into a root and package database of its own (the dependencies were checked
+# against this system's above), and lists it as installed there.
 root = os.path.join(tmp, 'root')
-run(['dpkg-deb', '-x', deb, root])
+admin = os.path.join(root, 'var', 'lib', 'dpkg')
+for folder in ('updates', 'info'):
+    os.makedirs(os.path.join(admin, folder))
+open(os.path.join(admin, 'status'), 'w').close()
+run(['dpkg', f'--instdir={root}', f'--admindir={admin}', '--force-depends',
+     '--force-script-chrootless', '--install', deb])
+status = run(['dpkg-query', f'--admindir={admin}', '--show', '--showformat=${Status}', 'sfftrace'])
+if status != 'install ok installed':
+    failures.append(f'dpkg did not install the package: {status!r}')
 sfftrace = os.path.join(root, 'usr', 'bin', 'sfftrace')
 version = run([sfftrace, '--version'])
 if version.split()[-1] not in debs[0]:
