@@ -12,10 +12,10 @@
 #include <iterator>
 #include <ostream>
 #include <thread>
+#include <utility>
 
 #include "app/cli.h"
 #include "app/tiles.h"
-#include "image/image_io.h"
 #include "util/error.h"
 #include "util/subprocess.h"
 #include "util/text_file.h"
@@ -28,6 +28,65 @@ namespace {
 
 [[noreturn]] void Bad(const std::string& message) {
     throw InputError("sfftrace farm: " + message);
+}
+
+// The files a command line names, in a fixed order.
+std::vector<std::string> FilesNamed(const CliOptions& cli) {
+    return {cli.scene,     cli.output,     cli.maskOutput, cli.rawOutput,
+            cli.movie.eye, cli.movie.look, cli.movie.up,   cli.movie.angles};
+}
+
+// Whether the command line `args` names the files `want` (in FilesNamed's order).
+bool NamesFiles(const std::vector<std::string>& args, const std::vector<std::string>& want) {
+    try {
+        return FilesNamed(ParseCommandLine(args)) == want;
+    } catch (const InputError&) {
+        return false;
+    }
+}
+
+// The render options with every file they name made absolute, so that the tasks name the same
+// files wherever they start. A word is rewritten only where the command line's own parser then
+// reads the absolute name in that file's place (the scene and image words, B<file>,
+// Me<file>, --mask=FILE, the word after --mask ...): no grammar is repeated here. A name that
+// no word gives that way (a folder with a % in it, which would make an image name numbered)
+// stays relative, and the job scripts' cd keeps it meaning the same file.
+std::vector<std::string> WithAbsoluteFiles(std::vector<std::string> args, const CliOptions& cli) {
+    std::vector<std::string> want = FilesNamed(cli);
+    for (std::string& file : want) {
+        const std::string name = file;
+        if (name.empty() || name == "-" || fs::path(name).is_absolute()) continue;
+        file = fs::absolute(name).string();
+        bool rewritten = false;
+        for (size_t i = args.size(); i-- > 0 && !rewritten;) {
+            const std::string& word = args[i];
+            if (word.size() < name.size() ||
+                word.compare(word.size() - name.size(), name.size(), name) != 0)
+                continue;
+            std::vector<std::string> candidate = args;
+            candidate[i] = word.substr(0, word.size() - name.size()) + file;
+            rewritten = NamesFiles(candidate, want);
+            if (rewritten) args = std::move(candidate);
+        }
+        if (!rewritten) file = name;
+    }
+    return args;
+}
+
+// The work folder beside the image, named after it; a movie's numbered image name without its
+// frame number field (frame%03d.png: frame.png.farm).
+std::string DefaultWorkDir(const CliOptions& cli) {
+    if (!cli.numberedFrames) return cli.output + ".farm";
+    std::string name;
+    for (size_t i = 0; i < cli.output.size(); ++i) {
+        if (cli.output[i] != '%')
+            name += cli.output[i];
+        else if (cli.output[i + 1] == '%')
+            name += cli.output[i++];
+        else
+            i = cli.output.find('d', i);  // %d or %0Nd, the one field FrameNames allows
+    }
+    return name + ".farm";
 }
 
 int Count(const std::string& text, const std::string& option, int least) {
@@ -70,9 +129,14 @@ std::string LastLine(const std::string& text) {
     return at == std::string::npos ? t : t.substr(at + 1);
 }
 
-// A task's products that a marker stands for (numbered frames) get the stamp once it succeeds.
-bool NeedsMarker(const FarmTask& task) {
-    return fs::path(task.product).extension() == ".done";
+// A task as one shell line: its marker goes first, so that a part rendered again under other
+// settings never keeps the marker of the old ones, and comes back, holding the task's stamp,
+// once the task succeeded. `redirect` sends its standard error to its log ("" where the engine
+// keeps it).
+std::string TaskShellLine(const FarmTask& task, const std::string& threads,
+                          const std::string& redirect) {
+    return "rm -f " + Quoted(task.marker) + " && " + CommandLine(task.argv) + threads + redirect +
+           " && printf '%s' " + Quoted(task.stamp) + " > " + Quoted(task.marker);
 }
 
 std::string TaskLog(const FarmPlan& plan, size_t i) {
@@ -95,19 +159,14 @@ std::string FailedTasks(const FarmPlan& plan) {
     return failed;
 }
 
-// Runs the pending tasks through GNU parallel: one shell line each, its standard error to the
-// task's log, the stamp written once it succeeds.
-void RunWithGnuParallel(const FarmPlan& plan, const std::vector<size_t>& pending, int jobs,
-                        const std::string& threads) {
+// The pending tasks as shell lines, each one's standard error to its log: what GNU parallel
+// runs (the own pool runs the same commands itself), and what --dry-run prints.
+std::string LocalShellLines(const FarmPlan& plan, const std::vector<size_t>& pending,
+                            const std::string& threads) {
     std::string lines;
-    for (size_t i : pending) {
-        const FarmTask& t = plan.tasks[i];
-        lines += CommandLine(t.argv) + threads + " 2> " + Quoted(TaskLog(plan, i));
-        if (NeedsMarker(t))
-            lines += " && printf '%s' " + Quoted(t.stamp) + " > " + Quoted(t.product);
-        lines += "\n";
-    }
-    RunProgram({"parallel", "--will-cite", "--halt", "never", "-j", std::to_string(jobs)}, &lines);
+    for (size_t i : pending)
+        lines += TaskShellLine(plan.tasks[i], threads, " 2> " + Quoted(TaskLog(plan, i))) + "\n";
+    return lines;
 }
 
 // Runs the pending tasks in a pool of threads, each starting one process at a time.
@@ -121,11 +180,18 @@ void RunInPool(const FarmPlan& plan, const std::vector<size_t>& pending, int job
                 const FarmTask& task = plan.tasks[pending[k]];
                 std::vector<std::string> argv = task.argv;
                 argv.insert(argv.end(), threads.begin(), threads.end());
+                std::error_code ec;
+                fs::remove(task.marker, ec);  // as TaskShellLine's rm -f
                 const ProcessResult r = RunProgram(argv, nullptr);
-                if (r.Succeeded() && NeedsMarker(task)) WriteWhole(task.product, task.stamp);
-                WriteWhole(TaskLog(plan, pending[k]),
-                           (r.started ? r.err : r.startError) +
-                               (r.Succeeded() ? "" : "\n(" + r.HowItEnded() + ")"));
+                // A marker or log that cannot be written leaves the task pending, and so
+                // reported as failed once the pool is done.
+                try {
+                    if (r.Succeeded()) WriteWhole(task.marker, task.stamp);
+                    WriteWhole(TaskLog(plan, pending[k]),
+                               (r.started ? r.err : r.startError) +
+                                   (r.Succeeded() ? "" : "\n(" + r.HowItEnded() + ")"));
+                } catch (const OutputError&) {
+                }
             }
         });
     for (std::thread& t : pool) t.join();
@@ -139,15 +205,24 @@ int RunLocal(const FarmCommand& command, const FarmPlan& plan, int jobs, int thr
     if (gnuParallel && !ProgramExists("parallel"))
         Bad("--runner parallel: GNU parallel is not installed (not on PATH)");
     const std::vector<size_t> pending = PendingTasks(plan);
-    out << "sfftrace farm: " << pending.size() << " of " << plan.tasks.size()
-        << " task(s) to run on this machine (" << (gnuParallel ? "GNU parallel" : "own pool")
-        << ")\n"
-        << std::flush;
     const std::vector<std::string> threads =
         threadsPerTask > 0 ? std::vector<std::string>{"--threads", std::to_string(threadsPerTask)}
                            : std::vector<std::string>{};
+    const std::string lines =
+        LocalShellLines(plan, pending, threads.empty() ? "" : " " + CommandLine(threads));
+    out << (command.dryRun ? "# " : "") << "sfftrace farm: " << pending.size() << " of "
+        << plan.tasks.size() << " task(s) " << (command.dryRun ? "would run" : "to run")
+        << " on this machine (" << (gnuParallel ? "GNU parallel" : "own pool") << ", " << jobs
+        << " at once)\n"
+        << std::flush;
+    if (command.dryRun) {
+        out << lines;
+        if (!plan.finish.empty()) out << "# then the merge\n" << CommandLine(plan.finish) << "\n";
+        return 0;
+    }
     if (gnuParallel)
-        RunWithGnuParallel(plan, pending, jobs, threads.empty() ? "" : " " + CommandLine(threads));
+        RunProgram({"parallel", "--will-cite", "--halt", "never", "-j", std::to_string(jobs)},
+                   &lines);
     else
         RunInPool(plan, pending, jobs, threads);
     const std::string failed = FailedTasks(plan);
@@ -162,6 +237,13 @@ int RunLocal(const FarmCommand& command, const FarmPlan& plan, int jobs, int thr
         return 1;
     }
     return 0;
+}
+
+// sbatch reads a % in --output as one of its patterns (%a, %j ...): a folder's own % is %%.
+std::string SbatchPattern(const std::string& path) {
+    std::string pattern;
+    for (char c : path) pattern += c == '%' ? std::string("%%") : std::string(1, c);
+    return pattern;
 }
 
 std::string JobId(const std::string& parsable) {
@@ -179,7 +261,8 @@ int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
     for (size_t i : pending) array += (array.empty() ? "" : ",") + std::to_string(i);
 
     std::string tasks = "#!/bin/sh\n# sfftrace farm: the render's tasks, one per array index.\n";
-    tasks += "#SBATCH --job-name=sfftrace\n#SBATCH --output=" + plan.workDir + "/task-%a.log\n";
+    tasks += "#SBATCH --job-name=sfftrace\n#SBATCH --output=" + SbatchPattern(plan.workDir) +
+             "/task-%a.log\n";
     tasks += "cd " + Quoted(cwd) + " || exit 2\n";
     // Unless the render options say, a task takes as many threads as its job has CPUs.
     const std::string threads =
@@ -187,16 +270,14 @@ int RunSlurm(const FarmCommand& command, const FarmPlan& plan, int threadsPerTas
     tasks += "case \"$SLURM_ARRAY_TASK_ID\" in\n";
     for (size_t i = 0; i < plan.tasks.size(); ++i) {
         const FarmTask& t = plan.tasks[i];
-        tasks += std::to_string(i) + ") # " + t.name + "\n  " + CommandLine(t.argv) + threads;
-        tasks +=
-            NeedsMarker(t) ? " && printf '%s' " + Quoted(t.stamp) + " > " + Quoted(t.product) : "";
-        tasks += "\n  ;;\n";
+        tasks += std::to_string(i) + ") # " + t.name + "\n  " + TaskShellLine(t, threads, "") +
+                 "\n  ;;\n";
     }
     tasks += "*) echo \"sfftrace farm: no task $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n";
     const std::string merge =
         "#!/bin/sh\n# sfftrace farm: the merge, after every task.\n"
         "#SBATCH --job-name=sfftrace-merge\n#SBATCH --output=" +
-        plan.workDir + "/merge.log\ncd " + Quoted(cwd) + " || exit 2\nexec " +
+        SbatchPattern(plan.workDir) + "/merge.log\ncd " + Quoted(cwd) + " || exit 2\nexec " +
         CommandLine(plan.finish) + "\n";
     const std::string tasksScript = plan.workDir + "/tasks.sh";
     const std::string mergeScript = plan.workDir + "/merge.sh";
@@ -322,8 +403,10 @@ std::string FarmUsageText() {
 
 Runs one render as many tasks: the tiles of a picture (--tile, merged by sfftrace merge into the
 very picture of one whole render), or, with movie options, batches of its frames (--frames).
-A task whose product is there from this render already is not run again: after a failure, the
-same command renders only what is missing.
+A task whose files are all there, made under this very render (the scene, the options, the
+movie files and the image names unchanged: its marker in the work folder says so), is not run
+again: after a failure, the same command renders only what is missing, and after a change what
+it changes.
 
   --engine slurm|local   slurm: a job array (one task per tile or batch) and a merge job that
                          waits for it (afterok), submitted with sbatch to the cluster of the
@@ -336,14 +419,17 @@ same command renders only what is missing.
                          installed) or sfftrace's own pool of processes
   --wait                 slurm: wait for the merge and exit with its status (the failing
                          tasks named)
-  --dry-run              print the job scripts and the sbatch commands; submit nothing
+  --dry-run              print what would run (slurm: the job scripts and the sbatch
+                         commands; local: the tasks' command lines and the merge); run,
+                         submit and create nothing
   --sbatch OPTION        pass OPTION to sbatch (repeatable: --sbatch --partition=render)
-  --work-dir DIR         where the tasks' tiles, frames, scripts and logs go (default:
-                         IMAGE.farm beside the image); on a cluster, a folder every node sees
+  --work-dir DIR         where the tasks' tiles, frames, markers, scripts and logs go
+                         (default: IMAGE.farm beside the image, a numbered image name without
+                         its %d); on a cluster, a folder every node sees
 
-The job scripts hold absolute paths and start in the folder farm was run from, so the render
-options' relative paths mean what they mean here; the scene is read (with its data files)
-before anything is submitted.
+The tasks name the scene and every file of the render options by its absolute path, and run in
+the folder farm was run from (a data file not beside the scene is looked up there); the scene is
+read (with its data files) before anything is submitted.
 )";
 }
 
@@ -355,18 +441,31 @@ FarmPlan PlanFarm(const FarmCommand& command, const CliOptions& cli, int frameCo
     if (cli.tile.Active() || !cli.partFile.empty())
         Bad("--tile, --crop and --part-file are the farm's own; give the whole render");
     FarmPlan plan;
-    plan.workDir = fs::absolute(command.workDir.empty() ? cli.output + ".farm" : command.workDir)
+    plan.workDir = fs::absolute(command.workDir.empty() ? DefaultWorkDir(cli) : command.workDir)
                        .lexically_normal()
                        .string();
-    const std::string stamp =
+    // What every part is made of besides its own command line: the scene's bytes and the
+    // options that decide pixels (the fingerprint tiles carry), and each movie file's bytes.
+    std::string inputs =
         Fingerprint(ReadTextFile(cli.scene, FileLoc{}, "scene"), PixelSettings(cli));
-    const auto task = [&](std::string name, std::vector<std::string> extra, std::string product,
-                          std::string taskStamp) {
-        FarmTask t{std::move(name), {sfftrace}, std::move(product), std::move(taskStamp)};
-        t.argv.insert(t.argv.end(), command.renderArgs.begin(), command.renderArgs.end());
-        t.argv.push_back("-q");
-        t.argv.insert(t.argv.end(), extra.begin(), extra.end());
-        plan.tasks.push_back(std::move(t));
+    for (const std::string* file :
+         {&cli.movie.eye, &cli.movie.look, &cli.movie.up, &cli.movie.angles}) {
+        if (*file == "-")
+            Bad("the movie files must be files every task can read, not standard input");
+        if (!file->empty())
+            inputs += " " + Fingerprint(ReadTextFile(*file, FileLoc{}, "movie file"), "");
+    }
+    const std::vector<std::string> renderArgs = WithAbsoluteFiles(command.renderArgs, cli);
+    // `part` names the task's marker in the work folder.
+    const auto task = [&](std::string name, const std::vector<std::string>& extra,
+                          std::vector<std::string> products, const std::string& part) {
+        std::vector<std::string> argv = {sfftrace};
+        argv.insert(argv.end(), renderArgs.begin(), renderArgs.end());
+        argv.push_back("-q");
+        argv.insert(argv.end(), extra.begin(), extra.end());
+        const std::string stamp = Fingerprint(inputs, CommandLine(argv));
+        plan.tasks.push_back({std::move(name), std::move(argv), std::move(products),
+                              plan.workDir + "/" + part + ".done", stamp});
     };
     const std::string output = fs::absolute(cli.output).string();
     if (frameCount == 0) {
@@ -384,9 +483,9 @@ FarmPlan PlanFarm(const FarmCommand& command, const CliOptions& cli, int frameCo
             plan.finish.insert(plan.finish.end(), {"--raw", fs::absolute(cli.rawOutput).string()});
         for (int i = 0; i < n; ++i) {
             const std::string tile = std::to_string(i) + "/" + std::to_string(n);
-            const std::string file =
-                plan.workDir + "/tile-" + std::to_string(i) + "-of-" + std::to_string(n) + ".exr";
-            task("tile " + tile, {"--tile", tile, "--part-file", file}, file, stamp);
+            const std::string part = "tile-" + std::to_string(i) + "-of-" + std::to_string(n);
+            const std::string file = plan.workDir + "/" + part + ".exr";
+            task("tile " + tile, {"--tile", tile, "--part-file", file}, {file}, part);
             plan.finish.push_back(file);
         }
         return plan;
@@ -402,30 +501,31 @@ FarmPlan PlanFarm(const FarmCommand& command, const CliOptions& cli, int frameCo
     for (int first = 1; first <= frameCount; first += k) {
         const int last = std::min(frameCount, first + k - 1);
         const std::string range = std::to_string(first) + "-" + std::to_string(last);
+        const std::string part = "frames-" + range;
         if (cli.numberedFrames) {
-            task("frames " + range, {"--frames", range},
-                 plan.workDir + "/frames-" + range + ".done", stamp + " frames " + range);
+            std::vector<std::string> files;
+            for (int frame = first; frame <= last; ++frame)
+                for (const auto& [given, names] : {std::pair{&cli.output, &cli.outputFrames},
+                                                   std::pair{&cli.maskOutput, &cli.maskFrames},
+                                                   std::pair{&cli.rawOutput, &cli.rawFrames}})
+                    if (!given->empty()) files.push_back(fs::absolute(names->Name(frame)).string());
+            task("frames " + range, {"--frames", range}, std::move(files), part);
         } else {
-            const std::string part = plan.workDir + "/frames-" + range + ext;
-            task("frames " + range, {"--frames", range, "--part-file", part}, part, "");
-            plan.finish.push_back(part);
+            const std::string file = plan.workDir + "/" + part + ext;
+            task("frames " + range, {"--frames", range, "--part-file", file}, {file}, part);
+            plan.finish.push_back(file);
         }
     }
     return plan;
 }
 
 bool TaskDone(const FarmTask& task) {
-    std::error_code ec;
-    if (!fs::is_regular_file(task.product, ec)) return false;
-    if (task.stamp.empty()) return true;
-    if (NeedsMarker(task)) return ReadWhole(task.product) == task.stamp;
-    try {
-        const Tile tile = ReadTileHeader(task.product);
-        const auto it = tile.attributes.find("sfftrace:fingerprint");
-        return it != tile.attributes.end() && it->second == task.stamp;
-    } catch (const InputError&) {
-        return false;
-    }
+    const auto made = [](const std::string& file) {
+        std::error_code ec;
+        return fs::is_regular_file(file, ec);
+    };
+    return ReadWhole(task.marker) == task.stamp &&
+           std::all_of(task.products.begin(), task.products.end(), made);
 }
 
 int RunFarm(const FarmCommand& command, const FarmPlan& plan, std::ostream& out,

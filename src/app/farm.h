@@ -30,12 +30,16 @@ FarmCommand ParseFarmCommandLine(const std::vector<std::string>& args);
 
 std::string FarmUsageText();
 
-// A task of the farm: its command, and the file whose presence says it is done.
+// A task of the farm: its command, the files it makes, and the marker that says they are of
+// this render.
 struct FarmTask {
-    std::string name;               // "tile 3/8", "frames 5-8"
-    std::vector<std::string> argv;  // absolute paths throughout
-    std::string product;            // the file it leaves when it succeeds
-    std::string stamp;              // what `product` must hold to count (a tile's fingerprint)
+    std::string name;                   // "tile 3/8", "frames 5-8"
+    std::vector<std::string> argv;      // absolute paths throughout
+    std::vector<std::string> products;  // the files it leaves when it succeeds
+    std::string marker;                 // written, holding `stamp`, once it succeeded
+    // The fingerprint of what made the products: the scene's bytes, the options that decide
+    // pixels, the movie files' bytes and the task's whole command line (outputs, --mask, --raw).
+    std::string stamp;
 };
 
 struct FarmPlan {
@@ -49,11 +53,12 @@ struct FarmPlan {
 FarmPlan PlanFarm(const FarmCommand& command, const CliOptions& cli, int frameCount,
                   const std::string& sfftrace);
 
-// Whether a task's product is there and from this render (so a run again skips it).
+// Whether a task's products are all there and from this render: its marker holds its stamp
+// (so a run again skips it).
 bool TaskDone(const FarmTask& task);
 
-// Runs the plan on its engine; returns the exit code (with --wait or local: the merge's, or
-// non-zero naming the failing task).
+// Runs the plan on its engine, or with --dry-run prints what it would run and runs nothing;
+// returns the exit code (with --wait or local: the merge's, or non-zero naming the failing task).
 int RunFarm(const FarmCommand& command, const FarmPlan& plan, std::ostream& out, std::ostream& err);
 
 }  // namespace sfft

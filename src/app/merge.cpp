@@ -8,6 +8,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "app/tiles.h"
 #include "image/image_io.h"
 #include "util/error.h"
 #include "util/staged_files.h"
@@ -37,8 +38,55 @@ std::string FirstDifference(const std::string& a, const std::string& b) {
     }
 }
 
-std::string Rows(int top, int bottom) {
-    return "rows " + std::to_string(top) + "-" + std::to_string(bottom - 1);
+// The first pixel no tile covers (owner -1), and the widest window of uncovered pixels that
+// starts there: the columns to its right along its row, then the rows below while all of those
+// columns stay uncovered. Empty (width 0) when every pixel is covered.
+PixelWindow FirstHole(const std::vector<int>& owner, int width, int height) {
+    const auto uncovered = [&](int x, int y) {
+        return owner[static_cast<size_t>(y) * width + x] < 0;
+    };
+    const auto hole = std::find(owner.begin(), owner.end(), -1);
+    if (hole == owner.end()) return {};
+    PixelWindow w;
+    w.x = static_cast<int>((hole - owner.begin()) % width);
+    w.y = static_cast<int>((hole - owner.begin()) / width);
+    while (w.x + w.width < width && uncovered(w.x + w.width, w.y)) ++w.width;
+    const auto rowUncovered = [&](int y) {
+        for (int x = w.x; x < w.x + w.width; ++x)
+            if (!uncovered(x, y)) return false;
+        return true;
+    };
+    while (w.y + w.height < height && rowUncovered(w.y + w.height)) ++w.height;
+    return w;
+}
+
+std::string Describe(const PixelWindow& w) {
+    return "columns " + std::to_string(w.x) + "-" + std::to_string(w.x + w.width - 1) + ", rows " +
+           std::to_string(w.y) + "-" + std::to_string(w.y + w.height - 1);
+}
+
+// The tiles of --tile I/N that `tiles` lack ("1, 2 of 3"), where every one of them is a tile of
+// the same N and some are missing; "" otherwise (crops, tiles of several counts: the missing window
+// alone says what is missing then).
+std::string MissingTiles(const std::vector<Tile>& tiles) {
+    std::vector<bool> present;
+    for (const Tile& t : tiles) {
+        const auto it = t.attributes.find("sfftrace:tile");
+        if (it == t.attributes.end() || it->second.rfind("tile ", 0) != 0) return "";
+        TileRequest tile;
+        try {
+            tile = ParseTileOption(it->second.substr(5), "sfftrace:tile");
+        } catch (const InputError&) {
+            return "";  // not I/N: not written by sfftrace, so it names no tile
+        }
+        if (present.empty()) present.assign(tile.count, false);
+        if (present.size() != static_cast<size_t>(tile.count)) return "";
+        present[tile.index] = true;
+    }
+    std::string missing;
+    for (size_t k = 0; k < present.size(); ++k)
+        if (!present[k]) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+    return missing.empty() ? "" : missing + " of " + std::to_string(present.size());
 }
 
 // Concatenates PIC or PPM movie files (each a sequence of frames) as one movie run writes them.
@@ -95,10 +143,11 @@ std::string MergeUsageText() {
 
 Puts the EXR tiles of --tile or --crop renders together into the picture one whole render
 makes: byte for byte in PIC, PPM and PNG (quantised as a render quantises), value for value in
-EXR. The tiles must come from one scene file and the same options (their fingerprints),
-cover the image once, and not overlap; otherwise nothing is written and the message names the
-tile. With PIC or PPM inputs, their frames are put one after another into one movie file, as
-one movie run writes it.
+EXR. The tiles (and crops, of any tile counts) must come from one scene file and the same
+options (their fingerprints), cover the image once, and not overlap; otherwise nothing is
+written and the message names the tile, or the first window of missing pixels. With PIC or
+PPM inputs, their frames are put one after another into one movie file, as one movie run
+writes it.
 
   -o, --output IMAGE   the merged picture (by its extension)
   --mask FILE          also the background mask (the tiles' mask channel)
@@ -161,31 +210,11 @@ void RunMerge(const MergeCommand& command) {
                             &all[at * channels]);
             }
     }
-    const auto hole = std::find(owner.begin(), owner.end(), -1);
-    if (hole != owner.end()) {
-        const int y = static_cast<int>((hole - owner.begin()) / w);
-        int bottom = y;
-        while (bottom < h &&
-               owner[static_cast<size_t>(bottom) * w + (hole - owner.begin()) % w] < 0)
-            ++bottom;
-        const std::string tile = first.attributes.count("sfftrace:tile")
-                                     ? first.attributes.at("sfftrace:tile")
-                                     : std::string();
-        std::string which = Rows(y, bottom);
-        if (tile.rfind("tile ", 0) == 0) {
-            // Tiles of --tile I/N: name the missing ones.
-            const std::string count = tile.substr(tile.find('/') + 1);
-            std::vector<bool> present(std::stoul(count), false);
-            for (const Tile& t : tiles) {
-                const std::string& d = t.attributes.at("sfftrace:tile");
-                if (d.rfind("tile ", 0) == 0) present[std::stoul(d.substr(5))] = true;
-            }
-            which.clear();
-            for (size_t k = 0; k < present.size(); ++k)
-                if (!present[k]) which += (which.empty() ? "" : ", ") + std::to_string(k);
-            which = "tile " + which + " of " + count + " (first missing " + Rows(y, bottom) + ")";
-        }
-        Bad(command.output + ": not written: " + which + " missing from the tiles given");
+    const PixelWindow hole = FirstHole(owner, w, h);
+    if (hole.width > 0) {
+        const std::string missing = MissingTiles(tiles);
+        Bad(command.output + ": not written: " + (missing.empty() ? "pixels" : "tile " + missing) +
+            " missing from the tiles given (first missing: " + Describe(hole) + ")");
     }
 
     StagedFiles staged;

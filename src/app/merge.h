@@ -21,8 +21,8 @@ MergeCommand ParseMergeCommandLine(const std::vector<std::string>& args);
 std::string MergeUsageText();
 
 // Merges; throws InputError naming the tile at fault (from another render, overlapping
-// another, missing, not a tile), OutputError for a file it cannot write. Nothing is written
-// then.
+// another, not a tile) or the missing pixels (their first window, and the missing tiles where
+// all are tiles of one count), OutputError for a file it cannot write. Nothing is written then.
 void RunMerge(const MergeCommand& command);
 
 }  // namespace sfft

@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
 """sfftrace farm on a real Slurm cluster (a throw-away one on loopback, slurm_cluster.py) and on
-this machine (its own pool of processes, and GNU parallel where installed): a picture as tiles and a movie as frame batches (numbered PNG files, and one PIC
-file) give the very bytes of local whole renders; a failing task fails `--wait` with the task
-named and nothing merged; the same command again runs only the missing task and completes the
-picture; --dry-run submits nothing. The cluster is stopped with no process left, also when a
-check fails. Exit 77 (skipped) where Slurm cannot run."""
+this machine (its own pool of processes, and GNU parallel where installed): a picture as tiles
+and a movie as frame batches (numbered PNG files, and one PIC file) give the very bytes of local
+whole renders; a failing tile or frame batch fails `--wait` with the task named and nothing
+merged; the same command again runs only the missing task and completes the picture. On this
+machine: a re-run after an option, a movie file or an output changed renders again exactly the
+parts that changed and gives the bytes of a fresh whole render; --dry-run prints the tasks and
+the merge, with every file named by its absolute path, and runs and creates nothing. The
+cluster is stopped with no process left (client commands included), also when a check fails.
+Exit 77 (skipped) where Slurm cannot run."""
 import argparse, os, re, shutil, subprocess, sys, tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -33,8 +37,18 @@ def same(x, y, what):
         failures.append(f'{what}: {x} is not {y}')
 
 
-with open(os.path.join(tmp, 'eyes.txt'), 'w') as f:
-    f.write(''.join(f'{i * 3} {30 + i} 81\n' for i in range(5)))
+def write_eyes(name, shift):
+    with open(os.path.join(tmp, name), 'w') as f:
+        f.write(''.join(f'{i * 3 + shift} {30 + i} 81\n' for i in range(5)))
+
+
+def tasks_run(p, want, what):
+    """That the farm's output says it ran `want` ('3 of 3')."""
+    if f'{want} task(s)' not in p.stdout:
+        failures.append(f'{what}: not {want} task(s) run: {p.stdout.strip()!r}')
+
+
+write_eyes('eyes.txt', 0)
 movie = ['--movie-eye', os.path.join(tmp, 'eyes.txt')]
 run(['-q', *render, a.scene, '-o', 'whole.png', '--mask', 'whole_mask.pic'])
 run(['-q', *render, *movie, a.scene, '-o', 'whole%d.png'])
@@ -74,6 +88,73 @@ def farm_checks(engine, env, runner=None):
             failures.append(f'{engine}: the run after the failure rendered {f} again')
     same(e + 'retry.png', 'whole.png', f'{engine}: the picture completed after the failure')
 
+    # A frame batch that fails (its part file cannot be written): nothing merged.
+    os.makedirs(os.path.join(tmp, e + 'bad_movie.pic.farm', 'frames-3-4.pic'))
+    p = run([*farm, '--wait', '--frames-per-task', '2', *render, *movie, a.scene,
+             '-o', e + 'bad_movie.pic'], env, ok=False)
+    if p.returncode == 0 or 'frames 3-4 failed' not in p.stderr or \
+            os.path.exists(os.path.join(tmp, e + 'bad_movie.pic')):
+        failures.append(f'{engine}: a failing frame batch: exit {p.returncode}, {p.stderr.strip()!r} '
+                        '(want a failure naming frames 3-4, and no movie file)')
+
+
+def stale_checks():
+    """A re-run renders again what a changed setting changes, and the result is a fresh render's."""
+    farm = ['farm', '--engine', 'local']
+    # A movie in one file, then the same with another option.
+    run([*farm, '--frames-per-task', '2', *render, *movie, a.scene, '-o', 'st_movie.pic'])
+    run(['-q', *render, '--samples', '2', *movie, a.scene, '-o', 'whole_movie_p2.pic'])
+    p = run([*farm, '--frames-per-task', '2', *render, '--samples', '2', *movie, a.scene,
+             '-o', 'st_movie.pic'])
+    tasks_run(p, '3 of 3', 'a movie in one file after --samples changed')
+    same('st_movie.pic', 'whole_movie_p2.pic', 'a movie in one file after --samples changed')
+    # Numbered frames, then the same after the movie file changed, then after a frame's file
+    # was deleted, then unchanged.
+    write_eyes('eyes2.txt', 0)
+    eyes2 = ['--movie-eye', 'eyes2.txt']
+    run([*farm, '--frames-per-task', '2', *render, *eyes2, a.scene, '-o', 'st%d.png'])
+    write_eyes('eyes2.txt', 1)
+    run(['-q', *render, *eyes2, a.scene, '-o', 'whole_eyes2_%d.png'])
+    p = run([*farm, '--frames-per-task', '2', *render, *eyes2, a.scene, '-o', 'st%d.png'])
+    tasks_run(p, '3 of 3', 'numbered frames after the movie file changed')
+    os.remove(os.path.join(tmp, 'st3.png'))
+    p = run([*farm, '--frames-per-task', '2', *render, *eyes2, a.scene, '-o', 'st%d.png'])
+    tasks_run(p, '1 of 3', 'numbered frames after frame 3 was deleted')
+    for i in range(1, 6):
+        same(f'st{i}.png', f'whole_eyes2_{i}.png', f'numbered frame {i} after the changes')
+    p = run([*farm, '--frames-per-task', '2', *render, *eyes2, a.scene, '-o', 'st%d.png'])
+    tasks_run(p, '0 of 3', 'numbered frames, nothing changed')
+    if not os.path.isdir(os.path.join(tmp, 'st.png.farm')):
+        failures.append('the default work folder of st%d.png is not st.png.farm')
+    # Tiles, then the same with a mask.
+    run([*farm, '--tiles', '4', *render, a.scene, '-o', 'st.png'])
+    p = run([*farm, '--tiles', '4', *render, a.scene, '-o', 'st.png', '--mask', 'st_mask.pic'])
+    tasks_run(p, '4 of 4', 'tiles after --mask was added')
+    same('st.png', 'whole.png', 'tiles after --mask was added')
+    same('st_mask.pic', 'whole_mask.pic', 'the mask of tiles after --mask was added')
+
+
+def dry_run_checks():
+    """--dry-run prints the tasks (every file absolute) and the merge, and runs nothing."""
+    shutil.copyfile(a.scene, os.path.join(tmp, 'rel.sff'))
+    for engine, want in (('local', ["'--tile' '1/2'", "'merge'", " 2> "]),
+                         ('slurm', ['#SBATCH --output=', "'sbatch' '--parsable' '--array=0,1'",
+                                    '--dependency=afterok:ARRAY_ID'])):
+        p = run(['farm', '--engine', engine, '--dry-run', '--tiles', '2', *render, 'rel.sff',
+                 '-o', 'dry.png', '--mask', 'dry_mask.pic'])
+        want += [f"'{tmp}/{f}'" for f in ('rel.sff', 'dry.png', 'dry_mask.pic')]
+        missing = [w for w in want if w not in p.stdout]
+        made = [f for f in ('dry.png', 'dry.png.farm', 'dry_mask.pic') if os.path.exists(os.path.join(tmp, f))]
+        if missing or made or "'rel.sff'" in p.stdout:
+            failures.append(f'{engine} --dry-run: lacks {missing}, made {made}: {p.stdout[-900:]!r}')
+    # rtrace's words: the scene, the image and the movie file (Me) absolute too.
+    p = run(['farm', '--engine', 'slurm', '--dry-run', '--frames-per-task', '2', 'w160', 'h120',
+             'Meeyes.txt', 'rel.sff', 'dry%d.pic'])
+    want = [f"'Me{tmp}/eyes.txt'", f"'{tmp}/rel.sff'", f"'{tmp}/dry%d.pic'"]
+    missing = [w for w in want if w not in p.stdout]
+    if missing or os.path.exists(os.path.join(tmp, 'dry.pic.farm')):
+        failures.append(f'slurm --dry-run of rtrace words: lacks {missing}: {p.stdout[-900:]!r}')
+
 
 try:
     farm_checks('local', None, 'pool')
@@ -81,18 +162,17 @@ try:
         farm_checks('local', None, 'parallel')
     else:
         print('note: GNU parallel is not installed; the local farm ran with its own pool only')
-    p = run(['farm', '--engine', 'slurm', '--dry-run', '--tiles', '2', *render, a.scene, '-o', 'dry.png'])
-    if '#SBATCH --output=' not in p.stdout or "'sbatch' '--parsable' '--array=0,1'" not in p.stdout or \
-            '--dependency=afterok:ARRAY_ID' not in p.stdout or os.path.exists(os.path.join(tmp, 'dry.png.farm')):
-        failures.append(f'--dry-run: {p.stdout[-600:]!r}')
+    stale_checks()
+    dry_run_checks()
     try:
         with SlurmCluster() as cluster:
             farm_checks('slurm', cluster.env)
             if failures:
                 print(cluster.logs())
             left = cluster
-        if left.leftover_processes():
-            failures.append(f'processes left after the cluster stopped: {left.leftover_processes()}')
+        if left.leftover_processes() or left.client_processes():
+            failures.append('processes left after the cluster stopped: '
+                            f'{left.leftover_processes() + left.client_processes()}')
     except SlurmUnavailable as e:
         print(f'SKIPPED (the slurm checks): {e}')
         if not failures:

@@ -10,8 +10,9 @@ munge key and socket, state, spool, pid and log files, and listens on 127.0.0.1 
 addresses where the host name does not resolve to 127.x: see loopback_only_possible), on ports
 picked free, so several can run side by side. Nothing is read from or written to /etc. Stopping
 it cancels every job, waits for the queue to empty, stops the daemons by their pids, kills any
-job step left (by pid, found in /proc through this cluster's SLURM_CONF) and removes the folder
-(kept when SLURM_CLUSTER_KEEP=1). It stops on leaving the `with` block (an exception or
+job step left and ends the client commands run with its environment (sbatch --wait ...; both by
+pid, found in /proc through this cluster's SLURM_CONF) and removes the folder (kept when
+SLURM_CLUSTER_KEEP=1). It stops on leaving the `with` block (an exception or
 KeyboardInterrupt included), at interpreter exit, on SIGTERM/SIGINT, and, when the test process
 is killed outright (SIGKILL, a CTest timeout), through a watchdog process that outlives it.
 
@@ -379,6 +380,12 @@ class SlurmCluster:
         submitted with --export=NONE, its SLURM_CLUSTER_NAME)."""
         return _cluster_processes(self.conf, self.name, self._daemons.values())
 
+    def client_processes(self):
+        """[(pid, command line)] of the live processes run with this cluster's environment that
+        are neither its daemons nor its jobs: the client commands (sbatch --wait polling, the
+        program under test that started them), which stop() ends too."""
+        return _client_processes(self.conf)
+
     # -- start --------------------------------------------------------------------------------
     def start(self):
         if self._started:
@@ -687,7 +694,10 @@ class SlurmCluster:
         try:
             t0 = time.monotonic()
             # Each step runs even when one before it failed: leaving nothing matters most.
-            for step in (self._cancel_jobs, lambda: self._stop_daemons(graceful=True),
+            # The clients go first: an `sbatch --wait` left behind polls a stopped slurmctld for
+            # minutes, and a program under test could submit jobs while they are cancelled.
+            for step in (lambda: _end_processes(lambda: _client_processes(self.conf)),
+                         self._cancel_jobs, lambda: self._stop_daemons(graceful=True),
                          self._kill_leftovers, self._release_watchdog, self._remove_folder):
                 try:
                     step()
@@ -746,24 +756,14 @@ class SlurmCluster:
     def _kill_leftovers(self):
         """Last resort: slurmstepd and job processes still running (a daemon that died, a job
         that ignored SIGTERM with slurmd gone), found in /proc and killed by pid."""
-        for _ in range(3):
-            left = _cluster_processes(self.conf, self.name, self._daemons.values())
-            if not left:
-                return
-            for pid, _cmd in left:
+        _end_processes(lambda: _cluster_processes(self.conf, self.name, self._daemons.values()),
+                       (signal.SIGKILL,) * 3)
+        for daemon in self._daemons.values():
+            if daemon.popen is not None:
                 try:
-                    os.kill(pid, signal.SIGKILL)
-                except OSError:
+                    daemon.popen.wait(timeout=1)
+                except subprocess.TimeoutExpired:
                     pass
-            deadline = time.monotonic() + 5
-            while time.monotonic() < deadline and any(_alive(p) for p, _ in left):
-                time.sleep(0.02)
-            for daemon in self._daemons.values():
-                if daemon.popen is not None:
-                    try:
-                        daemon.popen.wait(timeout=1)
-                    except subprocess.TimeoutExpired:
-                        pass
 
     def _remove_folder(self):
         if self.keep:
@@ -786,6 +786,47 @@ def _wait_gone(daemons, timeout):
             return False
         time.sleep(0.02)
     return True
+
+
+def _end_processes(find, signals=(signal.SIGTERM, signal.SIGKILL, signal.SIGKILL)):
+    """Signals the processes find() lists ([(pid, command line)]), one round per signal, each
+    round waiting up to 5 s for them to go, until none is left."""
+    for signum in signals:
+        left = find()
+        if not left:
+            return
+        for pid, _cmd in left:
+            try:
+                os.kill(pid, signum)
+            except OSError:
+                pass
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and any(_alive(p) for p, _c in left):
+            time.sleep(0.02)
+
+
+def _ancestors():
+    """This process and the ones it descends from (never to be ended as a cluster's client)."""
+    pids = set()
+    pid = os.getpid()
+    while pid > 1 and pid not in pids:
+        pids.add(pid)
+        stat = _proc_stat(pid)
+        pid = stat[1] if stat else 0
+    return pids
+
+
+def _client_processes(conf):
+    """[(pid, command line)] of the live processes whose environment holds SLURM_CONF=conf and
+    that are not the cluster's (_cluster_processes): its client commands and whatever started
+    them with the cluster's environment, this process and its ancestors aside."""
+    if not conf:
+        return []
+    mine = _ancestors()
+    theirs = {pid for pid, _cmd in _cluster_processes(conf, None)}
+    return sorted((pid, _proc_cmdline(pid)) for pid in _all_pids()
+                  if pid not in mine and pid not in theirs and _alive(pid)
+                  and _proc_environ(pid).get("SLURM_CONF") == conf)
 
 
 def _cluster_processes(conf, name, daemons=()):
@@ -852,19 +893,11 @@ def _watchdog_main(args):
                 daemon = _Daemon("daemon", int(words[1]))
                 daemon.start_time = int(words[2])
                 daemons.append(daemon)
-    # The starter died with the cluster up: kill its jobs and daemons, remove its folder.
-    for round_ in range(3):
-        left = _cluster_processes(conf, name, daemons)
-        if not left:
-            break
-        for p, _cmd in left:
-            try:
-                os.kill(p, signal.SIGTERM if round_ == 0 else signal.SIGKILL)
-            except OSError:
-                pass
-        deadline = time.monotonic() + 5
-        while time.monotonic() < deadline and any(_alive(p) for p, _c in left):
-            time.sleep(0.05)
+    # The starter died with the cluster up: end the client commands it left (an orphaned
+    # `sbatch --wait` would poll the stopped slurmctld for minutes), its jobs and daemons, remove
+    # its folder.
+    _end_processes(lambda: _client_processes(conf))
+    _end_processes(lambda: _cluster_processes(conf, name, daemons))
     if not keep:
         for path in (folder, short_folder):
             if path:
@@ -955,6 +988,48 @@ def _run_array(cluster, root, label, fail_task=None):
     return array.returncode, dependent, result, seconds
 
 
+def _run_sleep_job(cluster):
+    """A `sleep 600` job, once it runs: (its sbatch --wait, still waiting; its id)."""
+    waiter, job = _submit_wait(cluster, ["-o", "/dev/null", "--wrap", "sleep 600"])
+    _wait_for("job %s to run" % job,
+              lambda: (_job_state(cluster, job) or ("",))[0] == "RUNNING", 30)
+    return waiter, job
+
+
+def _child_to_kill():
+    """The test process that _check_killed kills outright: a cluster, a running job and its
+    sbatch --wait polling; says where they are on one line, then waits to be killed."""
+    cluster = SlurmCluster()
+    waiter, _job = _run_sleep_job(cluster)
+    print(cluster.conf, cluster.name, cluster.folder, waiter.pid, flush=True)
+    time.sleep(600)
+    return 1
+
+
+def _check_killed(report=print):
+    """A test process killed outright (SIGKILL, as a CTest timeout kills) while its job runs and
+    its `sbatch --wait` polls: the watchdog must end the daemons, the job and the orphaned
+    client, and remove the folder."""
+    child = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--child-to-kill"],
+                             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, universal_newlines=True)
+    try:
+        words = child.stdout.readline().split()
+    finally:
+        child.kill()
+        _stdout, stderr = child.communicate()
+    _expect(len(words) == 4, "the process to kill did not start its cluster: %s" % stderr)
+    conf, name, folder, client = words[0], words[1], words[2], int(words[3])
+    t0 = time.monotonic()
+    keep = os.environ.get("SLURM_CLUSTER_KEEP", "") not in ("", "0")
+    _wait_for("the watchdog to end the cluster, its job and its sbatch --wait (pid %d) after "
+              "the test process was killed" % client,
+              lambda: not (_cluster_processes(conf, name) or _client_processes(conf)
+                           or (os.path.exists(folder) and not keep)), 30)
+    report("killed outright: the watchdog ended the daemons, the job and the sbatch --wait "
+           "client in %.2f s" % (time.monotonic() - t0))
+
+
 def _wait_for(what, predicate, timeout):
     deadline = time.monotonic() + timeout
     while True:
@@ -1006,12 +1081,10 @@ def _check_one(label="cluster", report=print):
         _expect(not os.path.exists(result), "the afterok job ran after a failed array")
         timings["never"] = state
 
-        # 3. A job running when the cluster stops (and the pending one above): stop() must
-        #    cancel both and leave no slurmstepd, no sleep.
-        running = cluster.run(["sbatch", "--parsable", "-o", "/dev/null", "--wrap",
-                               "sleep 600"]).stdout.strip()
-        _wait_for("job %s to run" % running,
-                  lambda: (_job_state(cluster, running) or ("",))[0] == "RUNNING", 30)
+        # 3. A job running when the cluster stops (and the pending one above), its
+        #    `sbatch --wait` still polling: stop() must cancel both jobs, end the client and
+        #    leave no slurmstepd, no sleep.
+        waiter, running = _run_sleep_job(cluster)
         # RUNNING comes with the allocation; slurmd starts slurmstepd and the script after.
         def step_seen():
             commands = [cmd for _pid, cmd in cluster.leftover_processes()]
@@ -1032,6 +1105,10 @@ def _check_one(label="cluster", report=print):
     cluster.stop()                              # idempotent
     left = cluster.leftover_processes()
     _expect(not left, "processes left after stop(): %s" % left)
+    _expect(waiter.poll() is not None, "the sbatch --wait of job %s outlived stop()" % running)
+    waiter.communicate()
+    left = cluster.client_processes()
+    _expect(not left, "client processes left after stop(): %s" % left)
     _expect(not cluster.pids(), "daemons left after stop(): %s" % cluster.pids())
     left = _cluster_processes(conf, cluster.name)
     _expect(not left, "processes with this SLURM_CONF left after stop(): %s" % left)
@@ -1106,6 +1183,10 @@ def _self_check(argv):
                 _stop_all()
             failures += errors
         report("run %d: %.2f s in all" % (run + 1, time.monotonic() - t0))
+    try:
+        _check_killed(report)
+    except _CheckFailed as error:
+        failures.append("killed outright: %s" % error)
     signal.alarm(0)
     if failures:
         print("FAILED:\n" + "\n".join(failures), file=sys.stderr)
@@ -1119,6 +1200,8 @@ def main(argv):
         return _watchdog_main(argv[1:])
     if "--self-check" in argv:
         return _self_check(argv)
+    if argv[:1] == ["--child-to-kill"]:
+        return _child_to_kill()
     if argv[:1] == ["--shell"]:
         # A cluster for poking at by hand: a shell with SLURM_CONF set; exit the shell to stop.
         with SlurmCluster() as cluster:
