@@ -61,7 +61,7 @@ case "$mode" in
     cmake --build build-tsan --parallel "$(nproc)" --target sfftrace sfftrace_tests sfftrace_tsan_canary
     tsan_tests='^(Render|EmbreeScene|EyeCoverage|Robustness|NffSpd)\.|^(cli\.(movie|launcher)|golden\.bundled'
     tsan_tests+='|stress\.(total_internal_reflection|far_\+90000|surface_acne|tiny_sphere_coverage)'
-    tsan_tests+='|extremes\.(ray_tree_256|sigint_(pic|png|exr)|sigterm_pic|big_scn_spheres_100000'
+    tsan_tests+='|extremes\.(ray_tree_256|sigint_[a-z_]+|sigterm_pic|sighup_movie_frames|big_scn_spheres_100000'
     tsan_tests+='|big_csg_wide_10000)|ref\.main\.demo_256_p3|ref\.features\.feat_(tex18_imagemap|opt_ambient)'
     tsan_tests+='|ref\.scn\.scn_text3d|ref\.mask_and_raw|tsan\.canary_(tbb|embree))$'
     (export TSAN_OPTIONS="halt_on_error=1 suppressions=$PWD/tests/tsan/suppressions.txt"

@@ -35,11 +35,12 @@ void SettleImageShape(CliOptions* cli, Scene* scene, Warnings* warnings) {
     const double stretch = (std::tan(camera.halfAngleX * M_PI / 180.0) / r.width) /
                            (std::tan(camera.halfAngleY * M_PI / 180.0) / r.height);
     if (std::abs(stretch - 1.0) > 0.01 && !cli->movie.Active())
-        warnings->Add(camera.loc, "the view angles and the " + std::to_string(r.width) + "x" +
-                                      std::to_string(r.height) + " image make pixels " +
-                                      std::to_string(static_cast<int>(std::lround(stretch * 100))) +
-                                      " % as wide as tall (as rtrace draws them); --fit-aspect "
-                                      "keeps them square");
+        warnings->Add(camera.anglesLoc,
+                      "the view angles and the " + std::to_string(r.width) + "x" +
+                          std::to_string(r.height) + " image make pixels " +
+                          std::to_string(static_cast<int>(std::lround(stretch * 100))) +
+                          " % as wide as tall (as rtrace draws them); --fit-aspect "
+                          "keeps them square");
 }
 
 }  // namespace sfft

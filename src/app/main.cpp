@@ -88,9 +88,16 @@ class ProgressBar {
     std::mutex mutex_;
 };
 
+// Standard input's first bytes and size, kept for ForeignKind: its text goes to the reader.
+struct StdinHead {
+    std::string bytes;
+    long long size = -1;
+};
+
 // Reads the scene in its language: by --format, else by the file's extension, else by its
 // content. A preprocessor option (scn2sff's C M P) says SCN for a scene of no known extension.
-sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
+sfft::Scene ReadSceneAsGiven(const sfft::CliOptions& cli, sfft::Warnings* warnings,
+                             StdinHead* stdinHead) {
     using namespace sfft;
     using Format = CliOptions::SceneFormat;
     Format format = cli.format;
@@ -124,12 +131,30 @@ sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
         }
     }
     SceneSource in = ReadSceneSource("-", "scene");
+    *stdinHead = {in.text.substr(0, kForeignHeadBytes), static_cast<long long>(in.text.size())};
     if (format == Format::Auto) format = LooksLikeNff(in.text) ? Format::Nff : Format::Sff;
     checkPreprocessor(format);
     if (format == Format::Scn)
         return ReadScnText(in.name, std::move(in.text), in.folder, warnings, cli.scn);
     if (format == Format::Nff) return ReadNffText(in.name, std::move(in.text), warnings);
     return ReadSffText(in.name, std::move(in.text), in.folder, cli.reader, warnings);
+}
+
+// The scene; when it fails to read and its first bytes say it is something else (an image, a
+// POV-Ray scene), the error says that instead. Said only then: whatever reads is a scene.
+sfft::Scene ReadScene(const sfft::CliOptions& cli, sfft::Warnings* warnings) {
+    using namespace sfft;
+    StdinHead stdinHead;
+    try {
+        return ReadSceneAsGiven(cli, warnings, &stdinHead);
+    } catch (const InputError&) {
+        const std::string kind = cli.scene == "-" ? ForeignKind(stdinHead.bytes, stdinHead.size)
+                                                  : ForeignFileKind(cli.scene);
+        if (kind.empty()) throw;
+        throw InputError(FileLoc{SourceName(cli.scene), 0},
+                         "this is " + kind +
+                             ", which sfftrace does not read (it reads SFF, SCN and NFF scenes)");
+    }
 }
 
 // The number of frames of the movie a command line renders (0: no movie), the scene read with
@@ -155,11 +180,19 @@ std::string SfftraceCommand() {
 int Run(sfft::CliOptions cli) {
     using namespace sfft;
     const auto t0 = Clock::now();
-    for (const auto& [given, numbered] :
-         {std::pair{&cli.output, &cli.outputFrames}, std::pair{&cli.maskOutput, &cli.maskFrames},
-          std::pair{&cli.rawOutput, &cli.rawFrames}})
-        if (!given->empty() && *given != "-")
-            CheckWritable(cli.numberedFrames ? numbered->Name(1) : *given);
+    // An output that cannot be written, or in no format written, is refused before the scene
+    // is read.
+    struct Output {
+        const std::string& given;
+        const FrameNames& numbered;
+        ImageFormat format;
+    };
+    for (const Output& out :
+         {Output{cli.output, cli.outputFrames, FormatForPath(cli.output, cli.defaultFormat)},
+          Output{cli.maskOutput, cli.maskFrames, MaskFormatForPath(cli.maskOutput)},
+          Output{cli.rawOutput, cli.rawFrames, FormatForPath(cli.rawOutput, cli.defaultFormat)}})
+        if (!out.given.empty())
+            CheckImageOutput(cli.numberedFrames ? out.numbered.Name(1) : out.given, out.format);
     if (!cli.toSff.empty() && cli.toSff != "-") CheckWritable(cli.toSff);
     Warnings warnings;
     for (const std::string& w : cli.warnings) warnings.Add(FileLoc{"sfftrace", 0}, w);
@@ -181,17 +214,7 @@ int Run(sfft::CliOptions cli) {
     Clock::time_point tRead;
     {
         PrintWarnings print{warnings, cli.quiet};
-        try {
-            scene = ReadScene(cli, &warnings);
-        } catch (const InputError&) {
-            // Said only once the scene fails to read: whatever reads is a scene.
-            const std::string kind = cli.scene == "-" ? "" : ForeignFileKind(cli.scene);
-            if (kind.empty()) throw;
-            throw InputError(
-                FileLoc{cli.scene, 0},
-                "this is " + kind +
-                    ", which sfftrace does not read (it reads SFF, SCN and NFF scenes)");
-        }
+        scene = ReadScene(cli, &warnings);
         tRead = Clock::now();
         SettleImageShape(&cli, &scene, &warnings);
         window = WindowOf(cli.tile, cli.render.width, cli.render.height);

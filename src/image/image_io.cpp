@@ -1,6 +1,7 @@
 #include "image/image_io.h"
 
 #include <png.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include "util/error.h"
 #include "util/module.h"
 #include "util/staged_files.h"
+#include "util/text_file.h"
 
 namespace sfft {
 
@@ -76,6 +78,11 @@ void EmitPicOrPpm(const AnyImage& image, ImageFormat format,
 // Errors name the user's path `target`, never the temporary file written for it.
 [[noreturn]] void CannotWrite(const std::string& target, const std::string& reason) {
     throw OutputError::CannotWrite(target, reason);
+}
+
+// "PATH: cannot read: REASON", as CannotWrite says it of outputs.
+[[noreturn]] void CannotRead(const std::string& path, const std::string& reason) {
+    throw InputError(path + ": cannot read: " + reason);
 }
 
 // Writes `image` to `temp` through OpenImageIO; errors name `target`, the user's file.
@@ -223,6 +230,59 @@ ImageFormat FormatForPath(const std::string& path, ImageFormat fallback) {
     return ImageFormat::Oiio;
 }
 
+ImageFormat MaskFormatForPath(const std::string& path) {
+    const std::string ext = Lower(std::filesystem::path(path).extension().string());
+    if (ext.empty() || ext == ".pic" || ext == ".msk") return ImageFormat::Pic;
+    return ext == ".png" ? ImageFormat::Png : ImageFormat::Oiio;
+}
+
+namespace {
+
+// The non-empty pieces of `text` between separators.
+std::vector<std::string> Split(const std::string& text, char separator) {
+    std::vector<std::string> pieces;
+    std::istringstream in(text);
+    for (std::string piece; std::getline(in, piece, separator);)
+        if (!piece.empty()) pieces.push_back(piece);
+    return pieces;
+}
+
+// The extensions OpenImageIO writes, lower case without the dot: one list per format.
+const std::vector<std::vector<std::string>>& OiioWrittenExtensions() {
+    static const std::vector<std::vector<std::string>> formats = [] {
+        std::string text(static_cast<size_t>(OiioModule().writtenExtensions(nullptr, 0)) + 1, '\0');
+        OiioModule().writtenExtensions(text.data(), text.size());
+        text.pop_back();  // the NUL
+        std::vector<std::vector<std::string>> lists;
+        for (const std::string& format : Split(Lower(text), ';'))
+            if (std::vector<std::string> extensions = Split(format, ','); !extensions.empty())
+                lists.push_back(std::move(extensions));
+        return lists;
+    }();
+    return formats;
+}
+
+}  // namespace
+
+void CheckImageOutput(const std::string& path, ImageFormat format) {
+    if (path == "-") return;
+    CheckWritable(path);
+    if (format != ImageFormat::Oiio) return;
+    const std::string ext = std::filesystem::path(path).extension().string();
+    const std::string listed = Lower(ext.substr(std::min<size_t>(1, ext.size())));  // no dot
+    std::string known = "sfftrace writes .pic, .ppm, .png";
+    const char* separator = " and OpenImageIO's ";
+    for (const std::vector<std::string>& extensions : OiioWrittenExtensions()) {
+        if (std::find(extensions.begin(), extensions.end(), listed) != extensions.end()) return;
+        // Each format by its first extension, those written here (PNG, PPM) once.
+        if (FormatForPath("x." + extensions.front(), ImageFormat::Oiio) == ImageFormat::Oiio) {
+            known += separator + ("." + extensions.front());
+            separator = ", ";
+        }
+    }
+    CannotWrite(path, "no image format is written as '" + Excerpt(ext) + "' (" + known + ")");
+}
+
 namespace {
 
 template <class AnyImage>
@@ -326,16 +386,15 @@ void FrameWriter::Finish() {
 
 void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask,
                StagedFiles* staged) {
-    const std::string ext = Lower(std::filesystem::path(path).extension().string());
-    const bool reference = ext.empty() || ext == ".pic" || ext == ".msk";
+    const ImageFormat format = MaskFormatForPath(path);
     WriteStaged(path, staged, [&](const std::string& temp) {
-        if (reference) {
+        if (format == ImageFormat::Pic) {
             WriteBytes(temp, path, MaskBytes(width, height, mask));
             return;
         }
         Image image{width, height, {}};
         image.pixels.assign(mask.begin(), mask.end());
-        if (ext == ".png")
+        if (format == ImageFormat::Png)
             WriteBytes(temp, path, PngBytes(path, image, 1));
         else
             WriteWithOiio(temp, path, image, 1);
@@ -344,18 +403,18 @@ void WriteMask(const std::string& path, int width, int height, const std::vector
 
 ByteImage ReadPicBytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError("unable to open IMAGE (" + path + "): " + std::strerror(errno));
+    if (!in) CannotRead(path, std::strerror(errno));
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (bytes.size() < 4) throw InputError(path + ": truncated PIC header");
+    if (bytes.size() < 4) CannotRead(path, "truncated PIC header");
     auto u8 = [&](size_t i) { return static_cast<unsigned char>(bytes[i]); };
     ByteImage image;
     image.width = u8(0) | (u8(1) << 8);
     image.height = u8(2) | (u8(3) << 8);
     const size_t count = static_cast<size_t>(image.width) * image.height * 3;
     if (bytes.size() < 4 + count)
-        throw InputError(path + ": truncated PIC data (" + std::to_string(bytes.size() - 4) +
-                         " bytes for " + std::to_string(image.width) + "x" +
-                         std::to_string(image.height) + ")");
+        CannotRead(path, "truncated PIC data (" + std::to_string(bytes.size() - 4) + " bytes for " +
+                             std::to_string(image.width) + "x" + std::to_string(image.height) +
+                             ")");
     image.pixels.assign(bytes.begin() + 4, bytes.begin() + 4 + static_cast<long>(count));
     return image;
 }
@@ -375,6 +434,10 @@ Image ReadImage(const std::string& path, bool* eightBit) {
         if (eightBit) *eightBit = true;
         return ReadPic(path);
     }
+    // The system's reason for a file that does not open (OpenImageIO's would be its own).
+    const int fd = OpenForReading(path);
+    if (fd < 0) CannotRead(path, std::strerror(errno));
+    close(fd);
     struct Buffer {
         std::vector<float> all;
         int width = 0, height = 0, channels = 0;
@@ -393,7 +456,7 @@ Image ReadImage(const std::string& path, bool* eightBit) {
     };
     char error[512] = "";
     if (OiioModule().read(path.c_str(), &buffer, allocate, error, sizeof error) != 0)
-        throw InputError("cannot read IMAGE (" + path + "): " + error);
+        CannotRead(path, error);
     if (eightBit) *eightBit = buffer.eightBit;
     Image image;
     image.width = buffer.width;
@@ -431,13 +494,11 @@ void WriteTile(const std::string& path, const Tile& tile, StagedFiles* staged) {
     });
 }
 
-namespace {
-
-Tile ReadTileWith(const std::string& path, bool pixels) {
+Tile ReadTile(const std::string& path) {
     struct Reading {
         Tile tile;
-        bool pixels, tooLarge = false;
-    } reading{Tile{}, pixels};
+        bool tooLarge = false;
+    } reading;
     const auto allocate = [](void* context, const SfftOiioWindow* w, int channels,
                              const char* names) -> float* {
         Reading& r = *static_cast<Reading*>(context);
@@ -449,7 +510,6 @@ Tile ReadTileWith(const std::string& path, bool pixels) {
             t.channels.emplace_back(at, end ? end : at + std::strlen(at));
             at = end ? end + 1 : at + std::strlen(at);
         }
-        if (!r.pixels) return nullptr;
         r.tooLarge = w->width <= 0 || w->height <= 0 ||
                      static_cast<double>(w->width) * w->height * channels > 1e9;
         if (r.tooLarge) return nullptr;
@@ -461,19 +521,9 @@ Tile ReadTileWith(const std::string& path, bool pixels) {
     };
     char error[512] = "";
     if (OiioModule().readTile(path.c_str(), &reading, allocate, take, error, sizeof error) != 0)
-        throw InputError(path + ": cannot read: " + error);
-    if (reading.tooLarge) throw InputError(path + ": cannot read: image too large");
+        CannotRead(path, error);
+    if (reading.tooLarge) CannotRead(path, "image too large");
     return reading.tile;
-}
-
-}  // namespace
-
-Tile ReadTile(const std::string& path) {
-    return ReadTileWith(path, true);
-}
-
-Tile ReadTileHeader(const std::string& path) {
-    return ReadTileWith(path, false);
 }
 
 }  // namespace sfft

@@ -21,6 +21,15 @@ enum class ImageFormat { Pic, Ppm, Png, Oiio };
 // written here; any other extension goes through OpenImageIO; `fallback` applies to "-" and names
 // without extension.
 ImageFormat FormatForPath(const std::string& path, ImageFormat fallback);
+// The format of a background mask (WriteMask): .pic, .msk and names without extension get the
+// reference's layout (Pic), .png is written here, any other extension goes through OpenImageIO.
+ImageFormat MaskFormatForPath(const std::string& path);
+
+// Throws OutputError ("PATH: cannot write: REASON") when an image of `format` cannot be written
+// at `path`: CheckWritable's reasons, or an extension that no writer takes ("no image format is
+// written as '.xyz'", with the extensions that are). Checked before a render, so a typing mistake
+// costs no render time; only the formats of OpenImageIO load its module. "-" always passes.
+void CheckImageOutput(const std::string& path, ImageFormat format);
 
 // The reference's display values (what its 8-bit files hold, over 256) go to every format:
 // PIC, PPM, PNG and OpenImageIO's 8-bit formats quantise them as the reference does, EXR and
@@ -37,10 +46,9 @@ void WriteImage(const std::string& path, const Image& image, ImageFormat format,
 void WriteImage(const std::string& path, const ByteImage& image, ImageFormat format,
                 StagedFiles* staged = nullptr);
 
-// Writes a background mask (values 0..1 per pixel, row 0 at the top): .pic, .msk and names
-// without extension get the reference's layout (the PIC header, then one byte per pixel);
-// .png an 8-bit gray PNG (written here), other extensions a one-channel image through
-// OpenImageIO. Written like WriteImage.
+// Writes a background mask (values 0..1 per pixel, row 0 at the top) in the format of
+// MaskFormatForPath: the reference's layout (the PIC header, then one byte per pixel), an 8-bit
+// gray PNG, or a one-channel image through OpenImageIO. Written like WriteImage.
 void WriteMask(const std::string& path, int width, int height, const std::vector<float>& mask,
                StagedFiles* staged = nullptr);
 
@@ -99,7 +107,5 @@ void WriteTile(const std::string& path, const Tile& tile, StagedFiles* staged = 
 // Reads a tile (any image OpenImageIO reads; one that is no window of a larger image reads as
 // a window that is the whole). Throws InputError ("PATH: cannot read: REASON").
 Tile ReadTile(const std::string& path);
-// The same without its pixels: where it lies and what it says of itself.
-Tile ReadTileHeader(const std::string& path);
 
 }  // namespace sfft

@@ -9,9 +9,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -68,6 +71,18 @@ int Fail(char* error, std::size_t errorSize, const std::string& message) {
     return 1;
 }
 
+// The message of a failed write, after the system's reason when errno holds one that only
+// writing gives: the image libraries' own messages often lack it (OpenEXR's "Failed to write
+// pixel data ..." on a full disk). Call it with errno as the failed write left it, and set errno
+// to 0 before the write, since successful calls may leave any value there.
+std::string WriteFailure(const std::string& message) {
+    const int reason = errno;
+    for (const int writing : {ENOSPC, EDQUOT, EFBIG, EIO})
+        if (reason == writing && message.find(std::strerror(reason)) == std::string::npos)
+            return std::string(std::strerror(reason)) + " (" + message + ")";
+    return message;
+}
+
 int Write(const char* path, int width, int height, int channels, int isFloat, const void* pixels,
           char* error, std::size_t errorSize) {
     auto output = OIIO::ImageOutput::create(path);
@@ -84,8 +99,9 @@ int Write(const char* path, int width, int height, int channels, int isFloat, co
                        "display values as the reference computes them (8-bit level = "
                        "round(clamp(256 v, 0, 255))), sRGB-encoded, not linear light");
     }
+    errno = 0;
     if (!output->open(path, spec) || !output->write_image(type, pixels) || !output->close())
-        return Fail(error, errorSize, output->geterror());
+        return Fail(error, errorSize, WriteFailure(output->geterror()));
     return 0;
 }
 
@@ -93,7 +109,14 @@ int Read(const char* path, void* context, SfftOiioAllocate allocate, char* error
          std::size_t errorSize) {
     StderrCapture printed;
     auto input = OIIO::ImageInput::open(path);
-    if (!input) return Fail(error, errorSize, WithPrinted(OIIO::geterror(), printed.Release()));
+    if (!input) {
+        const std::string opening = OIIO::geterror();
+        // Whether any reader takes the file, by its name's extension or by its first bytes.
+        const bool image = OIIO::ImageInput::create(path) != nullptr;
+        OIIO::geterror();  // create's own message repeats open's
+        const std::string why = WithPrinted(opening, printed.Release());
+        return Fail(error, errorSize, image ? why : "not an image (" + why + ")");
+    }
     const OIIO::ImageSpec& spec = input->spec();
     float* pixels = allocate(context, spec.width, spec.height, spec.nchannels,
                              spec.format == OIIO::TypeDesc::UINT8);
@@ -180,8 +203,9 @@ bool WriteDifference(const OIIO::ImageBuf& difference, const char* path, std::st
     OIIO::ImageBuf out = difference;
     const std::string extension = OIIO::Strutil::lower(OIIO::Filesystem::extension(path));
     if (extension != ".exr" && extension != ".hdr") out.set_write_format(OIIO::TypeDesc::UINT8);
+    errno = 0;
     if (out.write(path)) return true;
-    error = out.geterror();
+    error = WriteFailure(out.geterror());
     return false;
 }
 
@@ -303,9 +327,10 @@ int WriteTile(const char* path, const SfftOiioWindow* window, int channels,
     spec.attribute("compression", "none");
     for (int i = 0; i < attributeCount; ++i)
         spec.attribute(attributes[i].name, attributes[i].value);
+    errno = 0;
     if (!output->open(path, spec) || !output->write_image(OIIO::TypeDesc::FLOAT, pixels) ||
         !output->close())
-        return Fail(error, errorSize, output->geterror());
+        return Fail(error, errorSize, WriteFailure(output->geterror()));
     return 0;
 }
 
@@ -328,8 +353,26 @@ int ReadTile(const char* path, void* context, SfftOiioAllocateTile allocate,
     return 0;
 }
 
-const SfftOiioApi kApi = {kSfftOiioApiVersion, Write,     Read,    Compare,
-                          FormatFloat,         WriteTile, ReadTile};
+int WrittenExtensions(char* text, std::size_t textSize) {
+    const std::vector<std::string> writers =
+        OIIO::Strutil::splits(OIIO::get_string_attribute("output_format_list"), ",");
+    std::string list;
+    // "openexr:exr,sxr,mxr;tiff:tif,tiff,...", readers' formats included.
+    for (const std::string& format :
+         OIIO::Strutil::splits(OIIO::get_string_attribute("extension_list"), ";")) {
+        const size_t colon = format.find(':');
+        const std::string name = format.substr(0, colon);
+        // "null" and "term" write no file (nothing at all; the terminal).
+        if (colon == std::string::npos || name == "null" || name == "term" ||
+            std::find(writers.begin(), writers.end(), name) == writers.end())
+            continue;
+        list += (list.empty() ? "" : ";") + format.substr(colon + 1);
+    }
+    return std::snprintf(text, textSize, "%s", list.c_str());
+}
+
+const SfftOiioApi kApi = {kSfftOiioApiVersion, Write,     Read,     Compare,
+                          FormatFloat,         WriteTile, ReadTile, WrittenExtensions};
 
 }  // namespace
 

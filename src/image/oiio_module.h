@@ -106,11 +106,15 @@ struct SfftOiioApi {
     // success.
     int (*readTile)(const char* path, void* context, SfftOiioAllocateTile allocate,
                     SfftOiioTakeAttribute take, char* error, std::size_t errorSize);
+    // The extensions of the formats OpenImageIO writes into files, without their dots, one
+    // format's together and in OpenImageIO's order: "exr,sxr,mxr;tif,tiff,...". Writes at most
+    // textSize bytes, NUL included, as snprintf does; returns the length of the whole list.
+    int (*writtenExtensions)(char* text, std::size_t textSize);
 };
 
 // The module's one exported symbol.
 const SfftOiioApi* sfftrace_oiio_api(void);
 }
 
-constexpr int kSfftOiioApiVersion = 4;
+constexpr int kSfftOiioApiVersion = 5;
 constexpr const char* kSfftOiioModuleName = "libsfftrace_oiio.so";

@@ -285,6 +285,7 @@ void NffReader::ReadView(const FileLoc& loc) {
     const FileLoc upLoc = Loc();
     cam.up = Vector("UP VECTOR", -kCoordMax, kCoordMax);
     Keyword("angle");
+    cam.anglesLoc = Loc();
     BeginRecord("view (v) angle", 1);
     // NFF gives the full angle between the outermost corner rays, SFF the half-angles; the
     // aspect is 1, so angle/2 in 0.5..89.5 means angle in 1..179.

@@ -20,7 +20,8 @@ using Rgb = glm::dvec3;
 struct Camera {
     Vec3 eye{0.0}, look{0.0, 0.0, 1.0}, up{0.0, 1.0, 0.0};
     double halfAngleX = 30.0, halfAngleY = 30.0;  // degrees, centre to edge
-    FileLoc loc;
+    FileLoc loc;                                  // the view's first line (the eye)
+    FileLoc anglesLoc;                            // where the view angles are given
 };
 
 // What the reference refuses in a view (sff.md §8): the eye on the look point, a zero up vector,

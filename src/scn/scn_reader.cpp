@@ -1743,6 +1743,7 @@ Scene ReadScnSource(const std::string& name, std::string text, const ScnSourceMa
     auto map = [&](FileLoc& loc) { loc = MapLoc(loc, sffName, source, lineMap); };
     scene.file = name;
     map(scene.camera.loc);
+    map(scene.camera.anglesLoc);
     for (Light& l : scene.lights) map(l.loc);
     for (Surface& s : scene.surfaces) map(s.loc);
     for (Texture& t : scene.textures) map(t.loc);

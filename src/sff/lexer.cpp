@@ -48,19 +48,28 @@ void SffLexer::FailAtEnd(const std::string& message) const {
     FailInRecord(LastLine(), message);
 }
 
+std::string SffLexer::Record::Shortfall() const {
+    std::string needs = numbers == 1 ? "1 number" : std::to_string(numbers) + " numbers";
+    std::string held = std::to_string(numbersOnItsLine);
+    if (alsoNeeds) {
+        needs = (numbers > 0 ? needs + " and a " : "a ") + alsoNeeds;
+        if (numbersOnItsLine >= numbers) held = std::string("no ") + alsoNeeds;
+    }
+    return name.str() + " needs " + needs + ", line " + std::to_string(line) + " has " + held;
+}
+
 void SffLexer::FailInRecord(int line, const std::string& message) const {
     if (record_.line == 0 || line <= record_.line) FailAt(line, message);
-    const int has = record_.numbersOnItsLine;
-    std::string needs =
-        record_.numbers == 1 ? "1 number" : std::to_string(record_.numbers) + " numbers";
-    std::string held = std::to_string(has);
-    if (record_.alsoNeeds) {
-        needs = (record_.numbers > 0 ? needs + " and a " : "a ") + record_.alsoNeeds;
-        if (has >= record_.numbers) held = std::string("no ") + record_.alsoNeeds;
-    }
-    FailAt(record_.line, record_.name.str() + " needs " + needs + ", line " +
-                             std::to_string(record_.line) + " has " + held +
-                             "; reading on at line " + std::to_string(line) + ": " + message);
+    FailAt(record_.line,
+           record_.Shortfall() + "; reading on at line " + std::to_string(line) + ": " + message);
+}
+
+InputError SffLexer::NamingReadOn(const InputError& error) const {
+    if (!firstReadOn_) return error;
+    const ReadOn& readOn = *firstReadOn_;
+    return InputError(FileLoc{name_, readOn.record.line},
+                      readOn.record.Shortfall() + "; reading on at line " +
+                          std::to_string(readOn.endLine) + " may have led to: " + error.what());
 }
 
 // isspace in the C locale, inline: the reader skips white space before every field.
@@ -243,7 +252,29 @@ void SffLexer::EndList() {
     listEndedByHeader_ = false;
 }
 
+// Whether a number starts at `p` (a sign or a point then a digit, or a digit), not a comment
+// such as "- eye".
+static bool StartsANumber(const char* p, const char* end) {
+    if (p < end && (*p == '-' || *p == '+')) ++p;
+    if (p < end && *p == '.') ++p;
+    return p < end && std::isdigit(static_cast<unsigned char>(*p));
+}
+
 void SffLexer::Advance() {
+    if (record_.line != 0 && line_ > record_.line) {
+        size_t p = pos_;
+        while (p < text_.size() && (text_[p] == ' ' || text_[p] == '\t')) ++p;
+        if (StartsANumber(text_.data() + p, text_.data() + text_.size())) {
+            if (warnings_)
+                warnings_->Add(FileLoc{name_, record_.line},
+                               record_.Shortfall() + ": it read on into line " +
+                                   std::to_string(line_) +
+                                   ", whose other numbers are skipped, as rtrace reads it (a "
+                                   "number missing on line " +
+                                   std::to_string(record_.line) + "?)");
+            if (!firstReadOn_) firstReadOn_ = ReadOn{record_, line_};
+        }
+    }
     record_.line = 0;
     while (!AtEof() && text_[pos_] != '\n') ++pos_;
     if (!AtEof()) {

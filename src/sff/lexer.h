@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -76,6 +77,11 @@ class SffLexer {
     // it stands, and a record that reads on and succeeds (SPD triangles over three lines) reads
     // as before. Advance ends the record.
     //
+    // A record that read on and ended with numbers left on its last line (the next record's,
+    // which Advance then skips) leaves every record after it one off: Advance warns of it
+    // ("SURFACE type 1 needs 15 numbers, line 14 has 11: it read on into line 15 ..."), and
+    // NamingReadOn names the first such record in whatever error follows.
+    //
     // Starts a record at the read position. `name` and `alsoNeeds` (what follows the numbers:
     // "file name", "quoted string") must be made of static text: they are kept.
     void BeginRecord(const FieldName& name, long long numbers, const char* alsoNeeds = nullptr) {
@@ -94,6 +100,13 @@ class SffLexer {
         record_.numbers = numbers;
         record_.alsoNeeds = alsoNeeds;
     }
+
+    // `error`, raised while reading this lexer's text or after, as the user should see it: after
+    // a record that read on and left numbers on its last line, that record's line and shortfall
+    // come first, "t.sff:14: SURFACE type 1 needs 15 numbers, line 14 has 11; reading on at line
+    // 15 may have led to: t.sff:20: OBJECT (SPHERE) SURFACE ID 3 is above 2"; otherwise `error`
+    // itself.
+    InputError NamingReadOn(const InputError& error) const;
 
     FileLoc Loc() const { return {name_, line_}; }
     const std::string& FileName() const { return *name_; }
@@ -115,6 +128,16 @@ class SffLexer {
         long long numbers = 0;
         const char* alsoNeeds = nullptr;
         int numbersOnItsLine = 0;  // read so far
+
+        // What the record lacks on its first line: "SURFACE type 1 needs 15 numbers, line 14
+        // has 11".
+        std::string Shortfall() const;
+    };
+    // A record that read on past its first line and ended before the end of the line it
+    // ended on (`endLine`), whose numbers were then skipped.
+    struct ReadOn {
+        Record record;
+        int endLine = 0;
     };
 
     void SkipWhitespace();
@@ -129,6 +152,7 @@ class SffLexer {
     bool listEndedByHeader_ = false;
     bool strictNumbers_ = false;
     Record record_;
+    std::optional<ReadOn> firstReadOn_;
     Warnings* warnings_;
 };
 

@@ -145,6 +145,7 @@ void SffReader::ReadView() {
     cam.look = ReadVectorLine(lex_, "LOOK POINT", -kCoordMax, kCoordMax);
     const FileLoc upLoc = lex_.Loc();
     cam.up = ReadVectorLine(lex_, "UP VECTOR", -kCoordMax, kCoordMax);
+    cam.anglesLoc = lex_.Loc();
     lex_.BeginRecord("VIEW Angles", 2);
     cam.halfAngleX = lex_.Number("HORIZONTAL VIEW Angle", sff::kViewAngleMin, sff::kViewAngleMax);
     cam.halfAngleY = lex_.Number("VERTICAL VIEW Angle", sff::kViewAngleMin, sff::kViewAngleMax);
@@ -348,8 +349,10 @@ void SffReader::ReadPrimitive(int id) {
                     object.shape = ReadTriangleBlock(in, origin, scale, object.surface < 0);
             } catch (const InputError& e) {
                 if (!data) throw;
-                throw InputError(e.Loc(), e.Message() + " (in the data of the object at " +
-                                              object.loc.ToString() + ")");
+                const InputError inData = data->NamingReadOn(e);
+                throw InputError(inData.Loc(), inData.Message() +
+                                                   " (in the data of the object at " +
+                                                   object.loc.ToString() + ")");
             }
             if (!data) lex_.EndList();
             break;
@@ -714,12 +717,16 @@ ColorMap SffReader::ReadColorMap(const std::string& name) {
     SffLexer& map = *data;
     ColorMap cm;
     cm.file = map.FileName();
-    for (int i = 0; i < 256; ++i) {
-        if (map.AtEnd())
-            map.Fail("COLOR MAP has " + std::to_string(i) +
-                     " entries; it needs 256 lines of R G B");
-        cm.entries.push_back(ReadVectorLine(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") /
-                             255.0);
+    try {
+        for (int i = 0; i < 256; ++i) {
+            if (map.AtEnd())
+                map.Fail("COLOR MAP has " + std::to_string(i) +
+                         " entries; it needs 256 lines of R G B");
+            cm.entries.push_back(
+                ReadVectorLine(map, "COLOR MAP", 0.0, 255.0, "Red", "Green", "Blue") / 255.0);
+        }
+    } catch (const InputError& e) {
+        throw map.NamingReadOn(e);
     }
     return cm;
 }
@@ -764,7 +771,11 @@ Scene ReadSffText(const std::string& name, std::string text, const std::string& 
     SffLexer lexer(name, std::move(text), warnings);
     lexer.SetStrictNumbers(options.strict);
     SffReader reader(lexer, baseDir, options, warnings);
-    return reader.Read();
+    try {
+        return reader.Read();
+    } catch (const InputError& e) {
+        throw lexer.NamingReadOn(e);
+    }
 }
 
 Scene ReadSffFile(const std::string& path, const ReaderOptions& options, Warnings* warnings) {

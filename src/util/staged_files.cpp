@@ -78,9 +78,21 @@ WatchedTemporary::~WatchedTemporary() {
 void CheckWritable(const std::string& target) {
     namespace fs = std::filesystem;
     std::error_code ec;
-    if (fs::is_directory(target, ec))
+    const fs::file_status status = fs::status(target, ec);
+    if (fs::is_directory(status))
         throw OutputError::CannotWrite(target,
                                        std::make_error_code(std::errc::is_a_directory).message());
+    // The finished file is renamed onto its target: a device, FIFO or socket there would be
+    // replaced by a regular file, not written to.
+    if (fs::exists(status) && !fs::is_regular_file(status))
+        throw OutputError::CannotWrite(target,
+                                       std::string("it is ") +
+                                           (fs::is_character_file(status) ? "a character device"
+                                            : fs::is_block_file(status)   ? "a block device"
+                                            : fs::is_fifo(status)         ? "a FIFO"
+                                            : fs::is_socket(status)       ? "a socket"
+                                                                          : "no regular file") +
+                                           ", not a regular file");
     const fs::path folder = fs::path(target).parent_path();
     const std::string dir = folder.empty() ? "." : folder.string();
     if (access(dir.c_str(), W_OK | X_OK) != 0)

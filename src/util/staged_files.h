@@ -37,8 +37,9 @@ class WatchedTemporary {
 };
 
 // Throws OutputError ("PATH: cannot write: REASON") when a file cannot be written at `target`
-// because its folder is missing or not writable, or a folder stands in its place: checked
-// before a render, so a typing mistake costs no render time.
+// because its folder is missing or not writable, or a folder, device, FIFO or socket stands in
+// its place (which the rename of the finished file would replace): checked before a render, so
+// a typing mistake costs no render time.
 void CheckWritable(const std::string& target);
 
 // The files of one run. Stage names the temporary file to write for a target; Commit moves

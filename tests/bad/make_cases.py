@@ -363,6 +363,46 @@ case("line_short_colormap", "COLOR MAP needs 3 numbers, line 2 has 2; reading on
      scene(tail=TEX + ["4 1 " + IDENT + " line_short_colormap.map"]), options="w64 h64 t2",
      line=-1, extra={"line_short_colormap.map": ("0 0 0\n1 1\n# the rest\n" +
                                                  "2 2 2\n" * 253, 2)})
+# A short record that reads on into a line holding the next record takes that record's first
+# numbers and skips the rest of its line: every record after it is one off. A later error, however
+# far on, names that record first (as what may have led to it).
+SHORT_SURF = "1 0.5 0.5 0.5 0.5 0.5 0.5 0.2 0.2 0.2 20"
+def led_to(name, line, message):
+    return f"may have led to: {name}.sff:{line}: {message}"
+case("line_short_eye_led_to", "EYE POINT needs 3 numbers, line 2 has 2; reading on at line 3 " +
+     led_to("line_short_eye_led_to", 5, "bad UP VECTOR Z: expected a number, found '-'"),
+     with_lines(scene(), {2: "0 0" + M}))
+case("line_short_look_led_to", "LOOK POINT needs 3 numbers, line 3 has 2; reading on at line 4 " +
+     led_to("line_short_look_led_to", 5, "bad UP VECTOR Z: expected a number, found '-'"),
+     with_lines(scene(), {3: "0 0" + M}))
+case("line_short_up_led_to", "UP VECTOR needs 3 numbers, line 4 has 2; reading on at line 5 " +
+     led_to("line_short_up_led_to", 6,
+            "bad HORIZONTAL VIEW Angle: expected a number, found 'Colors'"),
+     with_lines(scene(), {4: "0 1" + M}))
+case("line_short_background_led_to", "BACK COLOR needs 3 numbers, line 7 has 2; reading on at line "
+     "8 " + led_to("line_short_background_led_to", 9,
+                   "bad LIGHT AMBIENT Red: expected a number, found 'Lights'"),
+     with_lines(scene(), {7: "0.1 0.1" + M}))
+# The issue's example: the second of three surfaces swallows the third, so there are two.
+case("line_short_surface_led_to", "SURFACE type 1 needs 15 numbers, line 14 has 11; reading on at "
+     "line 15 " + led_to("line_short_surface_led_to", 18, "OBJECT (SPHERE) SURFACE ID 3 is above 2"),
+     scene(surfaces=[SURF, SHORT_SURF + M, SURF], objects=["1 3 1 0 0 0 1"]))
+# A short point light swallows the next light; the error that follows lies in another section.
+case("line_short_point_light_led_to", "LIGHT (point) needs 7 numbers, line 10 has 6; reading on at "
+     "line 11 " + led_to("line_short_point_light_led_to", 17,
+                         "OBJECT (SPHERE) SURFACE ID 2 is above 1"),
+     scene(lights=["1 0 10 10 1 1" + M, LIGHT], objects=["1 2 1 0 0 0 1"]))
+# A short sphere swallows the list's second member.
+case("line_short_sphere_led_to", "OBJECT (SPHERE) needs 7 numbers, line 17 has 6; reading on at "
+     "line 18 " + led_to("line_short_sphere_led_to", 19,
+                         "invalid LIST (must have at least 2 OBJECTS)"),
+     scene(objects=["67 0 0 1", "1 1 1 0 0 0" + M, "1 1 1 2 0 1", "67 1"]))
+case("line_short_colormap_led_to", "COLOR MAP needs 3 numbers, line 2 has 2; reading on at line 3 "
+     "may have led to: ./line_short_colormap_led_to.map:257: COLOR MAP has 255 entries; it needs "
+     "256 lines of R G B",
+     scene(tail=TEX + ["4 1 " + IDENT + " line_short_colormap_led_to.map"]), options="w64 h64 t2",
+     line=-1, extra={"line_short_colormap_led_to.map": ("0 0 0\n1 1\n2 2 2\n" + "3 3 3\n" * 253,
+                                                        2)})
 # NFF: numbers run on over line ends too; a short entity reads on to the next one's keyword.
 def nff(*entities, view=("from 0 0 10", "at 0 0 0", "up 0 1 0", "angle 60")):
     return "\n".join(["v"] + list(view) + ["f 1 1 1 1 0 1 0 1"] + list(entities)) + "\n"

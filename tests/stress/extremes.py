@@ -18,6 +18,7 @@ Every run of sfftrace happens in the case's folder (so messages name `scene.sff`
 with SIGINT at its default disposition; a run that ends by a signal fails the case, naming it,
 unless the case sent that signal itself."""
 import argparse, math, os, re, shutil, signal, subprocess, sys, tempfile, time
+from stat import S_ISFIFO
 
 # The minimal SFF header: the eye 10 in front of the origin, half-angles 30 degrees, two
 # surfaces (red, blue); the objects follow, and an empty line ends them.
@@ -44,8 +45,8 @@ SPHERE = '1 1 1.0 0 0 0 1\n'
 TAN30 = math.tan(math.radians(30))
 # Wall-time bounds, in seconds of a Release build: generous, they catch quadratic or endless
 # behaviour, not slowness. Under the sanitizers (3-10x slower) they are SLOW times longer, except
-# the two 1 s bounds (an output that cannot be written, and Ctrl-C), which time events of
-# milliseconds.
+# the bounds of events of milliseconds: 1 s for an output folder that does not exist, and
+# SIGNAL_BOUND for Ctrl-C.
 BIG_BOUND = 20.0  # 10^5 elements in one block
 SLOW = 1.0  # set by main(): 3 when the binary is built with ASan or UBSan
 
@@ -525,6 +526,20 @@ def movie_numbered_names(c):
         check(first != second, f'{frames[0]} and {frames[1]} are the same picture')
 
 
+@case('movie_fewer_frames_than_asked')
+def movie_fewer_frames_than_asked(c):
+    """More frames asked for than the movie files hold: the frames they hold are rendered, with a
+    warning that says both numbers."""
+    args = movie(c)
+    for frames in (['--movie-frames', '5'], ['M+5']):
+        r = c.run(frames + args + ['-o', 'f%d.ppm'])
+        expect_ok(r, {'f1.ppm', 'f2.ppm'})
+        check('5 movie frames asked for (--movie-frames, M+), the movie files hold 2' in r.err,
+              f'no warning of the missing frames: {r.describe()}')
+        for name in r.created:
+            os.remove(c.path(name))
+
+
 @case('movie_bad_mask_name')
 def movie_bad_mask_name(c):
     args = movie(c)
@@ -598,6 +613,46 @@ def output_fails_fast(c):
     print('the same render into a folder that exists was still running after 1.5 s')
 
 
+@case('output_format_fails_fast')
+def output_format_fails_fast(c):
+    """An output name that no writer takes (the image, the mask, the raw image, movie frames,
+    sfftrace convert's) is refused before the scene or image is read, naming its extension and
+    the formats that are written: a 4096x4096 render of minutes never starts."""
+    args = ['--size', '4096x4096', '--samples', '3', '--antialias', 'fixed', '--quiet', heavy(c)]
+    c.write('eyes.txt', '0 0 10\n0 0 12\n')
+    known = "(sfftrace writes .pic, .ppm, .png and OpenImageIO's .exr, .tif, .jpg, "
+    for extra, name in ((['-o', 'out.xyz'], 'out.xyz'),
+                        (['-o', 'out.png', '--mask', 'm.xyz'], 'm.xyz'),
+                        (['-o', 'out.png', '--raw', 'r.XYZ'], 'r.XYZ'),
+                        (['--movie-eye', 'eyes.txt', '-o', 'f%03d.xyz'], 'f001.xyz')):
+        r = c.run(args + extra)
+        ext = name[name.index('.'):]
+        expect_refused(r, f"{name}: cannot write: no image format is written as '{ext}' {known}")
+        # OpenImageIO's module is loaded to ask it (0.4 s on an idle machine); the render would
+        # take minutes.
+        expect_within(r, 2.0, f'refusing {name}')
+    r = c.run(['convert', 'nosuch.pic', 'x.xyz'])
+    expect_refused(r, f"x.xyz: cannot write: no image format is written as '.xyz' {known}")
+
+
+@case('output_not_regular_file')
+def output_not_regular_file(c):
+    """An output path that names a FIFO (or a device) is refused before the scene is read: the
+    finished file would be renamed over it, not written to it. The FIFO stays a FIFO."""
+    c.write('scene.sff', sff(SPHERE))
+    os.mkfifo(c.path('fifo.ppm'))
+    for extra in (['-o', 'fifo.ppm'], ['-o', 'out.png', '--mask', 'fifo.ppm'],
+                  ['-o', 'out.png', '--raw', 'fifo.ppm'], ['--to-sff', 'fifo.ppm']):
+        r = c.run(['--size', '16x16', 'scene.sff'] + extra, timeout=30)
+        expect_refused(r, 'fifo.ppm: cannot write: it is a FIFO, not a regular file')
+        check(S_ISFIFO(os.lstat(c.path('fifo.ppm')).st_mode), 'fifo.ppm is no FIFO now')
+    r = c.run(['convert', 'nosuch.pic', 'fifo.ppm'])
+    expect_refused(r, 'fifo.ppm: cannot write: it is a FIFO, not a regular file')
+    # Standard output is written as "-".
+    r = c.run(['--size', '16x16', 'O1', 'scene.sff', '-'])
+    check(r.rc == 0 and r.out.startswith('P6\n16\n16\n255\n'), f'no PPM on stdout: {r.describe()}')
+
+
 @case('movie_mask_missing_dir')
 def movie_mask_missing_dir(c):
     args = movie(c)
@@ -630,6 +685,22 @@ case('binary_dev_zero_movie_eye')(binary_case(['--movie-eye', '/dev/zero', 'scen
 case('binary_dev_urandom_scene')(binary_case(['/dev/urandom', '-o', 'out.ppm'], NUL))
 
 
+@case('foreign_scene_on_stdin')
+def foreign_scene_on_stdin(c):
+    """A POV-Ray scene, and bytes that are mostly no text (but no NUL), are named for what they
+    are, as a file and on standard input."""
+    c.write('scene.pov', '#include "colors.inc"\ncamera { location <0, 1, -5> }\n')
+    with open(c.path('noise.sff'), 'wb') as f:
+        f.write(bytes(1 + (i * 2654435761 >> 7) % 255 for i in range(3000)))
+    for name, kind in (('scene.pov', 'a POV-Ray scene'),
+                       ('noise.sff', 'binary data (most of its first bytes are no text)')):
+        r = c.run(['--size', '16x16', name, '-o', 'out.ppm'])
+        expect_refused(r, f'{name}: this is {kind}, which sfftrace does not read')
+        with open(c.path(name), 'rb') as stdin:
+            r = c.run(['--size', '16x16', '-', '-o', 'out.ppm'], stdin=stdin)
+        expect_refused(r, f'<stdin>: this is {kind}, which sfftrace does not read')
+
+
 @case('fifo_polygon_file')
 def fifo_polygon_file(c):
     """A FIFO named as polygon data is refused without opening it (nobody writes to it)."""
@@ -651,17 +722,45 @@ def png_as_scene(c):
 
 # -- Ctrl-C --
 
-def interrupt_case(ext, sig=signal.SIGINT):
-    """A render of minutes, sent `sig` after 0.5 s: it ends within 1 s, by that signal (or with
-    128 + its number), and leaves no file: no image, no .sfftrace-tmp-*."""
+# The longest a run may take to end after SIGINT, SIGTERM or SIGHUP: the issue's half a second.
+# The handler removes the temporaries and ends the process at once, so sanitizers change nothing.
+SIGNAL_BOUND = 0.5
+
+
+def wait_for(condition, seconds, what):
+    deadline = time.monotonic() + seconds * SLOW
+    while not condition():
+        if time.monotonic() > deadline:
+            raise Failure(f'{what}: not within {seconds * SLOW:g} s')
+        time.sleep(0.02)
+
+
+def interrupt_case(outputs, sig=signal.SIGINT, movie=False):
+    """A render of minutes (a movie of 50 frames of a few seconds each: frames written while the
+    rest renders, staged), sent `sig` once it runs (a movie's first numbered frame staged): it
+    ends within SIGNAL_BOUND s, by that signal (or with 128 + its number), and leaves no file:
+    no image, mask, raw image or frame, no .sfftrace-tmp-*."""
     def run(c):
         scene = heavy(c)
-        p, before = c.start(['--size', '3000x3000', '--samples', '3', '--antialias', 'fixed',
-                             '--quiet', scene, '-o', f'out.{ext}'])
-        time.sleep(0.5)
-        if p.poll() is not None:
-            raise Failure(f'the render ended within 0.5 s ({exit_status(p.returncode)}, '
-                          f'{p.stderr.read().decode(errors="replace").strip()!r})')
+        args = ['--samples', '3', '--antialias', 'fixed', '--quiet', scene] + outputs
+        if movie:
+            c.write('eyes.txt', '0 0 10\n' * 50)
+            args = ['--size', '100x100', '--movie-eye', 'eyes.txt'] + args
+        else:
+            args = ['--size', '3000x3000'] + args
+        p, before = c.start(args)
+        try:
+            if movie:
+                staged = lambda: any(n.startswith('.sfftrace-tmp-') for n in c.files() - before)
+                wait_for(staged, 30, 'a movie frame staged')
+            time.sleep(0.5)
+            if p.poll() is not None:
+                raise Failure(f'the render ended before {sig.name} ({exit_status(p.returncode)}, '
+                              f'{p.stderr.read().decode(errors="replace").strip()!r})')
+        except Failure:
+            p.kill()
+            p.communicate()
+            raise
         during = sorted(c.files() - before)
         t = time.monotonic()
         p.send_signal(sig)
@@ -673,19 +772,27 @@ def interrupt_case(ext, sig=signal.SIGINT):
             raise Failure(f'still running 10 s after {sig.name} (killed)')
         dt = time.monotonic() - t
         err = err.decode('utf-8', 'replace').strip()
-        print(f'{sig.name} to .{ext}: exit {p.returncode} after {dt:.3f} s; files while '
-              f'rendering: {during}; stderr: {err!r}')
+        print(f'{sig.name} to {" ".join(outputs)}: exit {p.returncode} after {dt:.3f} s; files '
+              f'while rendering: {during}; stderr: {err!r}')
         check(p.returncode in (-sig, 128 + sig),
               f'after {sig.name}: {exit_status(p.returncode)}, stderr: {err!r}')
-        check(dt < 1.0, f'{dt:.2f} s from {sig.name} to the end, more than 1 s')
+        check(dt < SIGNAL_BOUND,
+              f'{dt:.2f} s from {sig.name} to the end, more than {SIGNAL_BOUND:g} s')
         left = sorted(c.files() - before)
         check(not left, f'after {sig.name} these files are left: {left}')
     return run
 
 
-for _ext in ('pic', 'png', 'exr'):
-    case(f'sigint_{_ext}')(interrupt_case(_ext))
-case('sigterm_pic')(interrupt_case('pic', signal.SIGTERM))
+# Every kind of output: the reference's formats (written row by row as the render goes), PNG
+# (written here), OpenImageIO's formats, the mask and raw images beside an image, numbered movie
+# frames (each staged as it is done) and a movie appended to one file.
+for _ext in ('pic', 'ppm', 'png', 'exr', 'tif', 'jpg'):
+    case(f'sigint_{_ext}')(interrupt_case(['-o', f'out.{_ext}']))
+case('sigint_mask_raw')(interrupt_case(['-o', 'out.png', '--mask', 'mask.pic', '--raw', 'raw.exr']))
+case('sigint_movie_frames')(interrupt_case(['-o', 'f%03d.png', '--mask', 'm%03d.pic'], movie=True))
+case('sigint_movie_pic')(interrupt_case(['-o', 'movie.pic', '--mask', 'mask.pic'], movie=True))
+case('sigterm_pic')(interrupt_case(['-o', 'out.pic'], signal.SIGTERM))
+case('sighup_movie_frames')(interrupt_case(['-o', 'f%03d.exr'], signal.SIGHUP, movie=True))
 
 
 def main():
@@ -711,7 +818,7 @@ def main():
     global SLOW
     SLOW = 3.0 if sanitized(binary) else 1.0
     if SLOW != 1.0:
-        print(f'{a.bin} is built with sanitizers: time bounds x{SLOW:g} (but the 1 s ones)')
+        print(f'{a.bin} is built with sanitizers: time bounds x{SLOW:g} (but those of events)')
     failed = 0
     for name in names:
         if a.keep:

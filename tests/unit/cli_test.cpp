@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+
 namespace sfft {
 namespace {
 
@@ -205,6 +207,52 @@ TEST(Cli, OptionsThatDoNothingAloneWarn) {
     EXPECT_TRUE(Parse({"--fit-aspect", "s.sff", "-o", "o.png"}).fitAspect);
     EXPECT_FALSE(Parse({"s.sff", "-o", "o.png"}).sizeGiven);
     EXPECT_TRUE(Parse({"w300", "s.sff", "o.png"}).sizeGiven);
+}
+
+// The entry of `option` in --help: from its line to the next option's, blanks collapsed.
+std::string HelpEntry(const std::string& option) {
+    const std::string help = UsageText();
+    const size_t start = help.find("\n  " + option + " ");
+    if (start == std::string::npos) return "no entry for " + option;
+    const size_t end = help.find("\n  -", start + 1);
+    std::string entry;
+    for (const char c : help.substr(start + 1, end - start - 1)) {
+        if (!std::isspace(static_cast<unsigned char>(c)))
+            entry += c;
+        else if (!entry.empty() && entry.back() != ' ')
+            entry += ' ';
+    }
+    return entry;
+}
+
+// --help says what an option does when it is not given, and in what unit its value is, and
+// what it says is what the parser does.
+TEST(Cli, HelpGivesDefaultsAndUnits) {
+    const CliOptions given = Parse({"s.sff", "-o", "o.png"});
+    const RenderOptions& r = given.render;
+    auto says = [](const std::string& option, const std::string& text) {
+        EXPECT_NE(HelpEntry(option).find(text), std::string::npos) << HelpEntry(option);
+    };
+    says("--antialias", "default adaptive");
+    EXPECT_EQ(r.antialias, AntialiasMode::Adaptive);
+    says("--shadows", "default opaque");
+    EXPECT_EQ(r.shadows, ShadowMode::Opaque);
+    says("--eye-separation",
+         "eye distance in scene units (negative: fraction of the gaze "
+         "distance) [EX], default 0");
+    EXPECT_EQ(r.lens.separation, 0.0);
+    says("--focal-distance",
+         "distance in focus (scene units), also the attenuation distance "
+         "[FX], default the eye-to-look distance");
+    EXPECT_EQ(r.lens.focalDistance, 0.0);  // 0: the gaze distance
+    says("--aperture", "lens size 0..1 as a fraction of the view window [PX], default 0");
+    EXPECT_EQ(r.lens.aperture, 0.0);
+    says("--ambient-cache", "0..1 of full scale [TX], default 0 (off)");
+    EXPECT_EQ(r.ambientCacheThreshold, 0.0);
+    says("--samples", "default 0");
+    EXPECT_EQ(r.samplingLevels, 0);
+    says("--depth", "default 8");
+    EXPECT_EQ(r.shadingLevels, 8);
 }
 
 TEST(Cli, RayTreeDepthHasADocumentedMaximum) {

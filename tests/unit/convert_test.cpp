@@ -47,5 +47,23 @@ TEST(Convert, PicThroughPngIsByteForByte) {
     fs::remove_all(dir);
 }
 
+// What convert refuses it names as a render does: the input as "IN: cannot read: REASON", and
+// an output that nothing writes before the input is read.
+TEST(Convert, ErrorsNameTheFileAndTheReason) {
+    auto message = [](const std::string& in, const std::string& out) {
+        try {
+            ConvertImage(in, out);
+        } catch (const std::runtime_error& e) {
+            return std::string(e.what());
+        }
+        return std::string("converted");
+    };
+    const std::string out = (std::filesystem::temp_directory_path() / "x.png").string();
+    EXPECT_EQ(message("nosuch.pic", out), "nosuch.pic: cannot read: No such file or directory");
+    const std::string refused = message("nosuch.pic", "x.xyz");
+    EXPECT_EQ(refused.rfind("x.xyz: cannot write: no image format is written as '.xyz' (", 0), 0u)
+        << refused;
+}
+
 }  // namespace
 }  // namespace sfft

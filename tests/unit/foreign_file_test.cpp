@@ -34,6 +34,20 @@ TEST(ForeignFile, NamesWhatAFileIs) {
     EXPECT_EQ(KindOf(std::string("II*\0", 4)), "a TIFF image");
 }
 
+// Bytes that are mostly no text (random data with no NUL byte, which the scene reader would
+// quote as a first number) are binary data; text in any language is not.
+TEST(ForeignFile, NamesBinaryData) {
+    std::string noise;
+    for (unsigned i = 0; i < 3000; ++i)
+        noise += static_cast<char>(1 + (i * 2654435761u >> 7) % 255);
+    EXPECT_EQ(ForeignKind(noise, static_cast<long long>(noise.size())),
+              "binary data (most of its first bytes are no text)");
+    EXPECT_EQ(KindOf(noise), "binary data (most of its first bytes are no text)");
+    EXPECT_EQ(ForeignKind("\xE5\x9C\xBA\xE6\x99\xAF \xE6\xB5\x8B\xE8\xAF\x95\n0 0 10\n", 20), "");
+    EXPECT_EQ(ForeignKind("Cena de teste \xE2\x80\x94 a\xC3\xA7\xC3\xA3o\n0 0 10\n", 30), "");
+    EXPECT_EQ(ForeignKind("#include \"colors.inc\"\n", 21), "a POV-Ray scene");  // from stdin
+}
+
 // A scene is no foreign file, nor is a PIC-sized header whose size does not match.
 TEST(ForeignFile, ScenesAreNotForeign) {
     EXPECT_EQ(KindOf("View\n0 0 10\n0 0 0\n0 1 0\n30 30\n"), "");

@@ -1,6 +1,11 @@
 #include "image/image_io.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "util/error.h"
@@ -13,8 +18,11 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
+#include <optional>
+#include <random>
 
 namespace sfft {
 namespace {
@@ -234,6 +242,82 @@ TEST(ImageIoDeathTest, SignalLeavesNoTemporaryFile) {
     fs::remove_all(dir);
 }
 
+// Writes `text` to the file at `path` in one write, as /proc/self/uid_map takes it.
+bool WriteWhole(const char* path, const std::string& text) {
+    const int fd = open(path, O_WRONLY);
+    const bool written = fd >= 0 && ::write(fd, text.data(), text.size()) == ssize_t(text.size());
+    if (fd >= 0) close(fd);
+    return written;
+}
+
+// Runs `write` in a child process that sees `dir` as a tmpfs of 64 KiB, in a mount namespace of
+// its own; returns the text `write` returned, or nothing where mounting is not permitted (neither
+// root nor a user namespace): the caller skips.
+std::optional<std::string> OnAFullDisk(const std::filesystem::path& dir,
+                                       const std::function<std::string()>& write) {
+    int out[2];
+    if (pipe(out) != 0) return std::nullopt;
+    const pid_t child = fork();
+    if (child < 0) {
+        close(out[0]);
+        close(out[1]);
+        return std::nullopt;
+    }
+    if (child == 0) {
+        close(out[0]);
+        const std::string uid = std::to_string(getuid()), gid = std::to_string(getgid());
+        const bool mountable =
+            unshare(CLONE_NEWNS) == 0 || (unshare(CLONE_NEWUSER | CLONE_NEWNS) == 0 &&
+                                          WriteWhole("/proc/self/setgroups", "deny") &&
+                                          WriteWhole("/proc/self/uid_map", "0 " + uid + " 1") &&
+                                          WriteWhole("/proc/self/gid_map", "0 " + gid + " 1"));
+        if (!mountable || mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
+            mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=64k") != 0)
+            _exit(77);
+        const std::string said = write();
+        const bool sent = ::write(out[1], said.data(), said.size()) == ssize_t(said.size());
+        _exit(sent ? 0 : 1);
+    }
+    close(out[1]);
+    std::string said;
+    char piece[512];
+    for (ssize_t n; (n = read(out[0], piece, sizeof piece)) > 0;) said.append(piece, n);
+    close(out[0]);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 77) return std::nullopt;
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
+    return said;
+}
+
+// A full disk is named as the system names it, also where the image library's own message
+// does not (OpenEXR's "Failed to write pixel data ...", libtiff's "Write error at scanline").
+TEST(ImageIo, FullDiskSaysSo) {
+    const std::filesystem::path dir = ScratchDir("full-disk");
+    Image img{256, 256, Image::Pixels(256 * 256 * 3)};
+    std::mt19937 random(19);  // noise: no compression makes it fit
+    for (float& v : img.pixels) v = std::uniform_real_distribution<float>(0.0f, 1.0f)(random);
+    const std::optional<std::string> said = OnAFullDisk(dir, [&] {
+        std::string messages;
+        for (const char* name : {"o.exr", "o.tif", "o.png", "o.pic"}) {
+            const std::string path = (dir / name).string();
+            try {
+                WriteImage(path, img, FormatForPath(path, ImageFormat::Pic));
+                messages += path + " was written\n";
+            } catch (const OutputError& e) {
+                messages += std::string(e.what()) + "\n";
+            }
+        }
+        return messages;
+    });
+    std::filesystem::remove_all(dir);
+    if (!said) GTEST_SKIP() << "no tmpfs can be mounted here (neither root nor a user namespace)";
+    for (const char* name : {"o.exr", "o.tif", "o.png", "o.pic"})
+        EXPECT_NE(said->find((dir / name).string() + ": cannot write: No space left on device"),
+                  std::string::npos)
+            << *said;
+}
+
 // libpng prints its own errors to stderr; a truncated PNG's must reach the user only through
 // the located message the reader builds.
 TEST(ImageIo, TruncatedPngSaysSoThroughItsError) {
@@ -257,7 +341,7 @@ TEST(ImageIo, TruncatedPngSaysSoThroughItsError) {
         message = e.what();
     }
     const std::string printed = testing::internal::GetCapturedStderr();
-    EXPECT_NE(message.find("cannot read IMAGE (" + cut + ")"), std::string::npos) << message;
+    EXPECT_EQ(message.rfind(cut + ": cannot read: ", 0), 0u) << message;
     EXPECT_NE(message.find("Read error"), std::string::npos) << message;
     EXPECT_EQ(printed, "");
     std::filesystem::remove_all(dir);
@@ -318,6 +402,70 @@ TEST(StagedFiles, CheckWritableNamesTheReason) {
     EXPECT_EQ(message(std::filesystem::temp_directory_path().string()),
               std::filesystem::temp_directory_path().string() + ": cannot write: Is a directory");
     EXPECT_EQ(message((std::filesystem::temp_directory_path() / "x.png").string()), "writable");
+    // A FIFO (or a device) at the target would be renamed over, not written to.
+    const std::filesystem::path dir = ScratchDir("fifo");
+    const std::string fifo = (dir / "out.ppm").string();
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    EXPECT_EQ(message(fifo), fifo + ": cannot write: it is a FIFO, not a regular file");
+    const ByteImage img = TwoPixels();
+    EXPECT_THROW(WriteImage(fifo, img, ImageFormat::Ppm), OutputError);
+    EXPECT_TRUE(std::filesystem::is_fifo(fifo));
+    std::filesystem::remove_all(dir);
+}
+
+// An output name no writer takes is refused before anything is rendered, naming the extension
+// and those that are written; the reference's formats and PNG never ask OpenImageIO.
+TEST(ImageIo, CheckImageOutputKnowsTheWrittenFormats) {
+    const std::string dir = std::filesystem::temp_directory_path().string();
+    auto message = [](const std::string& path, ImageFormat format) {
+        try {
+            CheckImageOutput(path, format);
+        } catch (const OutputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("writable");
+    };
+    for (const char* name : {"/a.pic", "/a.ppm", "/a.png", "/a.exr", "/a.TIF", "/a.jpg", "/a"})
+        EXPECT_EQ(message(dir + name, FormatForPath(name, ImageFormat::Pic)), "writable") << name;
+    EXPECT_EQ(message("-", ImageFormat::Pic), "writable");
+    EXPECT_EQ(message(dir + "/m.msk", MaskFormatForPath("m.msk")), "writable");
+    const std::string refused = message(dir + "/out.Xyz", ImageFormat::Oiio);
+    EXPECT_EQ(refused.rfind(dir + "/out.Xyz: cannot write: no image format is written as '.Xyz' "
+                                  "(sfftrace writes .pic, .ppm, .png and OpenImageIO's .exr, .tif, "
+                                  ".jpg, ",
+                            0),
+              0u)
+        << refused;
+    EXPECT_EQ(refused.find(".png,"), std::string::npos) << refused;  // said once, as sfftrace's
+    EXPECT_EQ(message("/nonexistent-dir/out.xyz", ImageFormat::Oiio),
+              "/nonexistent-dir/out.xyz: cannot write: No such file or directory");
+}
+
+// Input images that cannot be read say so in the form of every other file: "PATH: cannot read:
+// REASON", the system's reason where there is one.
+TEST(ImageIo, UnreadableImagesNameTheFileAndTheReason) {
+    const std::filesystem::path dir = ScratchDir("unreadable");
+    auto message = [](const std::filesystem::path& path) {
+        try {
+            ReadImage(path.string());
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("read");
+    };
+    EXPECT_EQ(message(dir / "nosuch.pic"),
+              (dir / "nosuch.pic").string() + ": cannot read: No such file or directory");
+    EXPECT_EQ(message(dir / "nosuch.png"),
+              (dir / "nosuch.png").string() + ": cannot read: No such file or directory");
+    std::ofstream(dir / "scene.sff") << "View\n0 0 10\n";
+    EXPECT_EQ(message(dir / "scene.sff")
+                  .rfind((dir / "scene.sff").string() + ": cannot read: not an image (", 0),
+              0u)
+        << message(dir / "scene.sff");
+    std::ofstream(dir / "short.pic") << "ab";
+    EXPECT_EQ(message(dir / "short.pic"),
+              (dir / "short.pic").string() + ": cannot read: truncated PIC header");
+    std::filesystem::remove_all(dir);
 }
 
 // However many files a run stages (a movie stages one per frame), a signal removes them all.

@@ -16,6 +16,7 @@ Scene SquareView() {
     Scene scene;
     scene.camera.halfAngleX = scene.camera.halfAngleY = 30.0;
     scene.camera.loc = FileLoc{"s.sff", 2};
+    scene.camera.anglesLoc = FileLoc{"s.sff", 5};  // the warning points at the angles
     return scene;
 }
 
@@ -37,7 +38,7 @@ TEST(ImageShape, StretchedPixelsAreSaid) {
     SettleImageShape(&cli, &scene, &warnings);
     EXPECT_DOUBLE_EQ(scene.camera.halfAngleY, 30.0);  // as rtrace draws it
     EXPECT_EQ(warnings.All(),
-              std::vector<std::string>{"s.sff:2: warning: the view angles and the 800x600 image "
+              std::vector<std::string>{"s.sff:5: warning: the view angles and the 800x600 image "
                                        "make pixels 75 % as wide as tall (as rtrace draws them); "
                                        "--fit-aspect keeps them square"});
     CliOptions square = Options({"--size", "600x600"});

@@ -335,6 +335,53 @@ TEST(Reader, RecordErrorsOnTheRecordsOwnLineAreUnchanged) {
               "t.sff:19: CSG next (66 1) outside a CSG tree");
 }
 
+// A short record that takes the next record's first numbers skips the rest of that line, so the
+// records after it are one off: it is warned of, and named first in any error that follows.
+TEST(Reader, RecordThatSwallowsTheNextIsNamedInTheErrorsAfterIt) {
+    const std::string surface = "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n";
+    // The example: the second of three surfaces swallows the third.
+    EXPECT_EQ(ErrorOf("Lights\n\nSurfaces\n" + surface + "1 1 0 0 0.8 0.8 0.8 0 0 0 0\n" + surface +
+                      "\nObjects\n1 3 1 0 0 0 1\n"),
+              "t.sff:13: SURFACE type 1 needs 15 numbers, line 13 has 11; reading on at line 14 "
+              "may have led to: t.sff:17: OBJECT (SPHERE) SURFACE ID 3 is above 2");
+    // The eye point takes the look point's X, the look point the up vector, the up vector the
+    // angles; the file ends before the up vector's Z.
+    Warnings warnings;
+    try {
+        ReadSffText("t.sff", "title\n0 0\n0 0 0\n0 1 0\n30 30\n", "", ReaderOptions{}, &warnings);
+        ADD_FAILURE() << "the view read";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "t.sff:2: EYE POINT needs 3 numbers, line 2 has 2; reading on at line 3 may have "
+                  "led to: t.sff:5: unexpected end of file: expected UP VECTOR Z");
+    }
+    ASSERT_EQ(warnings.Entries().size(), 1u);
+    EXPECT_EQ(warnings.Entries()[0].ToString(),
+              "t.sff:2: warning: EYE POINT needs 3 numbers, line 2 has 2: it read on into line 3, "
+              "whose other numbers are skipped, as rtrace reads it (a number missing on line 2?)");
+}
+
+// Without an error after it, a swallowed record is only warned of; records that read on to the
+// end of a line (the SPD's triangles over three lines) are not.
+TEST(Reader, RecordThatSwallowsTheNextWarns) {
+    Warnings warnings;
+    const Scene s = Read(
+        "Lights\n1 0 10 10 1 1\n1 0 -10 10 1 1 1\n\nSurfaces\n"
+        "1 1 0 0 0.8 0.8 0.8 0 0 0 0 0 0 0 0\n\nObjects\n1 1 1 0 0 0\n"
+        "1 1 1 2 0 1\n6 1 1 0 0 0 1 1 1 -\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n",
+        TextureMode::Auto, &warnings);
+    EXPECT_EQ(s.lights.size(), 1u);
+    EXPECT_EQ(s.objects.size(), 2u);
+    ASSERT_EQ(warnings.Entries().size(), 2u);
+    EXPECT_EQ(warnings.Entries()[0].ToString(),
+              "t.sff:10: warning: LIGHT (point) needs 7 numbers, line 10 has 6: it read on into "
+              "line 11, whose other numbers are skipped, as rtrace reads it (a number missing on "
+              "line 10?)");
+    EXPECT_EQ(warnings.Entries()[1].loc.line, 17);
+    EXPECT_NE(warnings.Entries()[1].message.find("OBJECT (SPHERE) needs 7 numbers"),
+              std::string::npos);
+}
+
 // What a record's line holds is counted as the reader reads it: "2.5.5" is two numbers.
 TEST(Reader, LexerNamesTheRecordThatReadOn) {
     SffLexer lex("t.sff", "1 2.5.5\n3 x\n", nullptr);
