@@ -23,7 +23,8 @@ target_link_libraries(sfftrace_fuzz_core PUBLIC embree TBB::tbb glm::glm PNG::PN
 # OpenImageIO and OpenSubdiv stay in their (uninstrumented) modules, found in their build
 # directory.
 target_compile_definitions(sfftrace_fuzz_core PRIVATE
-  SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>")
+  SFFTRACE_MODULE_BUILD_DIR="$<TARGET_FILE_DIR:sfftrace_oiio>"
+  SFFTRACE_BUILD_TREE="${PROJECT_BINARY_DIR}")
 add_dependencies(sfftrace_fuzz_core sfftrace_oiio sfftrace_osd)
 set(fuzz_flags -fsanitize=${SFFTRACE_FUZZ_SANITIZERS} -fno-sanitize-recover=all
                -fno-omit-frame-pointer -g)
