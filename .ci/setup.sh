@@ -40,8 +40,9 @@ case "$mode" in
   test)
     (cd build && ctest --output-on-failure --parallel "$(nproc)")
     # The same suite under AddressSanitizer and UndefinedBehaviorSanitizer (the reference
-    # picture comparisons aside: they only repeat the renders above, slowly; cli.tiles and
-    # cli.diff in their short form, SFFTRACE_TEST_QUICK). GCC 12's
+    # picture comparisons aside: they only repeat the renders above, slowly; so does the Debian
+    # package of the instrumented build; cli.tiles and cli.diff in their short form,
+    # SFFTRACE_TEST_QUICK). GCC 12's
     # -Wmaybe-uninitialized misfires inside libstdc++'s <regex> under the sanitizers.
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DSFFTRACE_BUILD_BENCHMARKS=OFF \
@@ -52,7 +53,7 @@ case "$mode" in
     # OpenImageIO module's libraries): its tracer then dies at exit ("Tracer caught signal 11",
     # exit 1). Without intercepting __tls_get_addr it skips those blocks and still finds leaks.
     (cd build-asan && ASAN_OPTIONS=intercept_tls_get_addr=0 SFFTRACE_TEST_QUICK=1 \
-       ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.")
+       ctest --output-on-failure --parallel "$(nproc)" -E "^ref\.|^package\.deb$")
     # The tests whose renders use more than one thread, under ThreadSanitizer (clang): a report
     # fails its test, and the canaries (tsan.*) pass only when their race is reported
     # (docs/robustness.md, "ThreadSanitizer").

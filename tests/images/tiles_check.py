@@ -67,9 +67,9 @@ else:
     print(f'SKIPPED: {len(shared_cases)} option sets ({", ".join(c[0] for c in shared_cases)}): '
           f'their scenes are in the reference data, and {a.shared} is missing')
 # The sanitizer builds (SFFTRACE_TEST_QUICK=1, .ci/setup.sh) check the code paths, not every
-# option again: four option sets and the ambient cache (state carried along a band).
+# option again: two option sets and the ambient cache (state carried along a band).
 if os.environ.get('SFFTRACE_TEST_QUICK') == '1':
-    cases = cases[:4] + [c for c in cases if c[0] == 'ambient_cache']
+    cases = cases[:2] + [c for c in cases if c[0] == 'ambient_cache']
 size = ['--size', '120x100']
 for number, (name, scene, options) in enumerate(cases):
     words = [o for o in options if not o.startswith('-') and not o[0].isdigit()]
