@@ -194,6 +194,9 @@ int Run(sfft::CliOptions cli) {
         if (!out.given.empty())
             CheckImageOutput(cli.numberedFrames ? out.numbered.Name(1) : out.given, out.format);
     if (!cli.toSff.empty() && cli.toSff != "-") CheckWritable(cli.toSff);
+    // Apart from the read: asking OpenImageIO whether it writes an output's format loads its
+    // module, which a render to EXR or TIFF then pays here instead of at the write.
+    const auto tChecked = Clock::now();
     Warnings warnings;
     for (const std::string& w : cli.warnings) warnings.Add(FileLoc{"sfftrace", 0}, w);
     // Warnings come out before any error, which usually explains them.
@@ -367,7 +370,8 @@ int Run(sfft::CliOptions cli) {
         std::fprintf(out, "total rays     %llu (%.2f Mrays/s)\n",
                      static_cast<unsigned long long>(s.Total()),
                      render > 0 ? s.Total() / render / 1e6 : 0.0);
-        std::fprintf(out, "time read      %.4f s\n", Seconds(t0, tRead));
+        std::fprintf(out, "time outputs   %.4f s\n", Seconds(t0, tChecked));
+        std::fprintf(out, "time read      %.4f s\n", Seconds(tChecked, tRead));
         std::fprintf(out, "time build     %.4f s\n", Seconds(tRead, tBuild));
         std::fprintf(out, "time render    %.4f s\n", render);
         std::fprintf(out, "time write     %.4f s\n",
