@@ -1,42 +1,31 @@
 #include "image/compare.h"
 
-#include <unistd.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <vector>
 
 #include "image/image_io.h"
 #include "image/oiio_loader.h"
 #include "util/error.h"
 #include "util/staged_files.h"
-#include "util/text_file.h"
 
 namespace sfft {
 
 namespace {
 
-// OpenImageIO says only "Could not open file"; the system's reason is the user's answer.
+// A reference, image or mask the module could not read, with its reason.
 [[noreturn]] void Unreadable(const std::string& path, const std::string& reason) {
     throw UnreadableImage(path, path + ": cannot read: " + reason);
-}
-
-void CheckReadable(const std::string& path) {
-    const int fd = OpenForReading(path);
-    if (fd < 0) Unreadable(path, std::strerror(errno));
-    close(fd);
 }
 
 struct Source {
     explicit Source(const std::string& path) : path(path) {
         if (path.empty()) return;
-        CheckReadable(path);
-        if (FormatForPath(path, ImageFormat::Oiio) != ImageFormat::Pic) return;
-        try {
-            pic = ReadPicBytes(path);
-        } catch (const InputError& e) {  // a truncated PIC, its message naming the path
+        try {  // the messages name the path: "PATH: cannot read: REASON"
+            CheckImageInput(path);
+            if (FormatForPath(path, ImageFormat::Oiio) == ImageFormat::Pic)
+                pic = ReadPicBytes(path);
+        } catch (const InputError& e) {
             throw UnreadableImage(path, e.what());
         }
     }

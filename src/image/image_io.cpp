@@ -230,6 +230,12 @@ ImageFormat FormatForPath(const std::string& path, ImageFormat fallback) {
     return ImageFormat::Oiio;
 }
 
+void CheckImageInput(const std::string& path) {
+    const int fd = OpenForReading(path);
+    if (fd < 0) CannotRead(path, std::strerror(errno));
+    close(fd);
+}
+
 ImageFormat MaskFormatForPath(const std::string& path) {
     const std::string ext = Lower(std::filesystem::path(path).extension().string());
     if (ext.empty() || ext == ".pic" || ext == ".msk") return ImageFormat::Pic;
@@ -434,10 +440,7 @@ Image ReadImage(const std::string& path, bool* eightBit) {
         if (eightBit) *eightBit = true;
         return ReadPic(path);
     }
-    // The system's reason for a file that does not open (OpenImageIO's would be its own).
-    const int fd = OpenForReading(path);
-    if (fd < 0) CannotRead(path, std::strerror(errno));
-    close(fd);
+    CheckImageInput(path);
     struct Buffer {
         std::vector<float> all;
         int width = 0, height = 0, channels = 0;

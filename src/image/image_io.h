@@ -30,6 +30,9 @@ ImageFormat MaskFormatForPath(const std::string& path);
 // written as '.xyz'", with the extensions that are). Checked before a render, so a typing mistake
 // costs no render time; only the formats of OpenImageIO load its module. "-" always passes.
 void CheckImageOutput(const std::string& path, ImageFormat format);
+// Throws InputError ("PATH: cannot read: REASON", the system's reason) when `path` does not
+// open for reading: OpenImageIO would give a reason of its own, "Could not open file".
+void CheckImageInput(const std::string& path);
 
 // The reference's display values (what its 8-bit files hold, over 256) go to every format:
 // PIC, PPM, PNG and OpenImageIO's 8-bit formats quantise them as the reference does, EXR and
