@@ -99,12 +99,12 @@ class PixelSampler {
 
     // The corner samples of image rows [y0, y1) into `rows` (row y at (y - y0) * (width + 1)).
     // Neighbouring rays are coherent: each batch of them is intersected together, then shaded
-    // in order. Where a sample's shading depends on those shaded before it (the reference's
-    // caches, Tracer::SamplesDependOnOrder), the walk is serpentine as the reference walks the
-    // image. Otherwise it takes strips of kSquare rows, each in squares of kSquare x kSquare
-    // corners from left to right, and a strip starts a batch: a square is then one of Embree's
-    // 16-ray packets, more compact than 16 rays along a row. Corners no primitive covers are
-    // background at once.
+    // together (Tracer::ShadeEyes). Where a sample's shading depends on those shaded before it (the
+    // reference's caches, Tracer::SamplesDependOnOrder), the walk is serpentine as the reference
+    // walks the image. Otherwise it takes strips of kSquare rows, each in squares of kSquare x
+    // kSquare corners from left to right, and a strip starts a batch: a square is then one of
+    // Embree's 16-ray packets, more compact than 16 rays along a row. Corners no primitive covers
+    // are background at once.
     void CornerRows(int y0, int y1, StoredSample* rows, ThreadContext& tc) const {
         constexpr int kChunk = Tracer::kEyeBatch;
         EyeRay eyes[kChunk];
@@ -113,12 +113,13 @@ class PixelSampler {
         bool found[kChunk];
         size_t where[kChunk];
         int n = 0;
+        Rng* rngs[kChunk];
+        Sample samples[kChunk];
         auto flush = [&]() {
             tracer_.FindEyeHits(rays, n, hits, found);
-            tracer_.FindEyeShadows(rays, hits, found, n, tc);
-            for (int k = 0; k < n; ++k)
-                rows[where[k]] =
-                    tracer_.ShadeEye(rays[k], found[k] ? &hits[k] : nullptr, k, eyes[k].rng, tc);
+            for (int k = 0; k < n; ++k) rngs[k] = &eyes[k].rng;
+            tracer_.ShadeEyes(rays, hits, found, rngs, n, samples, tc);
+            for (int k = 0; k < n; ++k) rows[where[k]] = samples[k];
             n = 0;
         };
         const int w = options_.width, pitch = w + 1;

@@ -131,8 +131,9 @@ Tracer::Tracer(const RenderScene& scene, const Aggregate& aggregate, const Textu
     lastShadeLevel_ = options.shadingLevels - 1;
 }
 
-Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
-    SurfacePoint sp;
+// Made in place (a batch member), as a copy from the stack would wait on store forwarding.
+void Tracer::Evaluate(const Query& q, const Hit& hit, SurfacePoint* out) const {
+    SurfacePoint& sp = *out;
     sp.prim = hit.prim;
     sp.depth = q.depth;
     sp.p = q.trace.ray.org + hit.t * q.trace.ray.dir;
@@ -156,10 +157,9 @@ Tracer::SurfacePoint Tracer::Evaluate(const Query& q, const Hit& hit) const {
         s.diffuseFactor = w * a.diffuseFactor + u * b.diffuseFactor + v * c.diffuseFactor;
         s.phong = w * a.phong + u * b.phong + v * c.phong;
         sp.surface = s;
-        return sp;
+        return;
     }
     sp.surface = BaseSurface(hit.prim);
-    return sp;
 }
 
 // The normal at hit point p before textures: the one the hit brings (glyphs, patches) or the
@@ -177,21 +177,14 @@ const Surface& Tracer::BaseSurface(int index) const {
                : scene_.surfaces[prim.surface];
 }
 
-bool Tracer::Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const {
-    Hit hit;
-    if (!aggregate_.Intersect(q.trace, &hit)) return false;
-    *prim = hit.top;
-    *color = ShadeHit(q, hit, rng, tc) * Attenuation(hit.t);
-    return true;
-}
-
 Sample Tracer::TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const {
     ++tc.stats.eye;
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
+    Rng* rngs[1] = {&rng};
     Sample s;
-    if (!Trace(q, rng, tc, &s.color, &s.prim)) s.color = scene_.background;
+    TraceBatch(&q, rngs, 1, &s.color, &s.prim, tc);
     return s;
 }
 
@@ -208,89 +201,27 @@ void Tracer::FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) con
     }
 }
 
+// Under the reference's translucent-occluder cache (--compat rtrace) a result depends on the
+// rays met before it in the order of shading one eye ray's whole tree after another's, which
+// batches of one keep; every other result of a batch is the one-by-one result (ShadeBatch).
+void Tracer::ShadeEyes(const Ray* rays, const Hit* hits, const bool* found, Rng* const* rngs,
+                       int count, Sample* samples, ThreadContext& tc) const {
+    tc.stats.eye += static_cast<std::uint64_t>(count);
+    Query queries[kEyeBatch];
+    Rgb colors[kEyeBatch];
+    for (int k = 0; k < count; ++k) {
+        queries[k].trace.ray = rays[k];
+        queries[k].trace.tMin = threshold_;
+    }
+    const int step = tc.shadowCache.empty() ? count : 1;
+    for (int start = 0; start < count; start += step)
+        ShadeBatch(queries + start, hits + start, found + start, rngs + start,
+                   std::min(step, count - start), colors + start, tc);
+    for (int k = 0; k < count; ++k) samples[k] = {colors[k], found[k] ? hits[k].top : -1};
+}
+
 void Tracer::CountMissedEyes(std::uint64_t count, ThreadContext& tc) const {
     tc.stats.eye += count;
-}
-
-// Neighbouring eye hits send nearly parallel shadow rays towards a light from nearby points,
-// which Embree traverses together much faster than one by one. So before the hits are shaded,
-// each point light's shadow rays from them go to the aggregate as one coherent stream, the
-// light's last occluder tried first as in Blocked. Shading then takes the way to each light and
-// the answer of its shadow ray from here (LightsAhead): for the same point only, so a point a
-// texture moves (bump3) finds its own. Traced are the rays from points whose normal, facing the
-// eye ray, has the light on its side: a superset of those shading asks for, but where smoothed
-// or textured normals differ from this one; shading traces such a ray itself.
-void Tracer::FindEyeShadows(const Ray* rays, const Hit* hits, const bool* found, int count,
-                            ThreadContext& tc) const {
-    const size_t lights = scene_.lights.size();
-    tc.eyePoints.resize(static_cast<size_t>(count));
-    tc.eyeLights.resize(static_cast<size_t>(count) * lights);
-    for (EyeLight& way : tc.eyeLights) way.shadow = EyeLight::kUnknown;
-    if (options_.shadows != ShadowMode::Opaque) return;
-    if (tc.eyeShadowRays.size() < static_cast<size_t>(count)) {
-        tc.eyeShadowRays.resize(static_cast<size_t>(count));
-        tc.eyeShadowHits.resize(static_cast<size_t>(count));
-    }
-    Vec3 normals[kEyeBatch];
-    for (int k = 0; k < count; ++k) {
-        if (!found[k]) continue;
-        const Hit& hit = hits[k];
-        const Vec3 p = rays[k].org + hit.t * rays[k].dir;  // as Evaluate finds it
-        tc.eyePoints[k] = p;
-        const Vec3 n = HitNormal(hit, p);
-        normals[k] = glm::dot(n, rays[k].dir) > 0.0 ? -n : n;
-        const Surface& s = BaseSurface(hit.prim);
-        if (s.noshadow || s.emitter) normals[k] = Vec3(0.0);
-    }
-    for (size_t l = 0; l < lights; ++l) {
-        const Light& light = scene_.lights[l];
-        if (light.type == LightType::Extended || light.type == LightType::Planar) continue;
-        int uncached = -1;
-        int& last = LastOccluder(static_cast<int>(l), 0, tc, &uncached);
-        int cached = last;
-        int traced = 0;
-        for (int k = 0; k < count; ++k) {
-            if (!found[k] || normals[k] == Vec3(0.0)) continue;
-            const Vec3& p = tc.eyePoints[k];
-            EyeLight& way = tc.eyeLights[k * lights + l];
-            way.toLight = light.position - p;  // as AddDirectLight finds it
-            way.distance = glm::length(way.toLight);
-            way.toLight /= way.distance;
-            way.shadow = EyeLight::kUntraced;
-            if (!(glm::dot(normals[k], way.toLight) > 0.0)) continue;
-            TraceRay& shadow = tc.eyeShadowRays[traced];
-            ShadowRayAt(hits[k].prim, p, MeshFaceNormal(scene_, hits[k].prim), way.toLight,
-                        way.distance, &shadow);
-            if (OccluderBlocks(cached, shadow)) {
-                way.shadow = EyeLight::kBlocked;
-                continue;
-            }
-            cached = -1;  // as in Blocked, a ray the cached occluder misses ends its turn
-            way.shadow = EyeLight::kOpen;
-            tc.eyeShadowHits[traced++] = k;
-        }
-        tc.batchResults.resize(static_cast<size_t>(traced));
-        aggregate_.OccludedCoherent(tc.eyeShadowRays.data(), traced, tc.batchResults.data());
-        for (int i = 0; i < traced; ++i) {
-            const OcclusionResult& r = tc.batchResults[i];
-            if (!r.blocked) continue;
-            tc.eyeLights[tc.eyeShadowHits[i] * lights + l].shadow = EyeLight::kBlocked;
-            last = r.occluder;
-        }
-    }
-}
-
-Sample Tracer::ShadeEye(const Ray& ray, const Hit* hit, int index, Rng& rng,
-                        ThreadContext& tc) const {
-    ++tc.stats.eye;
-    if (!hit) return Background();
-    Query q;
-    q.trace.ray = ray;
-    q.trace.tMin = threshold_;
-    tc.eyeIndex = index;
-    const Rgb color = ShadeHit(q, *hit, rng, tc);
-    tc.eyeIndex = -1;
-    return {color * Attenuation(hit->t), hit->top};
 }
 
 Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& rng,
@@ -317,7 +248,10 @@ Sample Tracer::TraceEyeAmong(const Ray& ray, const int* prims, int count, Rng& r
     Query q;
     q.trace.ray = ray;
     q.trace.tMin = threshold_;
-    return {ShadeHit(q, best, rng, tc) * Attenuation(best.t), best.top};
+    Rng* rngs[1] = {&rng};
+    Sample s{Rgb(0.0), best.top};
+    ShadeBatch(&q, &best, &found, rngs, 1, &s.color, tc);
+    return s;
 }
 
 // Where a transparent surface sends the ray on, refraction coming first as in the reference:
@@ -330,37 +264,293 @@ struct Tracer::Refraction {
     Rgb level{0.0};
 };
 
-// The light a ray brings back from a hit (sff.md §11): an emitter's own, or what the surface
-// refracts, reflects, takes from the ambient light and from each light, added in that order.
-// The pieces it calls once per hit are inline, so that the compiler folds them back into it:
-// this is the hot path, and as calls they would pay for their arguments.
-Rgb Tracer::ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const {
-    SurfacePoint sp = Evaluate(q, hit);
-    const ShadingFrame f = PrepareShading(q, &sp);
-    const SurfaceShading& s = sp.surface;
-    if (s.emitter) return s.color * -glm::dot(f.incoming, f.normal);
+// The rays of one depth that ShadeBatch shades together, their hits made ready for shading,
+// the children of one kind they send on and their shadow rays towards one light. One per
+// depth and thread (ThreadContext::batches): shading a batch shades its children's batch, one
+// depth down, before it goes on.
+struct ShadingBatch {
+    // A hit being shaded on: not a miss, not an emitter.
+    struct Member {
+        int ray;  // its place in the batch's rays
+        Tracer::SurfacePoint sp;
+        ShadingFrame f;
+        Tracer::Refraction refraction;
+        std::optional<SurfaceTerms> terms;  // of sp.surface
+        std::optional<SurfaceModel> model;  // of terms
+        bool hasDiffuse, hasSpecular;
+        const Vec3* behind;  // LightCosinesAt's
+        Rgb color;           // gathered so far
+    };
+    // What one light does at a member: its cosines, then its brightness, or the shadow ray
+    // that decides whether it is the light's unshadowed one.
+    struct Lit {
+        enum State : char { kDark, kShadowRay, kKnown };
+        State state;
+        LightCosines cosines;
+        double distance;
+        Rgb brightness;
+    };
+    Member members[Tracer::kEyeBatch];
+    int shaded = 0;  // members in use
+    Lit lit[Tracer::kEyeBatch];
+    // The hits of this depth's rays where TraceBatch found them, and the rays it traced.
+    TraceRay rays[Tracer::kEyeBatch];
+    Hit hits[Tracer::kEyeBatch];
+    bool found[Tracer::kEyeBatch];
+    // Children of the members, of one kind: their queries, random numbers, colours and parents.
+    Tracer::Query childQueries[Tracer::kEyeBatch];
+    Rng* childRngs[Tracer::kEyeBatch];
+    Rgb childColors[Tracer::kEyeBatch];
+    int childOf[Tracer::kEyeBatch];
+    // One light's shadow rays and the members they leave.
+    TraceRay shadowRays[Tracer::kEyeBatch];
+    OcclusionResult shadowResults[Tracer::kEyeBatch];
+    int shadowOf[Tracer::kEyeBatch];
+};
 
-    const Refraction refraction = RefractionAt(q, sp, f);
-    // Total internal reflection reflects what the surface would have transmitted.
-    const SurfaceTerms terms(s, refraction.totalInternal ? s.specular + s.transparent : s.specular);
-    const SurfaceModel model(options_.model, terms, f.viewCosine);
-    Rgb color(0.0);
-    if (refraction.refracts)
-        color += TraceChild(q, sp, refraction.direction, refraction.level, !q.inside,
-                            &RayStats::refracted, rng, tc) *
-                 model.TransmissionWeight(f, refraction.direction);
-    AddReflection(q, sp, f, terms, model, rng, tc, &color);
-    const bool distributed = DistributesAmbient(q.depth);
-    color += distributed ? DistributedAmbient(q, sp, f, terms, rng, tc) : scene_.ambient * terms.kd;
-    AddDirectLight(q, sp, f, terms, model, refraction, rng, tc, &color);
-    return color;
+ThreadContext::ThreadContext() = default;
+ThreadContext::ThreadContext(ThreadContext&&) noexcept = default;
+ThreadContext& ThreadContext::operator=(ThreadContext&&) noexcept = default;
+ThreadContext::~ThreadContext() = default;
+
+ShadingBatch& Tracer::BatchAt(int depth, ThreadContext& tc) const {
+    const auto at = static_cast<size_t>(depth);
+    if (tc.batches.size() <= at) tc.batches.resize(at + 1);
+    if (!tc.batches[at]) tc.batches[at] = std::make_unique<ShadingBatch>();
+    return *tc.batches[at];
+}
+
+namespace {
+
+// Whether `count` rays (at least two) go to the aggregate as one coherent stream rather than
+// one at a time: where their directions lie within a cone about the first's. A packet visits
+// every box any of its lanes would, which pays only for rays that stay together: children
+// within about 37 degrees (reflected and refracted off one flat or gently curved surface),
+// shadow rays within about 2.6 degrees (from neighbouring points of one surface, not the
+// scattered hits of reflected rays, which lose to single rays with the occluder cache; the
+// measurements are in docs/performance.md).
+bool WithinCone(const TraceRay* rays, int count, double cosine) {
+    if (count < 2) return false;
+    const Vec3& axis = rays[0].ray.dir;
+    for (int k = 1; k < count; ++k)
+        if (glm::dot(rays[k].ray.dir, axis) < cosine) return false;
+    return true;
+}
+constexpr double kCoherentChildren = 0.8, kCoherentShadows = 0.999;
+
+}  // namespace
+
+void Tracer::FindHits(const TraceRay* rays, int count, Hit* hits, bool* found) const {
+    if (WithinCone(rays, count, kCoherentChildren)) {
+        aggregate_.IntersectCoherent(rays, count, hits, found);
+        return;
+    }
+    for (int k = 0; k < count; ++k) found[k] = aggregate_.Intersect(rays[k], &hits[k]);
+}
+
+// `colors` takes the light each ray brings back, attenuated by its distance: the background's
+// where it meets nothing.
+void Tracer::TraceBatch(const Query* queries, Rng* const* rngs, int count, Rgb* colors, int* prims,
+                        ThreadContext& tc) const {
+    ShadingBatch& batch = BatchAt(queries[0].depth, tc);
+    for (int k = 0; k < count; ++k) batch.rays[k] = queries[k].trace;
+    FindHits(batch.rays, count, batch.hits, batch.found);
+    if (prims)
+        for (int k = 0; k < count; ++k) prims[k] = batch.found[k] ? batch.hits[k].top : -1;
+    ShadeBatch(queries, batch.hits, batch.found, rngs, count, colors, tc);
+}
+
+// The light rays of one depth bring back from their hits (sff.md §11), attenuated by distance,
+// the background's where they found none: an emitter's own, or what each surface refracts,
+// reflects, takes from the ambient light and from each light, added in that order. Each of
+// these steps is taken for the whole batch before the next: the refracted children of all its
+// hits traced and shaded together (down their whole trees), then the reflected ones, then the
+// ambient light, then each light's shadow rays traced together. Every hit's sums are added in
+// the one-by-one order, and its random numbers drawn in it (a hit's refracted tree, its
+// reflected tree, its ambient rays, its lights, each batch holding one ray of an eye ray's
+// tree at most), so each result is the one-by-one result; only the reference's cache of
+// translucent occluders, shared by all the rays of a run, sees them in another order
+// (ShadeEyes). The reference's ambient cache (T) is used by eye hits in their order.
+void Tracer::ShadeBatch(const Query* queries, const Hit* hits, const bool* found, Rng* const* rngs,
+                        int count, Rgb* colors, ThreadContext& tc) const {
+    ShadingBatch& batch = BatchAt(queries[0].depth, tc);
+    batch.shaded = 0;
+    for (int k = 0; k < count; ++k) {
+        if (!found[k]) {
+            colors[k] = scene_.background;
+            continue;
+        }
+        const Query& q = queries[k];
+        ShadingBatch::Member& m = batch.members[batch.shaded];
+        m.ray = k;
+        Evaluate(q, hits[k], &m.sp);
+        PrepareShading(q, &m.sp, &m.f);
+        const SurfaceShading& s = m.sp.surface;
+        if (s.emitter) {
+            colors[k] = s.color * -glm::dot(m.f.incoming, m.f.normal) * Attenuation(hits[k].t);
+            continue;
+        }
+        RefractionAt(q, m.sp, m.f, &m.refraction);
+        // Total internal reflection reflects what the surface would have transmitted.
+        m.terms.emplace(s, m.refraction.totalInternal ? s.specular + s.transparent : s.specular);
+        m.model.emplace(options_.model, *m.terms, m.f.viewCosine);
+        m.hasDiffuse = AnyAbove(s.diffuse, kRoundoff);
+        m.hasSpecular = AnyAbove(m.terms->ks, kRoundoff);
+        // l2 lights a refractive surface from behind, with a highlight about the refracted ray.
+        m.behind = m.refraction.refracts && options_.shadows == ShadowMode::Refractive
+                       ? &m.refraction.direction
+                       : nullptr;
+        m.color = Rgb(0.0);
+        ++batch.shaded;
+    }
+    if (batch.shaded == 0) return;
+    AddChildren(ChildKind::kRefracted, queries, rngs, &batch, tc);
+    AddChildren(ChildKind::kReflected, queries, rngs, &batch, tc);
+    const bool distributed = DistributesAmbient(queries[0].depth);
+    for (int i = 0; i < batch.shaded; ++i) {
+        ShadingBatch::Member& m = batch.members[i];
+        m.color += distributed
+                       ? DistributedAmbient(queries[m.ray], m.sp, m.f, *m.terms, *rngs[m.ray], tc)
+                       : scene_.ambient * m.terms->kd;
+    }
+    AddLights(queries, rngs, &batch, tc);
+    for (int i = 0; i < batch.shaded; ++i) {
+        const ShadingBatch::Member& m = batch.members[i];
+        colors[m.ray] = m.color * Attenuation(hits[m.ray].t);
+    }
+}
+
+// The members' children of one kind, traced and shaded as one batch of the next depth, each
+// weighted by its parent's model: the refracted ray, of weight parent x raw Kt, or the mirror
+// ray, of weight parent x Ks (raw, with Kt after total internal reflection).
+void Tracer::AddChildren(ChildKind kind, const Query* queries, Rng* const* rngs,
+                         ShadingBatch* batch, ThreadContext& tc) const {
+    const bool refracted = kind == ChildKind::kRefracted;
+    int n = 0;
+    for (int i = 0; i < batch->shaded; ++i) {
+        const ShadingBatch::Member& m = batch->members[i];
+        const Query& q = queries[m.ray];
+        Vec3 dir;
+        Rgb level;
+        bool inside;
+        if (refracted) {
+            if (!m.refraction.refracts) continue;
+            dir = m.refraction.direction;
+            level = m.refraction.level;
+            inside = !q.inside;
+            ++tc.stats.refracted;
+        } else {
+            if (!m.hasSpecular || q.depth >= lastShadeLevel_) continue;
+            level = q.level * m.terms->ks;
+            if (!AnyAbove(level, options_.shadingThreshold)) continue;
+            dir = m.f.reflected;
+            inside = q.inside;
+            ++tc.stats.reflected;
+        }
+        Query& child = batch->childQueries[n];
+        SpawnRayAt(scene_, m.sp.prim, m.sp.p, m.sp.geometricNormal, dir, inside, threshold_,
+                   &child.trace);
+        child.depth = q.depth + 1;
+        child.level = level;
+        child.inside = inside;
+        batch->childRngs[n] = rngs[m.ray];
+        batch->childOf[n++] = i;
+    }
+    if (n == 0) return;
+    TraceBatch(batch->childQueries, batch->childRngs, n, batch->childColors, nullptr, tc);
+    for (int j = 0; j < n; ++j) {
+        ShadingBatch::Member& m = batch->members[batch->childOf[j]];
+        m.color += batch->childColors[j] *
+                   (refracted ? m.model->TransmissionWeight(m.f, m.refraction.direction)
+                              : m.model->ReflectionWeight(m.f));
+    }
+}
+
+// Direct light: per light its diffuse and specular terms at each member, then, where either
+// lights the point, its brightness after shadows, weighted by the model. A point light's
+// opaque shadow rays from the members go to the aggregate as one coherent stream (from
+// neighbouring points, nearly parallel), the light's last occluder tried first as in Blocked.
+void Tracer::AddLights(const Query* queries, Rng* const* rngs, ShadingBatch* batch,
+                       ThreadContext& tc) const {
+    const int depth = queries[batch->members[0].ray].depth;
+    for (size_t l = 0; l < scene_.lights.size(); ++l) {
+        const Light& light = scene_.lights[l];
+        const bool oneRay = light.type != LightType::Extended && light.type != LightType::Planar &&
+                            options_.shadows == ShadowMode::Opaque;
+        const int li = static_cast<int>(l);
+        int uncached = -1;
+        int& last = LastOccluder(li, depth, tc, &uncached);
+        int rays = 0;
+        for (int i = 0; i < batch->shaded; ++i) {
+            const ShadingBatch::Member& m = batch->members[i];
+            ShadingBatch::Lit& lit = batch->lit[i];
+            lit.state = ShadingBatch::Lit::kDark;
+            Vec3 toLight = light.position - m.sp.p;
+            const double distance = glm::length(toLight);
+            toLight /= distance;
+            lit.cosines = LightCosinesAt(light, toLight, m.f, m.sp.surface.phong, m.hasDiffuse,
+                                         m.hasSpecular, m.behind);
+            if (lit.cosines.diffuse < kRoundoff && lit.cosines.specular < kRoundoff) {
+                if (!tc.shadowCache.empty() && depth < kShadowCacheLevels)
+                    tc.shadowCache[l * kShadowCacheLevels + depth] = -1;  // as the reference
+                continue;
+            }
+            lit.distance = distance;
+            if (!oneRay || m.sp.surface.noshadow) {
+                lit.brightness = LightBrightness(li, m.sp, toLight, distance, *rngs[m.ray], tc);
+                lit.state = ShadingBatch::Lit::kKnown;
+                continue;
+            }
+            ++tc.stats.shadow;
+            ShadowRayAt(m.sp.prim, m.sp.p, m.sp.geometricNormal, toLight, distance,
+                        &batch->shadowRays[rays]);
+            lit.state = ShadingBatch::Lit::kShadowRay;
+            batch->shadowOf[rays++] = i;
+        }
+        if (WithinCone(batch->shadowRays, rays, kCoherentShadows)) {
+            // As in Blocked, the light's last occluder is tried first, until a ray it does not
+            // block; after the stream it is the one Blocked would leave after the same rays.
+            int cached = last, traced = 0;
+            for (int j = 0; j < rays; ++j) {
+                const TraceRay& shadow = batch->shadowRays[j];
+                if (OccluderBlocks(cached, shadow)) {
+                    batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
+                    continue;
+                }
+                cached = -1;
+                if (traced != j) {
+                    batch->shadowRays[traced] = shadow;
+                    batch->shadowOf[traced] = batch->shadowOf[j];
+                }
+                ++traced;
+            }
+            aggregate_.OccludedCoherent(batch->shadowRays, traced, batch->shadowResults);
+            for (int j = 0; j < traced; ++j)
+                if (batch->shadowResults[j].blocked)
+                    batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
+            if (traced > 0) last = batch->shadowResults[traced - 1].occluder;
+        } else {
+            for (int j = 0; j < rays; ++j)
+                if (Blocked(li, depth, batch->shadowRays[j], tc))
+                    batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
+        }
+        for (int i = 0; i < batch->shaded; ++i) {
+            const ShadingBatch::Lit& lit = batch->lit[i];
+            if (lit.state == ShadingBatch::Lit::kDark) continue;
+            const Rgb b = lit.state == ShadingBatch::Lit::kKnown ? lit.brightness
+                                                                 : Unshadowed(li, lit.distance);
+            if (!AnyAbove(b, kRoundoff)) continue;
+            ShadingBatch::Member& m = batch->members[i];
+            m.model->ForLight(lit.cosines.diffuse, lit.cosines.specular).AddTo(b, &m.color);
+        }
+    }
 }
 
 // Faces the normal to the ray, runs the primitive's textures (which may change the surface,
 // move the point and perturb the normal) and, under z1, keeps a perturbation only where the
 // mirror direction stays above the surface. Leaves the shading normal in sp->normal.
-inline ShadingFrame Tracer::PrepareShading(const Query& q, SurfacePoint* sp) const {
-    ShadingFrame f;
+inline void Tracer::PrepareShading(const Query& q, SurfacePoint* sp, ShadingFrame* frame) const {
+    ShadingFrame& f = *frame;
     f.incoming = q.trace.ray.dir;
     const Vec3& d = f.incoming;
     double k = -2.0 * glm::dot(d, sp->normal);
@@ -390,20 +580,19 @@ inline ShadingFrame Tracer::PrepareShading(const Query& q, SurfacePoint* sp) con
     sp->normal = n;
     f.normal = n;
     f.viewCosine = 0.5 * k;
-    return f;
 }
 
-inline Tracer::Refraction Tracer::RefractionAt(const Query& q, const SurfacePoint& sp,
-                                               const ShadingFrame& f) const {
-    Refraction r;
+inline void Tracer::RefractionAt(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                                 Refraction* out) const {
+    Refraction& r = *out;
+    r.refracts = r.totalInternal = false;
     const Rgb& kt = sp.surface.transparent;
-    if (!AnyAbove(kt, kRoundoff) || q.depth >= lastShadeLevel_) return r;
+    if (!AnyAbove(kt, kRoundoff) || q.depth >= lastShadeLevel_) return;
     r.level = q.level * kt;
-    if (!AnyAbove(r.level, options_.shadingThreshold)) return r;
+    if (!AnyAbove(r.level, options_.shadingThreshold)) return;
     const double eta = scene_.prims[sp.prim].refraction;
     r.refracts = Refract(f.incoming, f.normal, q.inside, eta, &r.direction);
     r.totalInternal = !r.refracts;
-    return r;
 }
 
 // A ray leaving a surface point (geometry/aggregate.h).
@@ -411,29 +600,17 @@ inline TraceRay Tracer::SpawnRay(const SurfacePoint& sp, const Vec3& dir, bool i
     return sfft::SpawnRay(scene_, sp.prim, sp.p, sp.geometricNormal, dir, inside, threshold_);
 }
 
-// The colour a child ray of weight `level` brings back (the background where it meets
-// nothing), counted as a ray of `kind`. Not inline: each level of the ray tree stacks a frame
-// of ShadeHit, which a copy of this and Trace in it would make larger.
+// The colour a child ray of weight `level` brings back on its own (the background where it
+// meets nothing), counted as a ray of `kind`.
 Rgb Tracer::TraceChild(const Query& q, const SurfacePoint& sp, const Vec3& dir, const Rgb& level,
                        bool inside, std::uint64_t RayStats::*kind, Rng& rng,
                        ThreadContext& tc) const {
     (tc.stats.*kind)++;
     const Query c{SpawnRay(sp, dir, inside), q.depth + 1, level, inside};
+    Rng* rngs[1] = {&rng};
     Rgb result;
-    int prim;
-    if (!Trace(c, rng, tc, &result, &prim)) result = scene_.background;
+    TraceBatch(&c, rngs, 1, &result, nullptr, tc);
     return result;
-}
-
-// The mirror child, of weight parent x Ks (raw, with Kt after total internal reflection).
-inline void Tracer::AddReflection(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
-                                  const SurfaceTerms& terms, const SurfaceModel& model, Rng& rng,
-                                  ThreadContext& tc, Rgb* color) const {
-    if (!AnyAbove(terms.ks, kRoundoff) || q.depth >= lastShadeLevel_) return;
-    const Rgb level = q.level * terms.ks;
-    if (!AnyAbove(level, options_.shadingThreshold)) return;
-    *color += TraceChild(q, sp, f.reflected, level, q.inside, &RayStats::reflected, rng, tc) *
-              model.ReflectionWeight(f);
 }
 
 // Distributed ambient light (d, D, T; sff.md §11): instead of the ambient term, rays into the
@@ -502,65 +679,18 @@ bool Tracer::ReusesAmbient(const AmbientCache& cache, const ShadingFrame& f) con
            glm::dot(f.reflected, cache.reflected) > similar;
 }
 
-// Direct light: per light its diffuse and specular terms, then, where either lights the
-// point, its brightness after shadows, weighted by the model.
-inline void Tracer::AddDirectLight(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
-                                   const SurfaceTerms& terms, const SurfaceModel& model,
-                                   const Refraction& refraction, Rng& rng, ThreadContext& tc,
-                                   Rgb* color) const {
-    const bool hasDiffuse = AnyAbove(sp.surface.diffuse, kRoundoff);
-    const bool hasSpecular = AnyAbove(terms.ks, kRoundoff);
-    // l2 lights a refractive surface from behind, with a highlight about the refracted ray.
-    const Vec3* behind = refraction.refracts && options_.shadows == ShadowMode::Refractive
-                             ? &refraction.direction
-                             : nullptr;
-    const EyeLight* ahead = LightsAhead(q, sp, tc);
-    for (size_t l = 0; l < scene_.lights.size(); ++l) {
-        const Light& light = scene_.lights[l];
-        const EyeLight::Shadow known = ahead ? ahead[l].shadow : EyeLight::kUnknown;
-        Vec3 toLight;
-        double distance;
-        if (known != EyeLight::kUnknown) {
-            toLight = ahead[l].toLight;
-            distance = ahead[l].distance;
-        } else {
-            toLight = light.position - sp.p;
-            distance = glm::length(toLight);
-            toLight /= distance;
-        }
-        const LightCosines cosines =
-            LightCosinesAt(light, toLight, f, sp.surface.phong, hasDiffuse, hasSpecular, behind);
-        if (cosines.diffuse < kRoundoff && cosines.specular < kRoundoff) {
-            if (!tc.shadowCache.empty() && q.depth < kShadowCacheLevels)
-                tc.shadowCache[l * kShadowCacheLevels + q.depth] = -1;  // as the reference
-            continue;
-        }
-        const Rgb b = LightBrightness(static_cast<int>(l), sp, toLight, distance, known, rng, tc);
-        if (!AnyAbove(b, kRoundoff)) continue;
-        model.ForLight(cosines.diffuse, cosines.specular).AddTo(b, color);
-    }
-}
-
-// What FindEyeShadows found out about the lights of this point, by light, or null: only for
-// the eye hit being shaded, at its own point.
-const EyeLight* Tracer::LightsAhead(const Query& q, const SurfacePoint& sp,
-                                    const ThreadContext& tc) const {
-    if (tc.eyeIndex < 0 || q.depth > 0 || sp.p != tc.eyePoints[tc.eyeIndex]) return nullptr;
-    return tc.eyeLights.data() + static_cast<size_t>(tc.eyeIndex) * scene_.lights.size();
-}
-
 // A light's brightness at the point after shadows: a point light's one shadow ray, or the mean
 // over an extended or planar light's jittered samples where it is big enough on screen.
 Rgb Tracer::LightBrightness(int l, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                            EyeLight::Shadow known, Rng& rng, ThreadContext& tc) const {
+                            Rng& rng, ThreadContext& tc) const {
     const Light& light = scene_.lights[l];
     if (light.type != LightType::Extended && light.type != LightType::Planar)
-        return PointBrightness(l, sp, toLight, distance, known, tc);
+        return PointBrightness(l, sp, toLight, distance, tc);
     const std::optional<double> samples =
         light.type == LightType::Extended
             ? ExtendedLightDirections(light, sp.p, toLight, rng, &tc.lightDirections)
             : PlanarLightDirections(light, sp.p, rng, &tc.lightDirections);
-    if (!samples) return PointBrightness(l, sp, toLight, distance, EyeLight::kUnknown, tc);
+    if (!samples) return PointBrightness(l, sp, toLight, distance, tc);
     const Rgb sum = SampledBrightness(l, sp, distance, tc) / *samples;
     return AnyAbove(sum, kRoundoff) ? sum : Rgb(0.0);
 }
@@ -646,14 +776,11 @@ void Tracer::ShadowRayAt(int prim, const Vec3& p, const Vec3& geometricNormal, c
     shadow->tMax = distance;
 }
 
-// `known`: the answer of this very shadow ray where FindEyeShadows traced it.
 Rgb Tracer::PointBrightness(int l, const SurfacePoint& sp, const Vec3& dir, double distance,
-                            EyeLight::Shadow known, ThreadContext& tc) const {
+                            ThreadContext& tc) const {
     const Rgb attenuated = Unshadowed(l, distance);
     if (sp.surface.noshadow) return attenuated;
     ++tc.stats.shadow;
-    if (known == EyeLight::kBlocked) return Rgb(0.0);
-    if (known == EyeLight::kOpen) return attenuated;
     const TraceRay shadow = ShadowRay(sp, dir, distance);
     if (options_.shadows == ShadowMode::Opaque)
         return Blocked(l, sp.depth, shadow, tc) ? Rgb(0.0) : attenuated;
@@ -668,8 +795,7 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
     const std::vector<Vec3>& dirs = tc.lightDirections;
     if (sp.surface.noshadow || options_.shadows != ShadowMode::Opaque) {
         Rgb sum(0.0);
-        for (const Vec3& dir : dirs)
-            sum += PointBrightness(l, sp, dir, distance, EyeLight::kUnknown, tc);
+        for (const Vec3& dir : dirs) sum += PointBrightness(l, sp, dir, distance, tc);
         return sum;
     }
     const Rgb attenuated = Unshadowed(l, distance);
@@ -743,7 +869,9 @@ Rgb Tracer::TranslucentShadow(int l, const SurfacePoint& sp, TraceRay shadow, Rg
         if (surface >= 0) return scene_.surfaces[surface].transparent;
         Query probe;
         probe.trace = shadow;
-        return Evaluate(probe, hit).surface.transparent;
+        SurfacePoint sp;
+        Evaluate(probe, hit, &sp);
+        return sp.surface.transparent;
     };
     const bool cached = !tc.shadowCache.empty() && sp.depth < kShadowCacheLevels;
     int* cache =

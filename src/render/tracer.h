@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -21,6 +22,7 @@ namespace sfft {
 struct ShadingFrame;
 struct SurfaceTerms;
 class SurfaceModel;
+struct ShadingBatch;
 
 struct RayStats {
     std::uint64_t eye = 0, shadow = 0, reflected = 0, refracted = 0, ambient = 0;
@@ -43,16 +45,6 @@ struct AmbientCache {
     int repetitions = std::numeric_limits<int>::max();
 };
 
-// What FindEyeShadows finds out about one eye hit and light ahead of the hit's shading: the
-// unit direction and the distance to the light's position, and the answer of the shadow ray
-// along them where it was traced.
-struct EyeLight {
-    enum Shadow : char { kUnknown, kUntraced, kBlocked, kOpen };
-    Vec3 toLight;
-    double distance;
-    Shadow shadow;  // kUnknown: nothing was found out
-};
-
 // What one thread carries from ray to ray: its ray counts, the last opaque occluder per light
 // and depth (a pure speed-up) and, when reproducing the reference's translucent shadows, its
 // shadow-occluder cache (per light and depth).
@@ -67,13 +59,14 @@ struct ThreadContext {
     std::vector<int> batchSlots;
     std::vector<OcclusionResult> batchResults;
     std::vector<char> sampleBlocked;
-    // The batch of eye hits being shaded (Tracer::FindEyeShadows): each hit's point and, per
-    // hit and light, its way to the light; `eyeIndex` is the hit being shaded, -1 while none is.
-    std::vector<Vec3> eyePoints;
-    std::vector<EyeLight> eyeLights;
-    std::vector<TraceRay> eyeShadowRays;  // one light's rays of the batch; grown, never shrunk
-    std::vector<int> eyeShadowHits;       // the hit each of them leaves
-    int eyeIndex = -1;
+    // Per ray depth, the batch of rays being shaded there (Tracer::ShadeBatch), made when a
+    // depth is first reached.
+    std::vector<std::unique_ptr<ShadingBatch>> batches;
+
+    ThreadContext();
+    ThreadContext(ThreadContext&&) noexcept;
+    ThreadContext& operator=(ThreadContext&&) noexcept;
+    ~ThreadContext();
 };
 
 // The result of tracing one eye ray.
@@ -90,15 +83,13 @@ class Tracer {
 
     // Traces an eye ray against the whole scene.
     Sample TraceEye(const Ray& ray, Rng& rng, ThreadContext& tc) const;
-    // The same in steps, for neighbouring eye rays traced together: their hits, found as one
-    // coherent batch; the shadow rays of those points towards each point light, traced
-    // together as well; then each hit shaded (`hit` null for a ray that found nothing, `index`
-    // its place in the batch FindEyeShadows saw, or -1), reading those answers.
-    static constexpr int kEyeBatch = 64;  // the most eye rays FindEyeShadows takes
+    // The same in two steps, for neighbouring eye rays traced together: their hits, found as
+    // one coherent batch; then those hits shaded together (ShadeBatch), each ray with its own
+    // random numbers.
+    static constexpr int kEyeBatch = 64;  // the most rays shaded together
     void FindEyeHits(const Ray* rays, int count, Hit* hits, bool* found) const;
-    void FindEyeShadows(const Ray* rays, const Hit* hits, const bool* found, int count,
-                        ThreadContext& tc) const;
-    Sample ShadeEye(const Ray& ray, const Hit* hit, int index, Rng& rng, ThreadContext& tc) const;
+    void ShadeEyes(const Ray* rays, const Hit* hits, const bool* found, Rng* const* rngs, int count,
+                   Sample* samples, ThreadContext& tc) const;
     // The sample of eye rays known to meet nothing, and the count of such rays, which are
     // counted as traced.
     Sample Background() const { return {scene_.background, -1}; }
@@ -124,25 +115,36 @@ class Tracer {
     struct Query;
     struct SurfacePoint;
     struct Refraction;
+    friend struct ShadingBatch;
+    enum class ChildKind { kRefracted, kReflected };
 
-    bool Trace(const Query& q, Rng& rng, ThreadContext& tc, Rgb* color, int* prim) const;
-    SurfacePoint Evaluate(const Query& q, const Hit& hit) const;
+    // Shading rays in batches: the rays of one depth (at most kEyeBatch, each with its own
+    // random numbers), their hits found together, then shaded together (ShadeBatch); `prims`,
+    // where not null, takes each ray's primitive hit first (-1 for none).
+    void TraceBatch(const Query* queries, Rng* const* rngs, int count, Rgb* colors, int* prims,
+                    ThreadContext& tc) const;
+    void ShadeBatch(const Query* queries, const Hit* hits, const bool* found, Rng* const* rngs,
+                    int count, Rgb* colors, ThreadContext& tc) const;
+    void AddChildren(ChildKind kind, const Query* queries, Rng* const* rngs, ShadingBatch* batch,
+                     ThreadContext& tc) const;
+    void AddLights(const Query* queries, Rng* const* rngs, ShadingBatch* batch,
+                   ThreadContext& tc) const;
+    ShadingBatch& BatchAt(int depth, ThreadContext& tc) const;
+    void FindHits(const TraceRay* rays, int count, Hit* hits, bool* found) const;
+    void Evaluate(const Query& q, const Hit& hit, SurfacePoint* sp) const;
     Vec3 HitNormal(const Hit& hit, const Vec3& p) const;
     const Surface& BaseSurface(int prim) const;
     double Attenuation(double distance) const {
         return gazeDistance_ / (gazeDistance_ + 0.25 * distance);
     }
 
-    // Shading a hit: ShadeHit asks the pieces below in the reference's order.
-    Rgb ShadeHit(const Query& q, const Hit& hit, Rng& rng, ThreadContext& tc) const;
-    ShadingFrame PrepareShading(const Query& q, SurfacePoint* sp) const;
-    Refraction RefractionAt(const Query& q, const SurfacePoint& sp, const ShadingFrame& f) const;
+    // The pieces of shading a hit, which ShadeBatch asks in the reference's order.
+    void PrepareShading(const Query& q, SurfacePoint* sp, ShadingFrame* f) const;
+    void RefractionAt(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
+                      Refraction* r) const;
     TraceRay SpawnRay(const SurfacePoint& sp, const Vec3& dir, bool inside) const;
     Rgb TraceChild(const Query& q, const SurfacePoint& sp, const Vec3& dir, const Rgb& level,
                    bool inside, std::uint64_t RayStats::*kind, Rng& rng, ThreadContext& tc) const;
-    void AddReflection(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
-                       const SurfaceTerms& terms, const SurfaceModel& model, Rng& rng,
-                       ThreadContext& tc, Rgb* color) const;
     Rgb DistributedAmbient(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
                            const SurfaceTerms& terms, Rng& rng, ThreadContext& tc) const;
     bool ReusesAmbient(const AmbientCache& cache, const ShadingFrame& f) const;
@@ -150,16 +152,10 @@ class Tracer {
     // share it through the reference's cache (T: eye hits only).
     bool DistributesAmbient(int depth) const;
     bool CachesAmbient(int depth) const;
-    void AddDirectLight(const Query& q, const SurfacePoint& sp, const ShadingFrame& f,
-                        const SurfaceTerms& terms, const SurfaceModel& model,
-                        const Refraction& refraction, Rng& rng, ThreadContext& tc,
-                        Rgb* color) const;
 
     // Lights and shadows.
-    const EyeLight* LightsAhead(const Query& q, const SurfacePoint& sp,
-                                const ThreadContext& tc) const;
     Rgb LightBrightness(int light, const SurfacePoint& sp, const Vec3& toLight, double distance,
-                        EyeLight::Shadow known, Rng& rng, ThreadContext& tc) const;
+                        Rng& rng, ThreadContext& tc) const;
     std::optional<double> ExtendedLightDirections(const Light& light, const Vec3& p,
                                                   const Vec3& toLight, Rng& rng,
                                                   std::vector<Vec3>* dirs) const;
@@ -170,7 +166,7 @@ class Tracer {
     void ShadowRayAt(int prim, const Vec3& p, const Vec3& geometricNormal, const Vec3& dir,
                      double distance, TraceRay* shadow) const;
     Rgb PointBrightness(int light, const SurfacePoint& sp, const Vec3& dir, double distance,
-                        EyeLight::Shadow known, ThreadContext& tc) const;
+                        ThreadContext& tc) const;
     Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
                           ThreadContext& tc) const;
     bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;

@@ -364,56 +364,93 @@ class CountingAggregate final : public Aggregate {
     const Aggregate& inner_;
 };
 
-// Eye hits shaded after their shadow rays were traced together (FindEyeShadows) get the very
-// colours of eye rays traced and shaded one by one, with the same ray counts; over exact tests
-// (the brute-force aggregate) bit for bit, over Embree but for grazing rays. And the shading
-// finds almost every shadow ray it asks for among those traced ahead.
-TEST(Aggregate, EyeShadowsTracedAheadShadeAsOneByOne) {
-    const TracedScene s;
-    s.embree.PrepareThread();
-    RenderOptions options;
-    options.width = options.height = 64;
-    const CameraModel camera(s.rs.camera, options.width, options.height);
-    for (const Aggregate* inner :
-         {static_cast<const Aggregate*>(&s.brute), static_cast<const Aggregate*>(&s.embree)}) {
-        const CountingAggregate counted(*inner), countedSingle(*inner);
-        const Tracer batched(s.rs, counted, &s.textures, options, camera);
-        const Tracer single(s.rs, countedSingle, &s.textures, options, camera);
-        ThreadContext a, b;
-        batched.StartRun(a);
-        single.StartRun(b);
-        int differ = 0, lit = 0;
-        for (int y = 0; y < options.height; ++y) {
-            Ray rays[Tracer::kEyeBatch];
-            Hit hits[Tracer::kEyeBatch];
-            bool found[Tracer::kEyeBatch];
-            for (int x = 0; x < options.width; ++x) {
-                Rng rng(1);
-                rays[x] = camera.RayThrough(x + 0.5, y + 0.5, rng);
-            }
-            batched.FindEyeHits(rays, options.width, hits, found);
-            batched.FindEyeShadows(rays, hits, found, options.width, a);
-            for (int x = 0; x < options.width; ++x) {
-                Rng rngA(x), rngB(x);
-                const Sample sa =
-                    batched.ShadeEye(rays[x], found[x] ? &hits[x] : nullptr, x, rngA, a);
-                const Sample sb = single.TraceEye(rays[x], rngB, b);
-                differ += sa.prim != sb.prim || sa.color != sb.color;
-                lit += sa.prim >= 0;
+// Eye rays shaded as batches (Tracer::ShadeEyes: children, ambient rays and each light's shadow
+// rays gathered over the batch, depth by depth) get the very colours and ray counts of eye rays
+// traced and shaded one by one, in the same order: with opaque and translucent shadows, with
+// distributed ambient light and its cache (which carries results from hit to hit), and with the
+// reference's translucent-occluder cache (--compat rtrace), which batches of one serve. Over
+// exact tests (the brute-force aggregate) bit for bit, over Embree but for grazing rays. And
+// with opaque shadows many shadow rays go to the aggregate in coherent streams.
+TEST(Aggregate, BatchesShadeAsRaysOneByOne) {
+    BuildOptions rtrace;
+    rtrace.compat.rtraceDefects = true;
+    const TracedScene fixed, reference(rtrace);
+    RenderOptions plain;
+    plain.width = plain.height = 256;
+    RenderOptions translucent = plain;
+    translucent.shadows = ShadowMode::Translucent;
+    RenderOptions ambient = plain;
+    ambient.ambientLevels = 2;
+    ambient.ambientRays = 6;
+    ambient.ambientCacheThreshold = 0.1;
+    struct Case {
+        const TracedScene& scene;
+        const RenderOptions& options;
+    };
+    for (const Case& c : {Case{fixed, plain}, Case{fixed, translucent}, Case{fixed, ambient},
+                          Case{reference, translucent}}) {
+        const TracedScene& s = c.scene;
+        s.embree.PrepareThread();
+        const RenderOptions& options = c.options;
+        const CameraModel camera(s.rs.camera, options.width, options.height);
+        for (const Aggregate* inner :
+             {static_cast<const Aggregate*>(&s.brute), static_cast<const Aggregate*>(&s.embree)}) {
+            const CountingAggregate counted(*inner), countedSingle(*inner);
+            const Tracer batched(s.rs, counted, &s.textures, options, camera);
+            const Tracer single(s.rs, countedSingle, &s.textures, options, camera);
+            ThreadContext a, b;
+            batched.StartRun(a);
+            single.StartRun(b);
+            int differ = 0, lit = 0;
+            // Batches as the sampler makes them: 4 squares of 4 x 4 rays side by side.
+            for (int top = 0; top < options.height; top += 4)
+                for (int left = 0; left < options.width; left += 16) {
+                    Ray rays[Tracer::kEyeBatch];
+                    Hit hits[Tracer::kEyeBatch];
+                    bool found[Tracer::kEyeBatch];
+                    std::vector<Rng> rngs;
+                    Rng* rngOf[Tracer::kEyeBatch];
+                    Sample samples[Tracer::kEyeBatch];
+                    int n = 0;
+                    for (int square = 0; square < 4; ++square)
+                        for (int y = top; y < top + 4; ++y)
+                            for (int x = left + 4 * square; x < left + 4 * square + 4; ++x) {
+                                Rng rng(1);
+                                rays[n++] = camera.RayThrough(x + 0.5, y + 0.5, rng);
+                                rngs.emplace_back(static_cast<std::uint64_t>(y * 1000 + x));
+                            }
+                    for (int k = 0; k < n; ++k) rngOf[k] = &rngs[k];
+                    batched.FindEyeHits(rays, n, hits, found);
+                    batched.ShadeEyes(rays, hits, found, rngOf, n, samples, a);
+                    int k = 0;
+                    for (int square = 0; square < 4; ++square)
+                        for (int y = top; y < top + 4; ++y)
+                            for (int x = left + 4 * square; x < left + 4 * square + 4; ++x, ++k) {
+                                Rng rng(static_cast<std::uint64_t>(y * 1000 + x));
+                                const Sample one = single.TraceEye(rays[k], rng, b);
+                                differ +=
+                                    samples[k].prim != one.prim || samples[k].color != one.color;
+                                lit += one.prim >= 0;
+                            }
+                }
+            if (inner == &s.brute)
+                EXPECT_EQ(differ, 0);
+            else
+                EXPECT_LE(differ, options.width * options.height / 200);
+            EXPECT_GT(lit, options.width * options.height / 3);
+            EXPECT_EQ(a.stats.shadow, b.stats.shadow);
+            EXPECT_EQ(a.stats.reflected, b.stats.reflected);
+            EXPECT_EQ(a.stats.refracted, b.stats.refracted);
+            EXPECT_EQ(a.stats.ambient, b.stats.ambient);
+            EXPECT_EQ(a.stats.Total(), b.stats.Total());
+            EXPECT_EQ(countedSingle.coherent, 0);
+            if (&options == &plain) {
+                // Here 39319 shadow queries one by one; batched, 18926 in streams and 19632
+                // single ones (where a batch's rays to the light, 10 units away, spread wider).
+                EXPECT_GT(4 * counted.coherent, countedSingle.single);
+                EXPECT_LT(4 * counted.single, 3 * countedSingle.single);
             }
         }
-        if (inner == &s.brute)
-            EXPECT_EQ(differ, 0);
-        else
-            EXPECT_LE(differ, options.width * options.height / 200);
-        EXPECT_GT(lit, options.width * options.height / 3);
-        EXPECT_EQ(a.stats.shadow, b.stats.shadow);
-        EXPECT_EQ(a.stats.Total(), b.stats.Total());
-        // The shadow rays of reflected and refracted rays' hits go one by one, as do the few the
-        // normal rule leaves out: of the eye hits' rays most were answered ahead (here 2505
-        // single queries one by one, 868 single and 1711 in streams batched).
-        EXPECT_EQ(countedSingle.coherent, 0);
-        EXPECT_LT(2 * counted.single, countedSingle.single);
     }
 }
 
