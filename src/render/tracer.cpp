@@ -831,7 +831,10 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
 
 // An opaque shadow test. Neighbouring shadow rays towards a light tend to meet the same
 // occluder, so the last quadric or complex one met (per light and depth) is tested first, on its
-// own; it answers as Embree's test of it would, so the cache changes no result.
+// own. Its answer is Embree's but for a ray that grazes an edge Embree's float traversal misses
+// (a shadow ray along a box's top edge), so where it is tried can change such a pixel: the
+// policy here and in AddLights' streams is the one the pictures were checked with, and a run
+// of samples (StartRun) is the same for any thread count and tiling.
 bool Tracer::Blocked(int l, int depth, const TraceRay& shadow, ThreadContext& tc) const {
     int uncached = -1;
     int& last = LastOccluder(l, depth, tc, &uncached);

@@ -103,8 +103,8 @@ class Tracer {
     // Whether a sample's shading depends on the samples of its run shaded before it: the
     // reference's caches of distributed ambient light (T) and of translucent occluders
     // (--compat rtrace) carry results from sample to sample. The last opaque occluder
-    // (ThreadContext::occluderCache) is carried too, but only ever answers as the aggregate
-    // would, so it changes no result.
+    // (ThreadContext::occluderCache) is carried too; it answers as the aggregate does but for
+    // rays grazing an edge (Tracer::Blocked).
     bool SamplesDependOnOrder() const;
     // Traces an eye ray against the listed primitives only (the reference's supersampling
     // rays, which test only the objects seen at the pixel corners); -1 entries are ignored.
