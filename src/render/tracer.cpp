@@ -304,7 +304,7 @@ struct ShadingBatch {
     int childOf[Tracer::kEyeBatch];
     // One light's shadow rays and the members they leave.
     TraceRay shadowRays[Tracer::kEyeBatch];
-    OcclusionResult shadowResults[Tracer::kEyeBatch];
+    char shadowBlocked[Tracer::kEyeBatch];
     int shadowOf[Tracer::kEyeBatch];
 };
 
@@ -478,8 +478,6 @@ void Tracer::AddLights(const Query* queries, Rng* const* rngs, ShadingBatch* bat
         const bool oneRay = light.type != LightType::Extended && light.type != LightType::Planar &&
                             options_.shadows == ShadowMode::Opaque;
         const int li = static_cast<int>(l);
-        int uncached = -1;
-        int& last = LastOccluder(li, depth, tc, &uncached);
         int rays = 0;
         for (int i = 0; i < batch->shaded; ++i) {
             const ShadingBatch::Member& m = batch->members[i];
@@ -507,33 +505,11 @@ void Tracer::AddLights(const Query* queries, Rng* const* rngs, ShadingBatch* bat
             lit.state = ShadingBatch::Lit::kShadowRay;
             batch->shadowOf[rays++] = i;
         }
-        if (WithinCone(batch->shadowRays, rays, kCoherentShadows)) {
-            // As in Blocked, the light's last occluder is tried first, until a ray it does not
-            // block; after the stream it is the one Blocked would leave after the same rays.
-            int cached = last, traced = 0;
-            for (int j = 0; j < rays; ++j) {
-                const TraceRay& shadow = batch->shadowRays[j];
-                if (OccluderBlocks(cached, shadow)) {
-                    batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
-                    continue;
-                }
-                cached = -1;
-                if (traced != j) {
-                    batch->shadowRays[traced] = shadow;
-                    batch->shadowOf[traced] = batch->shadowOf[j];
-                }
-                ++traced;
-            }
-            aggregate_.OccludedCoherent(batch->shadowRays, traced, batch->shadowResults);
-            for (int j = 0; j < traced; ++j)
-                if (batch->shadowResults[j].blocked)
-                    batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
-            if (traced > 0) last = batch->shadowResults[traced - 1].occluder;
-        } else {
-            for (int j = 0; j < rays; ++j)
-                if (Blocked(li, depth, batch->shadowRays[j], tc))
-                    batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
-        }
+        const bool together = WithinCone(batch->shadowRays, rays, kCoherentShadows);
+        if (together) BlockedTogether(li, depth, batch->shadowRays, rays, batch->shadowBlocked, tc);
+        for (int j = 0; j < rays; ++j)
+            if (together ? batch->shadowBlocked[j] : Blocked(li, depth, batch->shadowRays[j], tc))
+                batch->lit[batch->shadowOf[j]].state = ShadingBatch::Lit::kDark;
         for (int i = 0; i < batch->shaded; ++i) {
             const ShadingBatch::Lit& lit = batch->lit[i];
             if (lit.state == ShadingBatch::Lit::kDark) continue;
@@ -800,40 +776,50 @@ Rgb Tracer::SampledBrightness(int l, const SurfacePoint& sp, double distance,
     }
     const Rgb attenuated = Unshadowed(l, distance);
     tc.stats.shadow += dirs.size();
-    int uncached = -1;
-    int& last = LastOccluder(l, sp.depth, tc, &uncached);
-    tc.shadowBatch.clear();
-    tc.batchSlots.clear();
-    tc.sampleBlocked.assign(dirs.size(), 0);
-    int cached = last;
-    for (size_t i = 0; i < dirs.size(); ++i) {
-        const TraceRay shadow = ShadowRay(sp, dirs[i], distance);
-        if (OccluderBlocks(cached, shadow)) {
-            tc.sampleBlocked[i] = 1;
-            continue;
-        }
-        cached = -1;  // as in Blocked, a sample the cached occluder misses ends its turn
-        tc.shadowBatch.push_back(shadow);
-        tc.batchSlots.push_back(static_cast<int>(i));
-    }
-    tc.batchResults.resize(tc.shadowBatch.size());
-    aggregate_.OccludedCoherent(tc.shadowBatch.data(), static_cast<int>(tc.shadowBatch.size()),
-                                tc.batchResults.data());
-    for (size_t k = 0; k < tc.batchResults.size(); ++k) {
-        const OcclusionResult& r = tc.batchResults[k];
-        tc.sampleBlocked[tc.batchSlots[k]] = r.blocked;
-        if (r.blocked) last = r.occluder;
-    }
+    const int count = static_cast<int>(dirs.size());
+    tc.sampleRays.resize(dirs.size());
+    tc.sampleBlocked.resize(dirs.size());
+    for (int i = 0; i < count; ++i)
+        ShadowRayAt(sp.prim, sp.p, sp.geometricNormal, dirs[i], distance, &tc.sampleRays[i]);
+    BlockedTogether(l, sp.depth, tc.sampleRays.data(), count, tc.sampleBlocked.data(), tc);
     Rgb sum(0.0);
     for (char blocked : tc.sampleBlocked) sum += blocked ? Rgb(0.0) : attenuated;
     return sum;
+}
+
+// Blocked on `count` shadow rays towards light l from neighbouring points, traced together as
+// one coherent stream: the light's last occluder is tried on each, as in Blocked, until a ray it
+// does not block; the rays it leaves go to the aggregate together. `rays` is reordered; blocked[i]
+// takes ray i's answer.
+void Tracer::BlockedTogether(int l, int depth, TraceRay* rays, int count, char* blocked,
+                             ThreadContext& tc) const {
+    int uncached = -1;
+    int& last = LastOccluder(l, depth, tc, &uncached);
+    tc.batchSlots.clear();
+    int cached = last;
+    for (int i = 0; i < count; ++i) {
+        blocked[i] = OccluderBlocks(cached, rays[i]);
+        if (blocked[i]) continue;
+        cached = -1;  // as in Blocked, a ray the cached occluder misses ends its turn
+        const int traced = static_cast<int>(tc.batchSlots.size());
+        if (traced != i) rays[traced] = rays[i];
+        tc.batchSlots.push_back(i);
+    }
+    const int traced = static_cast<int>(tc.batchSlots.size());
+    tc.batchResults.resize(tc.batchSlots.size());
+    aggregate_.OccludedCoherent(rays, traced, tc.batchResults.data());
+    for (int k = 0; k < traced; ++k) {
+        const OcclusionResult& r = tc.batchResults[k];
+        blocked[tc.batchSlots[k]] = r.blocked;
+        if (r.blocked) last = r.occluder;
+    }
 }
 
 // An opaque shadow test. Neighbouring shadow rays towards a light tend to meet the same
 // occluder, so the last quadric or complex one met (per light and depth) is tested first, on its
 // own. Its answer is Embree's but for a ray that grazes an edge Embree's float traversal misses
 // (a shadow ray along a box's top edge), so where it is tried can change such a pixel: the
-// policy here and in AddLights' streams is the one the pictures were checked with, and a run
+// policy here and in BlockedTogether is the one the pictures were checked with, and a run
 // of samples (StartRun) is the same for any thread count and tiling.
 bool Tracer::Blocked(int l, int depth, const TraceRay& shadow, ThreadContext& tc) const {
     int uncached = -1;

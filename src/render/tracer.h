@@ -53,9 +53,10 @@ struct ThreadContext {
     std::vector<int> shadowCache;
     std::vector<int> occluderCache;  // per light and depth: the last opaque occluder met
     AmbientCache ambientCache;
-    // Scratch for the samples of an area light: directions, shadow rays and their answers.
+    // Scratch for the samples of an area light (directions, shadow rays and their answers) and
+    // for Tracer::BlockedTogether (the rays it traces and their answers).
     std::vector<Vec3> lightDirections;
-    std::vector<TraceRay> shadowBatch;
+    std::vector<TraceRay> sampleRays;
     std::vector<int> batchSlots;
     std::vector<OcclusionResult> batchResults;
     std::vector<char> sampleBlocked;
@@ -170,6 +171,8 @@ class Tracer {
     Rgb SampledBrightness(int light, const SurfacePoint& sp, double distance,
                           ThreadContext& tc) const;
     bool Blocked(int light, int depth, const TraceRay& shadow, ThreadContext& tc) const;
+    void BlockedTogether(int light, int depth, TraceRay* rays, int count, char* blocked,
+                         ThreadContext& tc) const;
     int& LastOccluder(int light, int depth, ThreadContext& tc, int* uncached) const;
     bool OccluderBlocks(int prim, const TraceRay& shadow) const;
     Rgb TranslucentShadow(int light, const SurfacePoint& sp, TraceRay shadow, Rgb b,
